@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(hairsim VERSION 0.1.0 LANGUAGES CXX)
+
+# Build options. Every option carries the HAIRSIM_ prefix.
+option(HAIRSIM_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+set(HAIRSIM_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+option(HAIRSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HAIRSIM_BUILD_BENCH "Build Google Benchmark micro-benchmarks and hairbench" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings for hairsim's own targets only (not for generated protobuf code).
+add_library(hairsim_warnings INTERFACE)
+target_compile_options(hairsim_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(HAIRSIM_WERROR)
+  target_compile_options(hairsim_warnings INTERFACE -Werror)
+endif()
+
+# Floating point: no contraction into FMA, so results do not depend on which
+# instructions the compiler picks (determinism tests hash the state bitwise).
+add_compile_options(-ffp-contract=off)
+
+if(HAIRSIM_SANITIZE)
+  add_compile_options(-fsanitize=${HAIRSIM_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${HAIRSIM_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(sim)
+add_subdirectory(client)
+
+if(HAIRSIM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,79 @@
+// hairsim_figure5: the paper's figure-5 scene run in-process on the
+// simulation core (dry, wet, fixative side by side), until the service and
+// renderer exist. Prints per-variant timings and shape measures, and writes
+// each variant's final node states as CSV.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "hairsim/sim/scenes.h"
+
+using namespace hairsim;
+
+int main(int argc, char** argv) {
+  std::string out = "out/figure5";
+  int frames = 90;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
+      out = argv[++i];
+    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: hairsim_figure5 [--out DIR] [--frames N]\n");
+      return 2;
+    }
+  }
+  std::filesystem::create_directories(out);
+  for (Figure5Variant v : {Figure5Variant::kDry, Figure5Variant::kWet, Figure5Variant::kFixative}) {
+    StepWorkspace ws(2);
+    HairModel m;
+    HairState s;
+    if (Status st = MakeFigure5Scene(v, 1, &ws, &m, &s); !st.ok()) {
+      std::fprintf(stderr, "hairsim_figure5: %s\n", st.message().c_str());
+      return 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    StepProfile total;
+    for (int f = 0; f < frames; ++f) {
+      StepProfile p;
+      if (Status st = Step(m, StepOptions{}, &ws, &s, &p); !st.ok()) {
+        std::fprintf(stderr, "hairsim_figure5: %s\n", st.message().c_str());
+        return 1;
+      }
+      total.Accumulate(p);
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    Vec3 lo = s.local[0], hi = s.local[0];
+    double radial = 0;
+    for (const Vec3& p : s.local) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      radial += std::hypot(p.x(), p.z());
+    }
+    std::printf(
+        "figure5 %-8s %d wisps x %d strands, %d frames: %.1f ms/frame (2 threads), "
+        "bounding volume %.4f m^3, mean radial %.3f m, bonds %zu\n",
+        Figure5VariantName(v), m.nwisp, m.nstrand, frames, ms / frames, (hi - lo).prod(),
+        radial / m.NodeCount(), s.bonds.size());
+    const std::string path = out + "/" + Figure5VariantName(v) + "_nodes.csv";
+    FILE* f = std::fopen(path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "hairsim_figure5: cannot write %s\n", path.c_str());
+      return 1;
+    }
+    std::fprintf(f, "wisp,node,gx,gy,gz,lx,ly,lz,radius,wetness,fixative\n");
+    for (int w = 0; w < m.nwisp; ++w)
+      for (int i = 0; i < m.nnode; ++i) {
+        const int n = m.Node(w, i);
+        std::fprintf(f, "%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f\n", w, i, s.x[n].x(),
+                     s.x[n].y(), s.x[n].z(), s.local[n].x(), s.local[n].y(), s.local[n].z(),
+                     s.radius[n], s.wetness[n], s.fixative[n]);
+      }
+    std::fclose(f);
+    std::printf("  wrote %s\n", path.c_str());
+  }
+  return 0;
+}

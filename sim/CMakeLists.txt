@@ -1,0 +1,21 @@
+# hairsim_sim: the physics core. No gRPC and no GL.
+add_library(hairsim_sim
+  src/body.cc
+  src/body_collision.cc
+  src/environment.cc
+  src/forces.cc
+  src/geometry.cc
+  src/groom.cc
+  src/hair_collision.cc
+  src/model.cc
+  src/region.cc
+  src/scenes.cc
+  src/skeleton.cc
+  src/state.cc
+  src/step.cc
+  src/substances.cc
+  src/thread_pool.cc
+)
+add_library(hairsim::sim ALIAS hairsim_sim)
+target_include_directories(hairsim_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hairsim_sim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE hairsim_warnings)

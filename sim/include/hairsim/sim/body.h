@@ -1,0 +1,49 @@
+// The body hair rests on: head (sphere or ellipsoid, posable), neck and
+// shoulders (capsules, fixed to the world).
+#pragma once
+
+#include "hairsim/sim/math.h"
+
+namespace hairsim {
+
+struct Capsule {
+  Vec3 a = Vec3::Zero();  // end points, m
+  Vec3 b = Vec3::Zero();
+  double radius = 0.0;  // m
+};
+
+struct BodyDef {
+  Vec3 head_center = Vec3(0.0, 0.0, 0.0);     // in the head frame (pose applied), m
+  Vec3 head_radii = Vec3(0.085, 0.1, 0.095);  // ellipsoid semi-axes x, y, z, m
+  Capsule neck{Vec3(0.0, -0.07, -0.015), Vec3(0.0, -0.19, -0.02), 0.052};
+  Capsule shoulders{Vec3(-0.17, -0.245, -0.03), Vec3(0.17, -0.245, -0.03), 0.065};
+};
+
+inline BodyDef DefaultBodyDef() {
+  return BodyDef{};
+}
+
+// Rigid pose of the head: world = rotation * head + position.
+struct HeadPose {
+  Vec3 position = Vec3::Zero();
+  Quat rotation = Quat::Identity();
+  Vec3 Apply(const Vec3& p) const { return rotation * p + position; }
+};
+
+// Contact of a point-sphere with the body: penetration depth (> 0 inside) and
+// outward unit normal.
+struct BodyContact {
+  double depth = 0.0;
+  Vec3 normal = Vec3::UnitY();
+};
+
+// Signed distance (approximate for an ellipsoid) of point p to the posed
+// head surface, and the outward normal. Exact for a sphere.
+double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal);
+
+// Deepest penetration of the capsule [a,b] of radius r into the body; also
+// returns, in *s, the parameter along [a,b] of the deepest point.
+BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
+                               const Vec3& b, double r, double* s);
+
+}  // namespace hairsim

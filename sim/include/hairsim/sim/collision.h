@@ -1,0 +1,63 @@
+// Collisions of the local skeleton's capsules with the body and with each
+// other (MODEL.md 4), and the broad phase they share with bond formation.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "hairsim/sim/math.h"
+
+namespace hairsim {
+
+struct HairModel;
+struct HairState;
+class ThreadPool;
+
+// A pair of local-skeleton sections (segments) of different wisps whose
+// capsules come within reach. Sections are named by their far node index
+// (segment i joins nodes i-1 and i of the same wisp).
+struct SectionPair {
+  int a = 0, b = 0;     // node index of the far end of each section
+  double s = 0, t = 0;  // closest-point parameters along each section
+  double distance = 0;  // between the closest points of the two axes, m
+};
+
+// Broad phase: a uniform grid of section bounding boxes. Finds every pair of
+// sections of different wisps with axis distance < reach * (r_a + r_b), in
+// a deterministic order (independent of thread count).
+struct SectionGrid {
+  struct Entry {
+    uint64_t cell;
+    int section;  // node index of the section's far end
+  };
+  std::vector<Entry> entries;
+  std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
+};
+
+void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
+                      SectionGrid* grid, ThreadPool* pool, std::vector<SectionPair>* pairs);
+
+// Hair-hair response (orientation dependent): crossing sections are pushed
+// apart, near-parallel sections mostly lose relative velocity. Moves
+// state->x (the step turns displacements into velocities). Returns the
+// number of contacts.
+int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
+                        HairState* state);
+
+// Body response for wisp w, root to tip: each local capsule that penetrates
+// the body is moved out by moving the global node at its far end, and the
+// local skeleton is recomputed. contact_normal (nnode entries for the wisp)
+// receives the outward normal of each node's contact, or zero. Returns the
+// number of contacts.
+int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal);
+
+// Hair collisions skip pairs of sections that are both within this many
+// segments of their roots: there the scalp holds the hair in place and the
+// wisps overlap at rest.
+inline constexpr int kRootSectionsWithoutHairContact = 2;
+
+// Deepest penetration of any local capsule into the body (for tests and
+// diagnostics), m; <= 0 when all are outside.
+double MaxBodyPenetration(const HairModel& model, const HairState& state);
+
+}  // namespace hairsim

@@ -1,0 +1,28 @@
+// Rendered strands out of the simulation: every strand as a smooth
+// Catmull-Rom curve along its wisp's local skeleton, at its fixed offset
+// inside the current cross-section. Plain arrays, no GL.
+#pragma once
+
+#include <vector>
+
+namespace hairsim {
+
+struct HairModel;
+struct HairState;
+class ThreadPool;
+
+struct StrandGeometry {
+  int strand_count = 0;
+  int verts_per_strand = 0;     // (nnode - 1) * subdivisions + 1
+  std::vector<float> position;  // strand_count * verts_per_strand * 3, m
+  std::vector<float> tangent;   // same layout, unit vectors
+  std::vector<float> radius;    // per vertex, strand radius, m
+  std::vector<float> wetness;   // per vertex, [0, 1]
+  std::vector<float> color;     // per vertex, linear RGB albedo (3 per vertex)
+};
+
+// subdivisions >= 1 curve samples per local segment.
+void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
+                         ThreadPool* pool, StrandGeometry* out);
+
+}  // namespace hairsim

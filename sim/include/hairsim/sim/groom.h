@@ -1,0 +1,50 @@
+// Groom definitions: the seeded description from which a hairstyle's rest
+// shape is generated.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "hairsim/sim/math.h"
+#include "hairsim/sim/status.h"
+
+namespace hairsim {
+
+enum class HairStyle { kStraight, kWavy, kCurly };
+enum class HairLength { kShort, kMedium, kLong };
+
+struct GroomDef {
+  HairStyle style = HairStyle::kStraight;
+  double length = 0.35;  // global skeleton length (hanging length), m
+  int wisp_count = 121;
+  int strands_per_wisp = 20;            // rendered strands per wisp
+  int nodes_per_skeleton = 16;          // nodes of each skeleton, root included
+  double curl_radius = 0.010;           // radius of curls / amplitude of waves, m
+  double curl_period = 0.10;            // length along the global skeleton of one curl / wave, m
+  double wisp_radius = 0.006;           // dry cross-section radius DR, m
+  double length_jitter = 0.08;          // relative random variation of wisp length
+  Vec3 color = Vec3(0.30, 0.20, 0.12);  // linear RGB albedo of the hair
+  double color_jitter = 0.06;           // relative per-strand albedo variation
+  uint64_t seed = 1;
+};
+
+inline GroomDef DefaultGroomDef() {
+  return GroomDef{};
+}
+
+// Hanging length of the named length classes, m.
+double LengthOf(HairLength length);
+
+// Builds a groom of a style and length class with default wisp counts.
+GroomDef MakeGroomDef(HairStyle style, HairLength length, uint64_t seed);
+
+// Named presets; "figure5" is the paper's section-7 figure: long red curly
+// hair, 9,680 strands in 484 wisps of 20, 16 nodes per skeleton.
+// Others: "straight-short", "straight-medium", "straight-long", "wavy-...",
+// "curly-...". Returns NOT_FOUND for an unknown name.
+Status GroomPreset(const std::string& name, uint64_t seed, GroomDef* out);
+
+// Checks every field of a groom definition; the message names the field.
+Status ValidateGroomDef(const GroomDef& def);
+
+}  // namespace hairsim

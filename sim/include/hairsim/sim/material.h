@@ -1,0 +1,67 @@
+// Material parameters of hair and of the substances on it. Every factor the
+// solver uses is a named field here, never a literal in the solver.
+#pragma once
+
+namespace hairsim {
+
+struct MaterialDef {
+  // --- Fibres (MODEL.md section 8) ---
+  double strand_radius = 40e-6;    // radius of one rendered strand, m
+  double strand_density = 1300.0;  // keratin density, kg/m^3
+  // Node mass is heavier near the root, where more strand length is carried
+  // (decision): linear from root_mass_factor at the root to 1 at the tip.
+  double root_mass_factor = 2.0;
+
+  // --- Springs, per strand of the wisp (a wisp of n strands is n times stiffer) ---
+  double bend_stiffness = 2.5e-5;   // k_theta = k_phi at the tip, N m / rad
+  double root_bend_factor = 3.0;    // bending stiffness at the root / at the tip
+  double stretch_stiffness = 0.06;  // k_len of a global segment, N / m
+  double segment_damping = 2.0e-6;  // damping of relative node velocity, N s / m
+  // Air drag per metre of global skeleton, N s / m^2: F = c L (v_air - v).
+  double air_drag = 2.0e-3;
+
+  // --- Water (paper 3.1, 5.1) ---
+  double wet_mass_gain = 0.45;   // m = m_dry (1 + wet_mass_gain f)
+  double wet_klen_factor = 3.0;  // k_len multiplier at f = 1 (longitudinal stiffness)
+  double wet_bend_factor = 1.0;  // bending multiplier at f = 1 (the paper changes k_len only)
+
+  // --- Fixative (paper 5.1, 5.3) ---
+  double fixative_klen_factor = 10.0;  // k_len multiplier at amount 1, strength 1
+  double fixative_bend_factor = 1.0;   // bending multiplier at amount 1, strength 1
+  double fixative_mass_gain = 0.05;    // m += m_dry fixative_mass_gain g
+  double bond_stiffness = 0.05;        // k_bond at amount 1, strength 1, N / m
+  double bond_break_stretch = 0.02;    // a bond breaks above |F| > k_bond * this, m
+  double bond_reach = 1.25;            // sections bond when closer than reach * (r_a + r_b)
+  double bond_min_fixative = 0.05;     // both nodes need at least this much fixative
+  // Water dissolves fixative: per second at full wetness, bonds lose this
+  // fraction of k_bond (exponential) and the fixative amount decays alike.
+  double bond_wash_rate = 0.5;      // 1 / s
+  double fixative_wash_rate = 0.1;  // 1 / s
+
+  // --- Collisions (paper 4.4) ---
+  double body_friction = 0.3;
+  // Stiffness of the one-sided spring that holds a node out of the body
+  // inside the implicit solve, per strand, N / m. It keeps the solve from
+  // driving hair deep into the body that the push-out then has to undo.
+  double body_contact_stiffness = 0.5;
+  double body_contact_margin = 0.004;  // contacts enter the solve this far out, m
+  // Damping of a node touching the body (friction with skin and cloth), per
+  // strand, N s / m: a resting wisp comes to rest instead of chattering.
+  double body_contact_damping = 2e-5;   // fraction of tangential velocity removed on contact
+  double hair_parallel_damping = 0.25;  // relative velocity removed for parallel sections
+  double hair_separation = 0.5;         // fraction of hair-hair overlap resolved per step
+  int body_iterations = 6;              // push-out passes per segment
+
+  // --- Drying (beyond the paper) ---
+  // Wetness lost per second in still air at 20 C and 50% relative humidity.
+  double evaporation_rate = 1.0 / 900.0;  // 1 / s (a full soak dries in 15 min)
+  // Extra wetness lost per second at the centre of a blow dryer's jet, per
+  // 40 C of jet temperature above the air.
+  double dryer_drying_rate = 1.0 / 30.0;  // 1 / s
+};
+
+inline MaterialDef DefaultMaterialDef() {
+  return MaterialDef{};
+}
+
+}  // namespace hairsim

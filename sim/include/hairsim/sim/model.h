@@ -1,0 +1,63 @@
+// HairModel: everything about a hairstyle that does not change while it is
+// simulated (topology, rest shape, masses, materials, body). Built once from
+// definitions; const while stepping.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "hairsim/sim/body.h"
+#include "hairsim/sim/groom.h"
+#include "hairsim/sim/material.h"
+#include "hairsim/sim/math.h"
+#include "hairsim/sim/region.h"
+#include "hairsim/sim/status.h"
+
+namespace hairsim {
+
+struct HairModel {
+  // Definitions the model was built from (a snapshot stores these).
+  GroomDef groom;
+  MaterialDef material;
+  BodyDef body;
+
+  int nwisp = 0;    // number of wisps
+  int nnode = 0;    // nodes per skeleton (root is node 0 of each wisp)
+  int nstrand = 0;  // rendered strands per wisp
+  int NodeCount() const { return nwisp * nnode; }
+  // Node i of wisp w lives at index w * nnode + i in every per-node array.
+  int Node(int w, int i) const { return w * nnode + i; }
+
+  // --- Per wisp (nwisp) ---
+  std::vector<Vec3> root_position;  // root in the head frame, m
+  std::vector<Frame> root_frame;    // rest frame of the first segment, head frame
+  std::vector<ScalpSection> section;
+  std::vector<Vec3> color;  // linear RGB albedo
+
+  // --- Per node (nwisp * nnode); entries for i = 0 (the root) are unused
+  //     where the quantity belongs to a segment ---
+  std::vector<Vec3> rest_position;         // global skeleton at rest, head frame, m
+  std::vector<double> rest_global_length;  // dg0_i of segment i (node i-1 -> i), m
+  std::vector<double> local_length;        // dl_i, fixed forever, m
+  std::vector<double> style_angle;         // psi_i: angle of the local offset around segment i, rad
+  // Rest direction of segment i in the frame of segment i-1 (t, u, v coefficients).
+  std::vector<Vec3> rest_bend_dir;
+  std::vector<double> dry_mass;           // kg
+  std::vector<double> bend_stiffness;     // k_theta = k_phi of segment i, N m / rad (dry)
+  std::vector<double> stretch_stiffness;  // k_len of segment i, N / m (dry)
+  std::vector<double> drag;               // air drag of node i, N s / m
+  std::vector<double> dry_radius;         // DR_i, m
+  double wet_radius = 0.0;                // WR = sqrt(n) r, m
+
+  // --- Per strand (nwisp * nstrand) ---
+  // Offset of each rendered strand inside the cross-section, normalised to the
+  // current radius (|offset| <= 1), so strands move inward as the radius shrinks.
+  std::vector<Eigen::Vector2d> strand_offset;
+  std::vector<Vec3> strand_color;
+};
+
+// Builds a model from definitions. Deterministic in groom.seed.
+Status BuildModel(const GroomDef& groom, const MaterialDef& material, const BodyDef& body,
+                  HairModel* out);
+
+}  // namespace hairsim

@@ -1,0 +1,41 @@
+// Water and fixative on the hair: application to regions, drying, washing
+// out, and the bonds fixative forms (MODEL.md 3 and 5).
+#pragma once
+
+#include "hairsim/sim/region.h"
+#include "hairsim/sim/status.h"
+
+namespace hairsim {
+
+struct HairModel;
+struct HairState;
+struct SectionGrid;
+class ThreadPool;
+
+struct ApplyResult {
+  int nodes_touched = 0;  // nodes with non-zero weight in the region
+  int bonds_formed = 0;
+};
+
+// Adds `amount` in [0, 1] of water, weighted by the region, to every node.
+Status ApplyWater(const HairModel& model, const Region& region, double amount, HairState* state,
+                  ApplyResult* result);
+
+// Adds fixative of product `strength` in [0, 1]; then bonds every pair of
+// touching sections that both carry fixative (k_bond from amount and
+// strength, rest length the current distance).
+Status ApplyFixative(const HairModel& model, const Region& region, double amount, double strength,
+                     HairState* state, SectionGrid* grid, ThreadPool* pool, ApplyResult* result);
+
+// Per-second wetness loss of a node at position p (evaporation set by
+// humidity and temperature, plus the blow dryer's jet).
+double DryingRate(const HairModel& model, const HairState& state, const Vec3& p);
+
+// Advances drying and the washing-out of fixative by dt.
+void UpdateSubstances(const HairModel& model, double dt, HairState* state);
+
+// Weakens bonds in water and removes those stretched past their breaking
+// force. Returns the number removed.
+int UpdateBonds(const HairModel& model, double dt, HairState* state);
+
+}  // namespace hairsim

@@ -1,0 +1,51 @@
+// A small fixed pool of worker threads owned by whoever steps a session (no
+// global pool). ParallelFor splits [0, n) into contiguous chunks; callers
+// write only to per-item outputs, so results do not depend on thread count.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace hairsim {
+
+class ThreadPool {
+ public:
+  // threads <= 1 runs everything on the calling thread.
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+  // Calls fn(begin, end, chunk) for `chunks()` contiguous pieces of [0, n)
+  // (chunk in [0, threads)), and returns when all are done.
+  void ParallelFor(int n, const std::function<void(int, int, int)>& fn);
+
+ private:
+  void WorkerLoop(int index);
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_cv_, done_cv_;
+  const std::function<void(int, int, int)>* job_ = nullptr;
+  int job_n_ = 0;
+  uint64_t generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+};
+
+// Runs fn over [0, n) on `pool` when given, else serially.
+inline void ParallelFor(ThreadPool* pool, int n, const std::function<void(int, int, int)>& fn) {
+  if (pool != nullptr && pool->threads() > 1 && n > 1) {
+    pool->ParallelFor(n, fn);
+  } else if (n > 0) {
+    fn(0, n, 0);
+  }
+}
+
+}  // namespace hairsim

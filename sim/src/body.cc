@@ -1,0 +1,64 @@
+#include "hairsim/sim/body.h"
+
+namespace hairsim {
+
+double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal) {
+  // Work in the head frame; scale the ellipsoid to a unit sphere.
+  const Vec3 q = pose.rotation.conjugate() * (p - pose.position) - body.head_center;
+  const Vec3& r = body.head_radii;
+  const Vec3 qs = q.cwiseQuotient(r);                    // unit-sphere space
+  const Vec3 grad = q.cwiseQuotient(r.cwiseProduct(r));  // gradient direction of |qs|^2
+  const double k0 = qs.norm();
+  const double k1 = grad.norm();
+  Vec3 n_head = k1 > 1e-12 ? Vec3(grad / k1) : Vec3::UnitY();
+  *normal = pose.rotation * n_head;
+  if (r.x() == r.y() && r.y() == r.z()) return q.norm() - r.x();  // sphere: exact
+  // Ellipsoid: first-order distance (|qs| - 1) / |grad |qs||, exact on the
+  // surface and a close bound near it, where collisions happen.
+  if (k1 < 1e-12) return -r.minCoeff();
+  return k0 * (k0 - 1.0) / k1;
+}
+
+// Penetration of sphere (p, r) into capsule c.
+static BodyContact SphereCapsule(const Capsule& c, const Vec3& p, double r) {
+  const double s = ClosestPointParam(c.a, c.b, p);
+  const Vec3 q = c.a + s * (c.b - c.a);
+  Vec3 d = p - q;
+  const double len = d.norm();
+  BodyContact out;
+  out.normal = len > 1e-12 ? Vec3(d / len) : Vec3::UnitY();
+  out.depth = c.radius + r - len;
+  return out;
+}
+
+BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
+                               const Vec3& b, double r, double* s_out) {
+  BodyContact best;
+  best.depth = -1e30;
+  double best_s = 0.0;
+  auto consider = [&](const BodyContact& c, double s) {
+    if (c.depth > best.depth) {
+      best = c;
+      best_s = s;
+    }
+  };
+  // Head: sample the segment at its ends and at the point nearest the head
+  // centre (the deepest point for a sphere; close for an ellipsoid).
+  const Vec3 center = pose.Apply(body.head_center);
+  const double sc = ClosestPointParam(a, b, center);
+  for (double s : {0.0, sc, 1.0}) {
+    BodyContact c;
+    c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
+    consider(c, s);
+  }
+  // Capsules: closest points between the two segments.
+  for (const Capsule* cap : {&body.neck, &body.shoulders}) {
+    double s, t;
+    ClosestSegmentParams(a, b, cap->a, cap->b, &s, &t);
+    consider(SphereCapsule(*cap, a + s * (b - a), r), s);
+  }
+  *s_out = best_s;
+  return best;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,83 @@
+// Body collisions: capsules of the local skeleton against head, neck and
+// shoulders; the global skeleton is moved so the capsule is outside
+// (MODEL.md 4). A global skeleton touching the body while its capsules do
+// not is left alone.
+#include "hairsim/sim/collision.h"
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/skeleton.h"
+#include "hairsim/sim/state.h"
+
+namespace hairsim {
+
+int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {
+  const MaterialDef& mat = model.material;
+  const int base = model.Node(w, 0);
+  Vec3* x = &state->x[base];
+  Vec3* local = &state->local[base];
+  Frame* frame = &state->frame[base];
+  int contacts = 0;
+  // Frame and local node j from the (possibly moved) global nodes.
+  auto place = [&](int j) {
+    const int n = base + j;
+    const Vec3 seg = x[j] - x[j - 1];
+    const double len = seg.norm();
+    frame[j] = TransportFrame(frame[j - 1], len > 1e-12 ? Vec3(seg / len) : frame[j - 1].t);
+    const double d = LocalOffset(model.local_length[n], len);
+    const double psi = model.style_angle[n];
+    local[j] = local[j - 1] + seg + d * (std::cos(psi) * frame[j].u + std::sin(psi) * frame[j].v);
+  };
+  // Moves x[j] by `delta` keeping the length of segment j: pushes turn
+  // segments rather than stretch them (a stretched segment straightens its
+  // curl, which would move the capsule again).
+  auto move = [&](int j, const Vec3& delta) {
+    const double len = (x[j] - x[j - 1]).norm();
+    const Vec3 d = x[j] + delta - x[j - 1];
+    const double dn = d.norm();
+    if (dn > 1e-12) x[j] = x[j - 1] + d * (len / dn);
+  };
+  for (int i = 1; i < model.nnode; ++i) contact_normal[i] = Vec3::Zero();
+  // Sweeps from root to tip until no capsule moved: pushing node i-1 out
+  // for capsule i can push capsule i-1 back in, which the next sweep undoes.
+  for (int sweep = 0, moved = 1; sweep < 3 && moved > 0; ++sweep) {
+    moved = 0;
+    for (int i = 1; i < model.nnode; ++i) {
+      const double r = state->radius[base + i];
+      for (int it = 0; it <= mat.body_iterations; ++it) {
+        if (i > 1) place(i - 1);
+        place(i);
+        if (it == mat.body_iterations) break;
+        double s;
+        const BodyContact c =
+            CapsuleBodyContact(model.body, state->head_pose, local[i - 1], local[i], r, &s);
+        if (c.depth <= 0.0) break;
+        // Move the two global nodes in proportion to their weights at the
+        // deepest point, so that point moves out by the depth (the root is
+        // kinematic, so on the first segment only node 1 moves).
+        const double wa = i > 1 ? 1.0 - s : 0.0, wb = i > 1 ? s : std::max(s, 0.1);
+        const double k = c.depth / (wa * wa + wb * wb);
+        if (i > 1) move(i - 1, c.normal * (k * wa));
+        move(i, c.normal * (k * wb));
+        if (i > 1 && wa > 0.0) contact_normal[i - 1] = c.normal;
+        contact_normal[i] = c.normal;
+        ++moved;
+      }
+    }
+  }
+  for (int i = 1; i < model.nnode; ++i) contacts += contact_normal[i].squaredNorm() > 0.0;
+  return contacts;
+}
+
+double MaxBodyPenetration(const HairModel& model, const HairState& state) {
+  double worst = -1e30;
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      double s;
+      const BodyContact c = CapsuleBodyContact(model.body, state.head_pose, state.local[n - 1],
+                                               state.local[n], state.radius[n], &s);
+      worst = std::max(worst, c.depth);
+    }
+  return worst;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,100 @@
+#include "hairsim/sim/environment.h"
+
+#include "hairsim/sim/rng.h"
+
+namespace hairsim {
+
+static bool Finite(double x) {
+  return std::isfinite(x);
+}
+
+Status ValidateEnvironment(const Environment& e) {
+  if (!e.gravity.allFinite() || e.gravity.norm() > 100.0)
+    return InvalidArgument("environment.gravity: must be finite, |g| <= 100 m/s^2");
+  const WindDef& w = e.wind;
+  if (!w.direction.allFinite() || w.direction.norm() < 1e-9)
+    return InvalidArgument("environment.wind.direction: must be a finite non-zero vector");
+  if (!Finite(w.speed) || w.speed < 0.0 || w.speed > 60.0)
+    return InvalidArgument("environment.wind.speed: must be in [0, 60] m/s");
+  if (!Finite(w.gust_amplitude) || w.gust_amplitude < 0.0 || w.gust_amplitude > 2.0)
+    return InvalidArgument("environment.wind.gust_amplitude: must be in [0, 2]");
+  if (!Finite(w.gust_frequency) || w.gust_frequency < 0.0 || w.gust_frequency > 20.0)
+    return InvalidArgument("environment.wind.gust_frequency: must be in [0, 20] Hz");
+  if (!Finite(w.turbulence) || w.turbulence < 0.0 || w.turbulence > 30.0)
+    return InvalidArgument("environment.wind.turbulence: must be in [0, 30] m/s");
+  if (!Finite(w.turbulence_scale) || w.turbulence_scale < 0.01 || w.turbulence_scale > 10.0)
+    return InvalidArgument("environment.wind.turbulence_scale: must be in [0.01, 10] m");
+  if (!Finite(e.humidity) || e.humidity < 0.0 || e.humidity > 1.0)
+    return InvalidArgument("environment.humidity: must be in [0, 1]");
+  if (!Finite(e.temperature) || e.temperature < -30.0 || e.temperature > 60.0)
+    return InvalidArgument("environment.temperature: must be in [-30, 60] C");
+  const DryerDef& d = e.dryer;
+  if (!d.origin.allFinite()) return InvalidArgument("environment.dryer.origin: must be finite");
+  if (!d.direction.allFinite() || d.direction.norm() < 1e-9)
+    return InvalidArgument("environment.dryer.direction: must be a finite non-zero vector");
+  if (!Finite(d.half_angle) || d.half_angle <= 0.0 || d.half_angle > 1.5)
+    return InvalidArgument("environment.dryer.half_angle: must be in (0, 1.5] rad");
+  if (!Finite(d.range) || d.range <= 0.0 || d.range > 5.0)
+    return InvalidArgument("environment.dryer.range: must be in (0, 5] m");
+  if (!Finite(d.speed) || d.speed < 0.0 || d.speed > 40.0)
+    return InvalidArgument("environment.dryer.speed: must be in [0, 40] m/s");
+  if (!Finite(d.temperature) || d.temperature < -30.0 || d.temperature > 150.0)
+    return InvalidArgument("environment.dryer.temperature: must be in [-30, 150] C");
+  return Status::Ok();
+}
+
+// Gust signal in [-1, 1]: three seeded sines at incommensurate frequencies.
+static double Gust(const WindDef& w, double t) {
+  Rng rng(MixSeed(w.seed, 1));
+  static constexpr double kAmp[3] = {0.5, 0.3, 0.2};
+  static constexpr double kFreq[3] = {1.0, 1.73, 2.91};
+  double g = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double phase = rng.Uniform(0.0, 2.0 * kPi);
+    g += kAmp[k] * std::sin(2.0 * kPi * w.gust_frequency * kFreq[k] * t + phase);
+  }
+  return g;
+}
+
+// Swirl: three seeded transverse plane waves a_k sin(k_k . p - w_k t + phi_k)
+// with a_k perpendicular to k_k, so the field is divergence free.
+static Vec3 Swirl(const WindDef& w, const Vec3& p, double t) {
+  Rng rng(MixSeed(w.seed, 2));
+  const double kmag = 2.0 * kPi / w.turbulence_scale;
+  Vec3 out = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) {
+    const double z = rng.Uniform(-1.0, 1.0), az = rng.Uniform(0.0, 2.0 * kPi);
+    const double rxy = std::sqrt(1.0 - z * z);
+    const Vec3 kdir(rxy * std::cos(az), z, rxy * std::sin(az));
+    const Vec3 a = MakeFrame(kdir, Vec3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), 1.0)).u;
+    const double omega = 2.0 * kPi * rng.Uniform(0.3, 1.2);
+    const double phase = rng.Uniform(0.0, 2.0 * kPi);
+    out += a * std::sin(kmag * kdir.dot(p) - omega * t + phase);
+  }
+  return out * (1.0 / std::sqrt(3.0));
+}
+
+double DryerWeight(const DryerDef& d, const Vec3& p) {
+  if (!d.on) return 0.0;
+  const Vec3 axis = d.direction.normalized();
+  const Vec3 rel = p - d.origin;
+  const double along = rel.dot(axis);
+  if (along <= 0.0 || along >= d.range) return 0.0;
+  const double angle = std::atan2((rel - along * axis).norm(), along);
+  if (angle >= d.half_angle) return 0.0;
+  const double a = 1.0 - angle / d.half_angle;  // 1 on the axis
+  const double r = 1.0 - along / d.range;       // 1 at the nozzle
+  return a * r;
+}
+
+Vec3 AirVelocity(const Environment& e, const Vec3& p, double t) {
+  const WindDef& w = e.wind;
+  Vec3 v = Vec3::Zero();
+  if (w.speed > 0.0)
+    v += w.direction.normalized() * (w.speed * (1.0 + w.gust_amplitude * Gust(w, t)));
+  if (w.turbulence > 0.0) v += w.turbulence * Swirl(w, p, t);
+  if (e.dryer.on) v += e.dryer.direction.normalized() * (e.dryer.speed * DryerWeight(e.dryer, p));
+  return v;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,82 @@
+#include "hairsim/sim/geometry.h"
+
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/thread_pool.h"
+
+namespace hairsim {
+namespace {
+
+// Uniform Catmull-Rom between p1 and p2 at t in [0, 1]; also the derivative.
+inline void CatmullRom(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double t,
+                       Vec3* pos, Vec3* deriv) {
+  const double t2 = t * t, t3 = t2 * t;
+  *pos = 0.5 * ((2.0 * p1) + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
+                (3.0 * (p1 - p2) + p3 - p0) * t3);
+  *deriv = 0.5 * ((p2 - p0) + 2.0 * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t +
+                  3.0 * (3.0 * (p1 - p2) + p3 - p0) * t2);
+}
+
+}  // namespace
+
+void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
+                         ThreadPool* pool, StrandGeometry* out) {
+  subdivisions = std::max(1, subdivisions);
+  const int nn = model.nnode;
+  const int vps = (nn - 1) * subdivisions + 1;
+  out->strand_count = model.nwisp * model.nstrand;
+  out->verts_per_strand = vps;
+  const size_t nv = static_cast<size_t>(out->strand_count) * vps;
+  out->position.resize(nv * 3);
+  out->tangent.resize(nv * 3);
+  out->radius.resize(nv);
+  out->wetness.resize(nv);
+  out->color.resize(nv * 3);
+  const float strand_radius = static_cast<float>(model.material.strand_radius);
+
+  ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
+    std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2);
+    for (int w = begin; w < end; ++w) {
+      const int base = model.Node(w, 0);
+      const Vec3* L = &state.local[base];
+      // Cross-section frames along the local skeleton: tangent from the
+      // neighbouring nodes, normal transported from the root frame.
+      Frame f = state.frame[base];
+      for (int i = 0; i < nn; ++i) {
+        Vec3 t = (L[std::min(i + 1, nn - 1)] - L[std::max(i - 1, 0)]);
+        t = t.squaredNorm() > 1e-18 ? Vec3(t.normalized()) : f.t;
+        f = TransportFrame(f, t);
+        normal[i] = f.u;
+        binormal[i] = f.v;
+      }
+      for (int k = 0; k < model.nstrand; ++k) {
+        const size_t sk = static_cast<size_t>(w) * model.nstrand + k;
+        const Eigen::Vector2d o = model.strand_offset[sk];
+        for (int i = 0; i < nn; ++i)
+          ctrl[i + 1] = L[i] + state.radius[base + i] * (o.x() * normal[i] + o.y() * binormal[i]);
+        ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
+        ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];
+        const Vec3& c = model.strand_color[sk];
+        size_t vi = sk * vps;
+        for (int i = 0; i < nn - 1; ++i)
+          for (int j = 0; j < subdivisions || (i == nn - 2 && j == subdivisions); ++j, ++vi) {
+            const double t = static_cast<double>(j) / subdivisions;
+            Vec3 p, d;
+            CatmullRom(ctrl[i], ctrl[i + 1], ctrl[i + 2], ctrl[i + 3], t, &p, &d);
+            const double dn = d.norm();
+            const Vec3 tan = dn > 1e-12 ? Vec3(d / dn) : normal[i].cross(binormal[i]);
+            for (int a = 0; a < 3; ++a) {
+              out->position[vi * 3 + a] = static_cast<float>(p[a]);
+              out->tangent[vi * 3 + a] = static_cast<float>(tan[a]);
+              out->color[vi * 3 + a] = static_cast<float>(c[a]);
+            }
+            out->radius[vi] = strand_radius;
+            out->wetness[vi] =
+                static_cast<float>(Lerp(state.wetness[base + i], state.wetness[base + i + 1], t));
+          }
+      }
+    }
+  });
+}
+
+}  // namespace hairsim

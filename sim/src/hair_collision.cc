@@ -1,0 +1,165 @@
+// Hair-hair collisions: a uniform grid over local-skeleton sections, then an
+// orientation-dependent response (MODEL.md 4).
+#include <algorithm>
+
+#include "hairsim/sim/collision.h"
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/thread_pool.h"
+
+namespace hairsim {
+namespace {
+
+constexpr int64_t kCellBias = 1 << 20;
+
+uint64_t CellKey(int64_t ix, int64_t iy, int64_t iz) {
+  return (static_cast<uint64_t>(ix + kCellBias) << 42) |
+         (static_cast<uint64_t>(iy + kCellBias) << 21) | static_cast<uint64_t>(iz + kCellBias);
+}
+
+struct SectionBox {
+  Eigen::Vector3i lo, hi;  // cell index range
+};
+
+}  // namespace
+
+void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
+                      SectionGrid* grid, ThreadPool* pool, std::vector<SectionPair>* pairs) {
+  pairs->clear();
+  const int nn = model.NodeCount();
+  // Cell size: the largest section's inflated extent, so a section spans at
+  // most two cells per axis.
+  double cell = 1e-3;
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      const double r = reach * std::max(state.radius[n], state.radius[n - 1]);
+      cell = std::max(cell, (state.local[n] - state.local[n - 1]).cwiseAbs().maxCoeff() + 2 * r);
+    }
+  if (!std::isfinite(cell)) return;
+  const double inv = 1.0 / cell;
+  std::vector<SectionBox> boxes(nn);
+  grid->entries.clear();
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      const double r = reach * std::max(state.radius[n], state.radius[n - 1]);
+      const Vec3 lo = state.local[n].cwiseMin(state.local[n - 1]).array() - r;
+      const Vec3 hi = state.local[n].cwiseMax(state.local[n - 1]).array() + r;
+      SectionBox& b = boxes[n];
+      for (int k = 0; k < 3; ++k) {
+        b.lo[k] = static_cast<int>(std::floor(lo[k] * inv));
+        b.hi[k] = static_cast<int>(std::floor(hi[k] * inv));
+      }
+      for (int x = b.lo.x(); x <= b.hi.x(); ++x)
+        for (int y = b.lo.y(); y <= b.hi.y(); ++y)
+          for (int z = b.lo.z(); z <= b.hi.z(); ++z) grid->entries.push_back({CellKey(x, y, z), n});
+    }
+  std::sort(grid->entries.begin(), grid->entries.end(), [](const auto& a, const auto& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.section < b.section;
+  });
+  // Runs of entries sharing a cell.
+  std::vector<int> run_start;
+  for (int k = 0; k < static_cast<int>(grid->entries.size()); ++k)
+    if (k == 0 || grid->entries[k].cell != grid->entries[k - 1].cell) run_start.push_back(k);
+  run_start.push_back(static_cast<int>(grid->entries.size()));
+  const int nruns = static_cast<int>(run_start.size()) - 1;
+  const int chunks = pool != nullptr ? pool->threads() : 1;
+  grid->per_chunk.resize(chunks);
+  for (auto& c : grid->per_chunk) c.clear();
+
+  const int nnode = model.nnode;
+  ParallelFor(pool, nruns, [&](int begin, int end, int chunk) {
+    std::vector<SectionPair>& out = grid->per_chunk[chunk];
+    for (int run = begin; run < end; ++run) {
+      const int k0 = run_start[run], k1 = run_start[run + 1];
+      const uint64_t key = grid->entries[k0].cell;
+      for (int p = k0; p < k1; ++p) {
+        const int a = grid->entries[p].section;
+        for (int q = p + 1; q < k1; ++q) {
+          const int b = grid->entries[q].section;
+          if (a / nnode == b / nnode) continue;  // same wisp
+          if (a % nnode <= kRootSectionsWithoutHairContact &&
+              b % nnode <= kRootSectionsWithoutHairContact)
+            continue;
+          // Report the pair only in the first cell both boxes share.
+          const Eigen::Vector3i first = boxes[a].lo.cwiseMax(boxes[b].lo);
+          if (CellKey(first.x(), first.y(), first.z()) != key) continue;
+          if ((boxes[a].lo.array() > boxes[b].hi.array()).any() ||
+              (boxes[b].lo.array() > boxes[a].hi.array()).any())
+            continue;
+          SectionPair sp;
+          sp.a = a;
+          sp.b = b;
+          ClosestSegmentParams(state.local[a - 1], state.local[a], state.local[b - 1],
+                               state.local[b], &sp.s, &sp.t);
+          const Vec3 pa = state.local[a - 1] + sp.s * (state.local[a] - state.local[a - 1]);
+          const Vec3 pb = state.local[b - 1] + sp.t * (state.local[b] - state.local[b - 1]);
+          sp.distance = (pa - pb).norm();
+          const double ra = 0.5 * (state.radius[a] + state.radius[a - 1]);
+          const double rb = 0.5 * (state.radius[b] + state.radius[b - 1]);
+          if (sp.distance < reach * (ra + rb)) out.push_back(sp);
+        }
+      }
+    }
+  });
+  for (const auto& c : grid->per_chunk) pairs->insert(pairs->end(), c.begin(), c.end());
+}
+
+int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
+                        HairState* state) {
+  const MaterialDef& mat = model.material;
+  const int nn = model.NodeCount();
+  std::vector<Vec3> dx(nn, Vec3::Zero());
+  std::vector<int> count(nn, 0);
+  int contacts = 0;
+  const auto& L = state->local;
+  const auto& V = state->v;
+  for (const SectionPair& sp : pairs) {
+    const int a = sp.a, b = sp.b;
+    const double ra = 0.5 * (state->radius[a] + state->radius[a - 1]);
+    const double rb = 0.5 * (state->radius[b] + state->radius[b - 1]);
+    const double overlap = ra + rb - sp.distance;
+    if (overlap <= 0.0) continue;
+    ++contacts;
+    const Vec3 pa = L[a - 1] + sp.s * (L[a] - L[a - 1]);
+    const Vec3 pb = L[b - 1] + sp.t * (L[b] - L[b - 1]);
+    const Vec3 ta = (L[a] - L[a - 1]).normalized(), tb = (L[b] - L[b - 1]).normalized();
+    Vec3 n = pa - pb;
+    if (sp.distance > 1e-9) {
+      n /= sp.distance;
+    } else {
+      n = ta.cross(tb);
+      n = n.squaredNorm() > 1e-12 ? Vec3(n.normalized()) : ta.unitOrthogonal();
+    }
+    const double c = std::min(1.0, std::abs(ta.dot(tb)));  // 1: parallel, 0: crossing
+    const double crossing = std::sqrt(1.0 - c * c);
+    // Crossing sections separate; parallel ones mostly slide together.
+    const double push = 0.5 * mat.hair_separation * overlap * (0.25 + 0.75 * crossing);
+    const Vec3 va = V[a - 1] + sp.s * (V[a] - V[a - 1]);
+    const Vec3 vb = V[b - 1] + sp.t * (V[b] - V[b - 1]);
+    const Vec3 vrel = va - vb;
+    const double vn = vrel.dot(n);
+    Vec3 dva = -mat.hair_parallel_damping * c * 0.5 * (vrel - vn * n);
+    if (vn < 0.0) dva -= 0.5 * vn * n;  // stop approaching
+    // Velocity changes enter as displacements over the step.
+    dva *= dt;
+    auto add = [&](int node, double weight, const Vec3& d) {
+      if (node % model.nnode == 0 || weight <= 0.0) return;  // roots are kinematic
+      dx[node] += weight * d;
+      ++count[node];
+    };
+    const Vec3 da = push * n + dva;
+    add(a - 1, 1.0 - sp.s, da);
+    add(a, sp.s, da);
+    add(b - 1, 1.0 - sp.t, -da);
+    add(b, sp.t, -da);
+  }
+  // Average the corrections of nodes in several contacts (Jacobi style), so
+  // dense hair does not overshoot.
+  for (int n = 0; n < nn; ++n)
+    if (count[n] > 0) state->x[n] += dx[n] / count[n];
+  return contacts;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,249 @@
+// Groom generation: roots on the scalp, a combed rest path for each global
+// skeleton, curls or waves as local offsets, masses and stiffnesses.
+#include "hairsim/sim/model.h"
+
+#include <algorithm>
+
+#include "hairsim/sim/rng.h"
+#include "hairsim/sim/skeleton.h"
+
+namespace hairsim {
+namespace {
+
+// Normalised head-frame position of a root (ellipsoid mapped to unit sphere).
+Vec3 HeadUnit(const BodyDef& body, const Vec3& p) {
+  return (p - body.head_center).cwiseQuotient(body.head_radii);
+}
+
+// Scalp region (decision): above the ears all round, above the forehead in
+// front, and not over the ears.
+bool OnScalp(const Vec3& q) {
+  if (q.y() < -0.3) return false;                                             // below the hairline
+  if (q.z() > 0.2 && q.y() < 0.5) return false;                               // face and forehead
+  if (std::abs(q.x()) > 0.75 && q.y() < 0.15 && q.z() > -0.35) return false;  // ears
+  return true;
+}
+
+ScalpSection Classify(const Vec3& q) {
+  if (q.z() > 0.45) return ScalpSection::kFringe;
+  if (q.y() > 0.75) return ScalpSection::kCrown;
+  if (q.y() < 0.05 && q.z() < 0.0) return ScalpSection::kNape;
+  if (q.x() > 0.4) return ScalpSection::kLeft;  // the person's left is +x (facing +z)
+  if (q.x() < -0.4) return ScalpSection::kRight;
+  return ScalpSection::kBack;
+}
+
+// Fibonacci-sphere points on the unit sphere, filtered to the scalp: a total
+// is searched so that exactly `count` fall on the scalp, evenly spread.
+std::vector<Vec3> ScalpPoints(int count) {
+  auto points = [](int total) {
+    std::vector<Vec3> out;
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int k = 0; k < total; ++k) {
+      const double y = 1.0 - 2.0 * (k + 0.5) / total;
+      const double r = std::sqrt(std::max(0.0, 1.0 - y * y));
+      const Vec3 q(r * std::cos(golden * k), y, r * std::sin(golden * k));
+      if (OnScalp(q)) out.push_back(q);
+    }
+    return out;
+  };
+  int total = count;
+  while (static_cast<int>(points(total).size()) < count) total = total * 5 / 4 + 1;
+  // Shrink back to the smallest total with enough points.
+  int lo = total * 4 / 5, hi = total;
+  while (lo + 1 < hi) {
+    const int mid = (lo + hi) / 2;
+    (static_cast<int>(points(mid).size()) >= count ? hi : lo) = mid;
+  }
+  std::vector<Vec3> out = points(hi);
+  out.resize(count);
+  return out;
+}
+
+// Pushes p out of the body so that a sphere of radius `clearance` fits.
+Vec3 ClearOfBody(const BodyDef& body, const Vec3& p, double clearance) {
+  Vec3 q = p;
+  for (int it = 0; it < 4; ++it) {
+    double s;
+    const BodyContact c = CapsuleBodyContact(body, HeadPose{}, q, q, clearance, &s);
+    if (c.depth <= 0.0) break;
+    q += c.normal * c.depth;
+  }
+  return q;
+}
+
+// Rest path of a global skeleton (decision: a simple comb). On the head the
+// hair follows the scalp downward, swept back and away from the face; below
+// the ears it falls with a slight outward flare. Returns nnode points.
+std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& normal, double seg,
+                           int nnode, double clearance, Rng& rng) {
+  std::vector<Vec3> p(nnode);
+  p[0] = root;
+  const Vec3 q = HeadUnit(body, root);
+  Vec3 sweep(q.x(), 0.0, q.z() > 0.0 ? -0.6 : q.z());
+  if (q.z() > 0.2) sweep.x() += (q.x() >= 0.0 ? 1.0 : -1.0) * 1.2;  // part the fringe sideways
+  Vec3 dir = (normal + Vec3(0.0, -0.3, 0.0) + 0.3 * sweep).normalized();
+  const double ear_y = body.head_center.y() - 0.35 * body.head_radii.y();
+  const double jitter = 0.15;
+  // Layering (decision): hair lies on the hair rooted below it, so a wisp
+  // stands off the scalp by a fraction of the length it has travelled over
+  // it; wisps rooted near the hairline stay close to the skin.
+  const double layer_gain = 0.12;
+  double travelled = 0.0;
+  for (int i = 1; i < nnode; ++i) {
+    const Vec3& prev = p[i - 1];
+    Vec3 outward = prev - body.head_center;
+    outward.y() = 0.0;
+    outward = outward.squaredNorm() > 1e-12 ? Vec3(outward.normalized()) : Vec3(0.0, 0.0, -1.0);
+    Vec3 desired;
+    if (prev.y() > ear_y) {
+      // Follow the scalp: gravity projected onto the head's tangent plane.
+      Vec3 n;
+      HeadSignedDistance(body, HeadPose{}, prev, &n);
+      const Vec3 g = Vec3(0.0, -1.0, 0.0) + 0.4 * sweep;
+      desired = g - n * std::min(0.0, n.dot(g));
+    } else {
+      desired = Vec3(0.0, -1.0, 0.0) + 0.2 * outward;
+    }
+    desired += jitter * Vec3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    dir = (dir + 0.7 * desired.normalized()).normalized();
+    if (prev.y() > ear_y) travelled += seg;
+    const double lift = clearance + layer_gain * travelled;
+    p[i] = ClearOfBody(body, prev + seg * dir, lift);
+    // Keep the segment length after clearing: re-project onto the sphere of radius seg.
+    p[i] = prev + (p[i] - prev).normalized() * seg;
+    p[i] = ClearOfBody(body, p[i], lift);
+    dir = (p[i] - prev).normalized();
+  }
+  return p;
+}
+
+}  // namespace
+
+Status BuildModel(const GroomDef& groom, const MaterialDef& material, const BodyDef& body,
+                  HairModel* out) {
+  if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
+  HairModel m;
+  m.groom = groom;
+  m.material = material;
+  m.body = body;
+  m.nwisp = groom.wisp_count;
+  m.nnode = groom.nodes_per_skeleton;
+  m.nstrand = groom.strands_per_wisp;
+  const int nn = m.NodeCount();
+  m.root_position.resize(m.nwisp);
+  m.root_frame.resize(m.nwisp);
+  m.section.resize(m.nwisp);
+  m.color.resize(m.nwisp);
+  m.rest_position.resize(nn);
+  m.rest_global_length.assign(nn, 0.0);
+  m.local_length.assign(nn, 0.0);
+  m.style_angle.assign(nn, 0.0);
+  m.rest_bend_dir.assign(nn, Vec3::UnitX());
+  m.dry_mass.assign(nn, 0.0);
+  m.bend_stiffness.assign(nn, 0.0);
+  m.stretch_stiffness.assign(nn, 0.0);
+  m.drag.assign(nn, 0.0);
+  m.dry_radius.assign(nn, groom.wisp_radius);
+  m.wet_radius = std::sqrt(static_cast<double>(m.nstrand)) * material.strand_radius;
+  m.strand_offset.resize(static_cast<size_t>(m.nwisp) * m.nstrand);
+  m.strand_color.resize(static_cast<size_t>(m.nwisp) * m.nstrand);
+
+  const std::vector<Vec3> scalp = ScalpPoints(m.nwisp);
+  const double clearance = groom.wisp_radius + 0.001;
+  const double strand_linear_density =
+      material.strand_density * kPi * material.strand_radius * material.strand_radius;  // kg/m
+  std::vector<Frame> frames(m.nnode);
+
+  for (int w = 0; w < m.nwisp; ++w) {
+    Rng rng(MixSeed(groom.seed, static_cast<uint64_t>(w)));
+    // Root: on the ellipsoid surface, lifted by the dry radius so that the
+    // root's capsule starts outside the head.
+    const Vec3 q = scalp[w];
+    const Vec3 surface = body.head_center + q.cwiseProduct(body.head_radii);
+    Vec3 normal;
+    HeadSignedDistance(body, HeadPose{}, surface, &normal);
+    const Vec3 root = surface + normal * clearance;
+    m.root_position[w] = root;
+    m.section[w] = Classify(q);
+
+    const double length = groom.length * (1.0 + groom.length_jitter * rng.Uniform(-1.0, 1.0));
+    const double seg = length / (m.nnode - 1);
+    const std::vector<Vec3> path = CombPath(body, root, normal, seg, m.nnode, clearance, rng);
+    const int base = m.Node(w, 0);
+    for (int i = 0; i < m.nnode; ++i) m.rest_position[base + i] = path[i];
+
+    // Rest frames: the root frame's tangent is the first segment's direction.
+    const Vec3 t1 = (path[1] - path[0]).normalized();
+    m.root_frame[w] = MakeFrame(t1, normal);
+    ComputeWispFrames(m, HeadPose{}, w, m.rest_position.data(), frames.data());
+
+    // Curl or wave as a 2-D offset o(s) in each segment's (u, v) plane; the
+    // local segment is the global one plus the chord o_i - o_(i-1).
+    const double phase = rng.Uniform(0.0, 2.0 * kPi);
+    const double wave_dir = rng.Uniform(0.0, 2.0 * kPi);
+    const double radius = groom.curl_radius * (1.0 + 0.15 * rng.Uniform(-1.0, 1.0));
+    auto offset = [&](int i) -> Eigen::Vector2d {
+      const double s = i * seg;
+      const double ramp = std::min(1.0, s / (1.5 * seg + 1e-12));  // curls start below the root
+      const double a = 2.0 * kPi * s / groom.curl_period + phase;
+      switch (groom.style) {
+        case HairStyle::kStraight:
+          return Eigen::Vector2d::Zero();
+        case HairStyle::kWavy:
+          return radius * ramp * std::sin(a) *
+                 Eigen::Vector2d(std::cos(wave_dir), std::sin(wave_dir));
+        case HairStyle::kCurly:
+          return radius * ramp * Eigen::Vector2d(std::cos(a), std::sin(a));
+      }
+      return Eigen::Vector2d::Zero();
+    };
+    for (int i = 1; i < m.nnode; ++i) {
+      const int n = base + i;
+      const Eigen::Vector2d chord = offset(i) - offset(i - 1);
+      const double dg = (path[i] - path[i - 1]).norm();
+      const double d = chord.norm();
+      m.rest_global_length[n] = dg;
+      m.local_length[n] = std::sqrt(dg * dg + d * d);
+      m.style_angle[n] = d > 0.0 ? std::atan2(chord.y(), chord.x()) : 0.0;
+      const Frame& parent = frames[i - 1];
+      const Vec3 t = frames[i].t;
+      m.rest_bend_dir[n] = Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v));
+    }
+
+    // Masses (heavier near the root) and stiffnesses (stiffer near the root),
+    // both per strand times the strands of the wisp.
+    const double n_strands = m.nstrand;
+    for (int i = 0; i < m.nnode; ++i) {
+      const int n = base + i;
+      const double s = static_cast<double>(i) / (m.nnode - 1);  // 0 root .. 1 tip
+      double carried = 0.0, global = 0.0;
+      if (i > 0) carried += 0.5 * m.local_length[n], global += 0.5 * m.rest_global_length[n];
+      if (i + 1 < m.nnode)
+        carried += 0.5 * m.local_length[n + 1], global += 0.5 * m.rest_global_length[n + 1];
+      m.dry_mass[n] =
+          n_strands * strand_linear_density * carried * Lerp(material.root_mass_factor, 1.0, s);
+      m.drag[n] = material.air_drag * global;
+      if (i > 0) {
+        const double sb = static_cast<double>(i - 1) / std::max(1, m.nnode - 2);
+        m.bend_stiffness[n] =
+            n_strands * material.bend_stiffness * Lerp(material.root_bend_factor, 1.0, sb);
+        m.stretch_stiffness[n] = n_strands * material.stretch_stiffness;
+      }
+    }
+
+    // Rendered strands: seeded offsets uniform in the unit disk, albedo jitter.
+    for (int k = 0; k < m.nstrand; ++k) {
+      const double r = std::sqrt(rng.Uniform()), a = rng.Uniform(0.0, 2.0 * kPi);
+      const size_t sk = static_cast<size_t>(w) * m.nstrand + k;
+      m.strand_offset[sk] = Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+      const double j = 1.0 + groom.color_jitter * rng.Uniform(-1.0, 1.0);
+      m.strand_color[sk] = (groom.color * j).cwiseMin(1.0);
+    }
+    m.color[w] = groom.color;
+  }
+  *out = std::move(m);
+  return Status::Ok();
+}
+
+}  // namespace hairsim

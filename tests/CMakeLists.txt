@@ -1,0 +1,25 @@
+# Each test binary mirrors one concept; CTest labels: unit, gl, service, slow.
+include(GoogleTest)
+
+function(hairsim_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main hairsim_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+hairsim_test(sim_unit_test LABEL unit LIBS hairsim::sim SOURCES
+  forces_test.cc
+  model_test.cc
+  skeleton_test.cc
+  region_test.cc
+  substances_test.cc
+  state_test.cc
+  geometry_test.cc
+)
+hairsim_test(sim_dynamics_test LABEL slow LIBS hairsim::sim SOURCES
+  dynamics_test.cc
+  collision_test.cc
+  figure5_test.cc
+  determinism_test.cc
+)

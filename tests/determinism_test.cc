@@ -1,0 +1,34 @@
+// Same model, inputs and seed give bit-identical state on any thread count.
+#include <gtest/gtest.h>
+
+#include "hairsim/sim/substances.h"
+#include "sim_fixture.h"
+
+namespace hairsim {
+namespace {
+
+uint64_t RunScene(int threads) {
+  const HairModel m = test::MakeModel(test::SmallCurly(60));
+  HairState s = MakeRestState(m);
+  StepWorkspace ws(threads);
+  s.env.wind = test::GustyWind(5.0);
+  EXPECT_TRUE(ApplyWater(m, Region::Section(ScalpSection::kBack), 0.8, &s, nullptr).ok());
+  EXPECT_TRUE(ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 0.7, &s, ws.grid(),
+                            ws.pool(), nullptr)
+                  .ok());
+  test::StepN(m, &s, 40, &ws);
+  return StateHash(s);
+}
+
+// Update only when the physics is meant to change, and say so in the commit.
+constexpr uint64_t kGoldenHash = 0x9c9d3b241bc13a69ull;
+
+TEST(Determinism, GoldenHashForOneAndTwoThreads) {
+  const uint64_t one = RunScene(1), two = RunScene(2), three = RunScene(3);
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one, three);
+  EXPECT_EQ(one, kGoldenHash) << "state hash is 0x" << std::hex << one;
+}
+
+}  // namespace
+}  // namespace hairsim

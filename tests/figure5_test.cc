@@ -1,0 +1,87 @@
+// The paper's figure-5 effects, measured on the figure5 groom: wet hair is
+// flatter and hangs lower; fixative keeps curls under wind and moves hair
+// in bundles.
+#include <gtest/gtest.h>
+
+#include "hairsim/sim/skeleton.h"
+#include "hairsim/sim/substances.h"
+#include "sim_fixture.h"
+
+namespace hairsim {
+namespace {
+
+struct Shape {
+  double bounding_volume = 0;  // of the local skeleton's bounding box, m^3
+  double mean_radial = 0;      // mean distance of local nodes from the head's vertical axis, m
+  double mean_tip_y = 0;       // m
+};
+
+Shape Measure(const HairModel& m, const HairState& s) {
+  Shape out;
+  Vec3 lo = s.local[0], hi = s.local[0];
+  for (const Vec3& p : s.local) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    out.mean_radial += std::hypot(p.x() - m.body.head_center.x(), p.z() - m.body.head_center.z());
+  }
+  out.bounding_volume = (hi - lo).prod();
+  out.mean_radial /= m.NodeCount();
+  for (int w = 0; w < m.nwisp; ++w) out.mean_tip_y += s.local[m.Node(w, m.nnode - 1)].y();
+  out.mean_tip_y /= m.nwisp;
+  return out;
+}
+
+// Mean ratio of each curl's local offset to its rest offset (1: curls intact,
+// 0: pulled straight).
+double CurlRetention(const HairModel& m, const HairState& s) {
+  double sum = 0;
+  int count = 0;
+  for (int w = 0; w < m.nwisp; ++w)
+    for (int i = 2; i < m.nnode; ++i) {
+      const int n = m.Node(w, i);
+      const double rest = LocalOffset(m.local_length[n], m.rest_global_length[n]);
+      if (rest < 1e-4) continue;
+      sum += LocalOffset(m.local_length[n], (s.x[n] - s.x[n - 1]).norm()) / rest;
+      ++count;
+    }
+  return sum / count;
+}
+
+TEST(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
+  const HairModel m = test::MakePresetModel("figure5");
+  HairState dry = MakeRestState(m), wet = dry;
+  StepWorkspace ws(2);
+  ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
+  test::StepN(m, &dry, 60, &ws);
+  test::StepN(m, &wet, 60, &ws);
+  const Shape d = Measure(m, dry), w = Measure(m, wet);
+  EXPECT_LT(w.bounding_volume, d.bounding_volume);
+  EXPECT_LT(w.mean_radial, d.mean_radial);
+  EXPECT_LT(w.mean_tip_y, d.mean_tip_y);
+}
+
+TEST(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
+  const HairModel m = test::MakePresetModel("figure5");
+  StepWorkspace ws(2);
+  HairState dry = MakeRestState(m), fixed = dry;
+  ASSERT_TRUE(
+      ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, ws.grid(), ws.pool(), nullptr).ok());
+  const std::vector<Bond> formed = fixed.bonds;
+  ASSERT_GT(formed.size(), 0u);
+  dry.env.wind = fixed.env.wind = test::GustyWind(7.0, Vec3(1, 0, -0.3));
+  test::StepN(m, &dry, 60, &ws);
+  test::StepN(m, &fixed, 60, &ws);
+  EXPECT_GT(CurlRetention(m, fixed), CurlRetention(m, dry) + 0.05);
+  EXPECT_GT(fixed.bonds.size(), 0u);
+  // Bonded nodes move together: their relative velocity is smaller than the
+  // same node pairs' relative velocity in untreated hair.
+  double rel_fixed = 0, rel_dry = 0;
+  for (const Bond& b : formed) {
+    rel_fixed += (fixed.v[b.a] - fixed.v[b.b]).norm();
+    rel_dry += (dry.v[b.a] - dry.v[b.b]).norm();
+  }
+  EXPECT_LT(rel_fixed, 0.8 * rel_dry);
+}
+
+}  // namespace
+}  // namespace hairsim
