@@ -19,6 +19,7 @@ uint64_t CellKey(int64_t ix, int64_t iy, int64_t iz) {
 
 struct SectionBox {
   Eigen::Vector3i lo, hi;  // cell index range
+  Eigen::Vector3f min, max;  // inflated bounds, m (a cheap reject before the exact test)
 };
 
 }  // namespace
@@ -47,6 +48,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
       const Vec3 lo = state.local[n].cwiseMin(state.local[n - 1]).array() - r;
       const Vec3 hi = state.local[n].cwiseMax(state.local[n - 1]).array() + r;
       SectionBox& b = boxes[n];
+      b.min = (lo.array() - 1e-6).cast<float>();  // padded by 1 um against float rounding
+      b.max = (hi.array() + 1e-6).cast<float>();
       for (int k = 0; k < 3; ++k) {
         b.lo[k] = static_cast<int>(std::floor(lo[k] * inv));
         b.hi[k] = static_cast<int>(std::floor(hi[k] * inv));
@@ -85,8 +88,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
           // Report the pair only in the first cell both boxes share.
           const Eigen::Vector3i first = boxes[a].lo.cwiseMax(boxes[b].lo);
           if (CellKey(first.x(), first.y(), first.z()) != key) continue;
-          if ((boxes[a].lo.array() > boxes[b].hi.array()).any() ||
-              (boxes[b].lo.array() > boxes[a].hi.array()).any())
+          if ((boxes[a].min.array() > boxes[b].max.array()).any() ||
+              (boxes[b].min.array() > boxes[a].max.array()).any())
             continue;
           SectionPair sp;
           sp.a = a;
