@@ -9,25 +9,33 @@
 #include <string>
 
 #include "hairsim/sim/scenes.h"
+#include "hairsim/sim/thread_pool.h"
 
 using namespace hairsim;
 
 int main(int argc, char** argv) {
   std::string out = "out/figure5";
   int frames = 90;
+  int threads = 2;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
       out = argv[++i];
     else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: hairsim_figure5 [--out DIR] [--frames N]\n");
+      std::fprintf(stderr, "usage: hairsim_figure5 [--out DIR] [--frames N] [--threads T]\n");
       return 2;
     }
   }
+  if (frames < 1 || threads < 1) {
+    std::fprintf(stderr, "hairsim_figure5: --frames and --threads must be at least 1\n");
+    return 2;
+  }
   std::filesystem::create_directories(out);
   for (Figure5Variant v : {Figure5Variant::kDry, Figure5Variant::kWet, Figure5Variant::kFixative}) {
-    StepWorkspace ws(2);
+    StepWorkspace ws(std::max(1, threads));
     HairModel m;
     HairState s;
     if (Status st = MakeFigure5Scene(v, 1, &ws, &m, &s); !st.ok()) {
@@ -54,10 +62,13 @@ int main(int argc, char** argv) {
       radial += std::hypot(p.x(), p.z());
     }
     std::printf(
-        "figure5 %-8s %d wisps x %d strands, %d frames: %.1f ms/frame (2 threads), "
-        "bounding volume %.4f m^3, mean radial %.3f m, bonds %zu\n",
-        Figure5VariantName(v), m.nwisp, m.nstrand, frames, ms / frames, (hi - lo).prod(),
-        radial / m.NodeCount(), s.bonds.size());
+        "figure5 %-8s %d wisps x %d strands, %d frames: %.1f ms/frame (%d threads), "
+        "bounding volume %.4f m^3, mean radial %.3f m, bonds %zu\n  stages (mean ms):",
+        Figure5VariantName(v), m.nwisp, m.nstrand, frames, ms / frames, ws.pool()->threads(),
+        (hi - lo).prod(), radial / m.NodeCount(), s.bonds.size());
+    for (int k = 0; k < kStageCount; ++k)
+      std::printf(" %s %.2f", StageName(static_cast<Stage>(k)), total.stage_ms[k] / frames);
+    std::printf("\n");
     const std::string path = out + "/" + Figure5VariantName(v) + "_nodes.csv";
     FILE* f = std::fopen(path.c_str(), "w");
     if (f == nullptr) {
