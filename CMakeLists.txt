@@ -37,6 +37,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(sim)
+add_subdirectory(renderer)
 add_subdirectory(client)
 
 if(HAIRSIM_BUILD_TESTS)

@@ -23,3 +23,5 @@ hairsim_test(sim_dynamics_test LABEL slow LIBS hairsim::sim SOURCES
   figure5_test.cc
   determinism_test.cc
 )
+hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)
+target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -1,0 +1,47 @@
+// The GL backend: draws a RenderScene into an RGBA8 image.
+//
+// Hair is drawn by compute-shader strand rasterization (as in Frostbite's
+// strand hair), which RENDER-NOTES.md measured ~4x faster than triangle
+// ribbons on llvmpipe and which is the fast path on GPUs too:
+//   1. opacity shadow map: strands splatted from the key light into K depth
+//      slices (integer atomics), then a prefix sum along each texel;
+//   2. body: triangles through the regular pipeline (4x MSAA), lit and
+//      shadowed by the body's light depth map and the hair opacity map;
+//   3. hair depth: nearest strand depth per pixel (atomicMin);
+//   4. hair shade: Kajiya-Kay per fragment, weighted by distance behind the
+//      nearest strand and summed with integer atomics, with the optical
+//      depth for coverage; sub-pixel strands add their coverage as opacity;
+//   5. composite over the body and background, sRGB encode, read back.
+// Integer atomics are associative, so an image does not depend on the order
+// threads run in: the same scene gives the same bytes.
+#pragma once
+
+#include <memory>
+
+#include "hairsim/renderer/scene.h"
+
+namespace hairsim {
+
+struct RenderTimings {
+  double upload_ms = 0, shadow_ms = 0, body_ms = 0, hair_ms = 0, composite_ms = 0, readback_ms = 0,
+         total_ms = 0;
+};
+
+class GlRenderer {
+ public:
+  // Needs a current OpenGL 4.5 context on the calling thread; compiles shaders.
+  static Status Create(std::unique_ptr<GlRenderer>* out);
+  ~GlRenderer();  // frees GL objects; the context must still be current
+  GlRenderer(const GlRenderer&) = delete;
+  GlRenderer& operator=(const GlRenderer&) = delete;
+
+  Status Render(const RenderScene& scene, Image* out, RenderTimings* timings);
+
+  struct Impl;
+
+ private:
+  GlRenderer() = default;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hairsim

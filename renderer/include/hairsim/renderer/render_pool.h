@@ -1,0 +1,45 @@
+// A small pool of (EGL context, GL renderer) pairs, so that several sessions
+// can render at once, each on its own context. A render borrows one, makes it
+// current on the calling thread, draws, and gives it back.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "hairsim/renderer/gl_renderer.h"
+
+namespace hairsim {
+
+class EglContext;
+
+class RenderPool {
+ public:
+  // Creates `contexts` contexts on `platform` ("auto", "device", "surfaceless").
+  static Status Create(int contexts, const std::string& platform, std::unique_ptr<RenderPool>* out);
+  ~RenderPool();
+
+  // Renders on the first free context, waiting up to `wait` for one;
+  // RESOURCE_EXHAUSTED when none frees up in time.
+  Status Render(const RenderScene& scene, Image* out, RenderTimings* timings,
+                std::chrono::milliseconds wait = std::chrono::seconds(30));
+
+  int size() const { return static_cast<int>(slots_.size()); }
+  const std::string& description() const { return description_; }
+
+ private:
+  struct Slot {
+    std::unique_ptr<EglContext> context;
+    std::unique_ptr<GlRenderer> renderer;
+    bool busy = false;
+  };
+  RenderPool() = default;
+  std::vector<std::unique_ptr<Slot>> slots_;
+  std::mutex mutex_;
+  std::condition_variable freed_;
+  std::string description_;
+};
+
+}  // namespace hairsim

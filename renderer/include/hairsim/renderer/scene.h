@@ -1,0 +1,80 @@
+// The plain scene the GL backend draws: strand curves with per-vertex
+// attributes, a body mesh, camera, light and shading parameters. No GL here,
+// and nothing of the simulation beyond its StrandGeometry arrays.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/math.h"
+#include "hairsim/sim/status.h"
+
+namespace hairsim {
+
+struct Camera {
+  Vec3 eye = Vec3(0.0, 0.0, 1.2);  // m
+  Vec3 target = Vec3(0.0, -0.1, 0.0);
+  Vec3 up = Vec3::UnitY();
+  double fov_y = 0.6;                          // vertical field of view, rad
+  double near_plane = 0.05, far_plane = 10.0;  // m
+};
+
+enum class NamedView { kFront, kBack, kLeft, kRight, kThreeQuarter };
+bool ParseNamedView(const std::string& name, NamedView* out);
+const char* NamedViewName(NamedView v);
+// A camera looking at `target` from `distance` metres, for a named view of a
+// head facing +z (left is the person's left, +x).
+Camera NamedCamera(NamedView view, const Vec3& target, double distance);
+
+struct Light {
+  Vec3 direction = Vec3(0.4, 0.8, 0.6);  // towards the light (normalised when drawn)
+  Vec3 color = Vec3(1.0, 0.97, 0.92);    // incoming light Ii, linear RGB
+  double ambient = 0.5;                  // ambient light Id relative to Ii
+};
+
+// Kajiya-Kay shading per the paper, Io = (1-fa) ka Id + fa (kd <L,N'> + ks <V,R>^s) Ii,
+// with Vp = [alpha, s, fa] interpolated per vertex between dry and wet.
+struct HairShading {
+  double alpha_dry = 0.5, alpha_wet = 0.8;             // strand opacity (self-shadowing strength)
+  double shininess_dry = 40.0, shininess_wet = 160.0;  // specular exponent s
+  double fa_dry = 0.6, fa_wet = 0.85;                  // share of directly lit reflection
+  double kd = 0.9;                                     // diffuse coefficient
+  double ks_dry = 0.18, ks_wet = 0.55;                 // colourless specular coefficient
+  double wet_darkening = 0.45;                         // albedo multiplier is 1 - this * f
+  // Drawn width / strand diameter: each rendered strand stands for about ten
+  // real hairs (9,680 strands for a head of ~100,000), so it covers as much.
+  double width_scale = 8.0;
+};
+
+struct BodyMesh {
+  std::vector<float> position;          // 3 per vertex, m
+  std::vector<float> normal;            // 3 per vertex
+  std::vector<uint32_t> index;          // 3 per triangle
+  Vec3 color = Vec3(0.78, 0.58, 0.48);  // skin albedo, linear RGB
+};
+
+struct RenderScene {
+  const StrandGeometry* strands = nullptr;  // may be null: body only
+  BodyMesh body;
+  Camera camera;
+  Light light;
+  HairShading shading;
+  Vec3 background = Vec3(0.93, 0.93, 0.95);  // linear RGB
+  int width = 640, height = 480;             // pixels
+  bool shadows = true;
+  int shadow_size = 512;   // opacity shadow map resolution
+  int shadow_slices = 16;  // opacity map layers along the light
+};
+
+// Checks sizes (1..4096), finite camera and light; the message names the field.
+Status ValidateScene(const RenderScene& scene);
+
+// RGBA8 image, rows top to bottom.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;
+};
+
+}  // namespace hairsim

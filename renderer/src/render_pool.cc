@@ -1,0 +1,63 @@
+#include "hairsim/renderer/render_pool.h"
+
+#include "hairsim/renderer/egl_context.h"
+
+namespace hairsim {
+
+Status RenderPool::Create(int contexts, const std::string& platform,
+                          std::unique_ptr<RenderPool>* out) {
+  if (contexts < 1 || contexts > 64) return InvalidArgument("render contexts: must be in [1, 64]");
+  std::unique_ptr<RenderPool> pool(new RenderPool());
+  for (int i = 0; i < contexts; ++i) {
+    auto slot = std::make_unique<Slot>();
+    if (Status s = EglContext::Create(platform, &slot->context); !s.ok()) return s;
+    if (Status s = slot->context->MakeCurrent(); !s.ok()) return s;
+    Status s = GlRenderer::Create(&slot->renderer);
+    slot->context->Release();
+    if (!s.ok()) return s;
+    pool->description_ = slot->context->description();
+    pool->slots_.push_back(std::move(slot));
+  }
+  *out = std::move(pool);
+  return Status::Ok();
+}
+
+RenderPool::~RenderPool() {
+  // GL objects die with a current context.
+  for (auto& slot : slots_) {
+    if (slot->context->MakeCurrent().ok()) {
+      slot->renderer.reset();
+      slot->context->Release();
+    }
+  }
+}
+
+Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* timings,
+                          std::chrono::milliseconds wait) {
+  Slot* slot = nullptr;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto find = [&] {
+      for (auto& s : slots_)
+        if (!s->busy) {
+          slot = s.get();
+          return true;
+        }
+      return false;
+    };
+    if (!freed_.wait_for(lock, wait, find))
+      return {StatusCode::kResourceExhausted, "render: all render contexts are busy"};
+    slot->busy = true;
+  }
+  Status s = slot->context->MakeCurrent();
+  if (s.ok()) s = slot->renderer->Render(scene, out, timings);
+  slot->context->Release();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    slot->busy = false;
+  }
+  freed_.notify_one();
+  return s;
+}
+
+}  // namespace hairsim

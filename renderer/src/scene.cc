@@ -1,0 +1,83 @@
+#include "hairsim/renderer/scene.h"
+
+namespace hairsim {
+
+bool ParseNamedView(const std::string& name, NamedView* out) {
+  static const char* kNames[] = {"front", "back", "left", "right", "three-quarter"};
+  for (int i = 0; i < 5; ++i)
+    if (name == kNames[i]) {
+      *out = static_cast<NamedView>(i);
+      return true;
+    }
+  if (name == "three_quarter") {
+    *out = NamedView::kThreeQuarter;
+    return true;
+  }
+  return false;
+}
+
+const char* NamedViewName(NamedView v) {
+  switch (v) {
+    case NamedView::kFront:
+      return "front";
+    case NamedView::kBack:
+      return "back";
+    case NamedView::kLeft:
+      return "left";
+    case NamedView::kRight:
+      return "right";
+    case NamedView::kThreeQuarter:
+      return "three-quarter";
+  }
+  return "?";
+}
+
+Camera NamedCamera(NamedView view, const Vec3& target, double distance) {
+  Vec3 dir = Vec3::UnitZ();
+  switch (view) {
+    case NamedView::kFront:
+      dir = Vec3(0, 0, 1);
+      break;
+    case NamedView::kBack:
+      dir = Vec3(0, 0, -1);
+      break;
+    case NamedView::kLeft:
+      dir = Vec3(1, 0, 0);
+      break;  // the person's left side
+    case NamedView::kRight:
+      dir = Vec3(-1, 0, 0);
+      break;
+    case NamedView::kThreeQuarter:
+      dir = Vec3(0.6, 0.0, 0.8);
+      break;
+  }
+  Camera c;
+  c.target = target;
+  c.eye = target + distance * (dir + Vec3(0, 0.15, 0)).normalized();
+  return c;
+}
+
+Status ValidateScene(const RenderScene& s) {
+  if (s.width < 1 || s.width > 4096) return InvalidArgument("width: must be in [1, 4096]");
+  if (s.height < 1 || s.height > 4096) return InvalidArgument("height: must be in [1, 4096]");
+  const Camera& c = s.camera;
+  if (!c.eye.allFinite() || !c.target.allFinite() || !c.up.allFinite())
+    return InvalidArgument("camera: eye, target and up must be finite");
+  if ((c.eye - c.target).norm() < 1e-6) return InvalidArgument("camera: eye equals target");
+  if (c.up.cross(c.target - c.eye).norm() < 1e-9)
+    return InvalidArgument("camera.up: must not be parallel to the view direction");
+  if (!std::isfinite(c.fov_y) || c.fov_y <= 0.01 || c.fov_y >= 3.0)
+    return InvalidArgument("camera.fov_y: must be in (0.01, 3) rad");
+  if (!(c.near_plane > 0) || !(c.far_plane > c.near_plane) || !std::isfinite(c.far_plane))
+    return InvalidArgument("camera: need 0 < near_plane < far_plane");
+  if (!s.light.direction.allFinite() || s.light.direction.norm() < 1e-9)
+    return InvalidArgument("light.direction: must be a finite non-zero vector");
+  if (!s.background.allFinite()) return InvalidArgument("background: must be finite");
+  if (s.shadow_size < 16 || s.shadow_size > 4096)
+    return InvalidArgument("shadow_size: must be in [16, 4096]");
+  if (s.shadow_slices < 1 || s.shadow_slices > 64)
+    return InvalidArgument("shadow_slices: must be in [1, 64]");
+  return Status::Ok();
+}
+
+}  // namespace hairsim

@@ -1,0 +1,63 @@
+#include "hairsim/renderer/scene_builder.h"
+
+#include "hairsim/sim/body.h"
+
+namespace hairsim {
+namespace {
+
+void AddVertex(BodyMesh* m, const Vec3& p, const Vec3& n) {
+  for (int k = 0; k < 3; ++k) {
+    m->position.push_back(static_cast<float>(p[k]));
+    m->normal.push_back(static_cast<float>(n[k]));
+  }
+}
+
+// Latitude-longitude grid of (rings + 1) x (segments + 1) vertices from
+// fn(u in [0,1], v in [0,1]) -> (position, normal).
+template <typename Fn>
+void AddGrid(BodyMesh* m, int rings, int segments, Fn fn) {
+  const uint32_t base = static_cast<uint32_t>(m->position.size() / 3);
+  for (int r = 0; r <= rings; ++r)
+    for (int s = 0; s <= segments; ++s) {
+      Vec3 p, n;
+      fn(static_cast<double>(r) / rings, static_cast<double>(s) / segments, &p, &n);
+      AddVertex(m, p, n);
+    }
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const uint32_t a = base + r * (segments + 1) + s, b = a + segments + 1;
+      m->index.insert(m->index.end(), {a, b, a + 1, a + 1, b, b + 1});
+    }
+}
+
+void AddCapsule(BodyMesh* m, const Capsule& c) {
+  const Vec3 axis = c.b - c.a;
+  const double len = axis.norm();
+  const Frame f = MakeFrame(len > 1e-9 ? Vec3(axis / len) : Vec3::UnitY(), Vec3::UnitZ());
+  // One grid: a sphere split at its equator and stretched by the axis length.
+  AddGrid(m, 24, 32, [&](double u, double v, Vec3* p, Vec3* n) {
+    const double polar = u * kPi, az = v * 2.0 * kPi;
+    *n = std::cos(polar) * -f.t + std::sin(polar) * (std::cos(az) * f.u + std::sin(az) * f.v);
+    const Vec3 centre = u < 0.5 ? c.a : c.b;
+    *p = centre + c.radius * *n;
+  });
+}
+
+}  // namespace
+
+BodyMesh MakeBodyMesh(const BodyDef& body, const HeadPose& pose) {
+  BodyMesh m;
+  const Vec3 r = body.head_radii;
+  AddGrid(&m, 32, 48, [&](double u, double v, Vec3* p, Vec3* n) {
+    const double polar = u * kPi, az = v * 2.0 * kPi;
+    const Vec3 unit(std::sin(polar) * std::cos(az), std::cos(polar),
+                    std::sin(polar) * std::sin(az));
+    *p = pose.Apply(body.head_center + unit.cwiseProduct(r));
+    *n = (pose.rotation * unit.cwiseQuotient(r)).normalized();
+  });
+  AddCapsule(&m, body.neck);
+  AddCapsule(&m, body.shoulders);
+  return m;
+}
+
+}  // namespace hairsim

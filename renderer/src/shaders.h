@@ -1,0 +1,300 @@
+// GLSL sources of the GL backend (see gl_renderer.h for the passes).
+#pragma once
+
+namespace hairsim::shaders {
+
+inline constexpr const char* kVersion = "#version 450 core\n";
+
+// Strand buffers and the walk over one segment's pixels, shared by the three
+// strand passes: kStrandCommon, then the pass (which defines FRAGMENT(ivec2
+// pix, float t, float depth01, float zview, float coverage)), then kStrandMain.
+inline constexpr const char* kStrandCommon = R"(
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer Positions { float pos[]; };   // 3 per vertex, m
+layout(std430, binding = 1) readonly buffer Wetness { float wet[]; };     // per vertex
+layout(std430, binding = 2) readonly buffer Strands { vec4 strand[]; };   // rgb albedo, radius
+uniform int u_verts_per_strand;
+uniform int u_segment_count;
+uniform mat4 u_view_proj;
+uniform mat4 u_view;
+uniform vec2 u_viewport;       // pixels
+uniform float u_px_per_m;      // pixels per metre at unit view depth (perspective) or constant (ortho)
+uniform int u_ortho;
+uniform float u_width_scale;
+
+vec3 VertexPos(int v) { return vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]); }
+
+// Per-segment values the FRAGMENT body may use.
+vec3 g_p0, g_p1;     // world end points
+vec3 g_t0, g_t1;     // curve tangents at the ends (central differences along the strand)
+float g_w0, g_w1;    // wetness at the ends
+vec4 g_strand;       // albedo, radius
+float g_cov_scale;   // sub-pixel width as opacity, <= 1
+)";
+
+// The walk itself; follows the pass's FRAGMENT definition.
+inline constexpr const char* kStrandMain = R"(
+void main() {
+  int seg = int(gl_GlobalInvocationID.x);
+  if (seg >= u_segment_count) return;
+  int segs = u_verts_per_strand - 1;
+  int s = seg / segs, i = seg - s * segs;
+  int v0 = s * u_verts_per_strand + i;
+  g_p0 = VertexPos(v0);
+  g_p1 = VertexPos(v0 + 1);
+  vec3 pm = i > 0 ? VertexPos(v0 - 1) : g_p0;
+  vec3 pp = i < segs - 1 ? VertexPos(v0 + 2) : g_p1;
+  g_t0 = normalize(g_p1 - pm + vec3(1e-9));
+  g_t1 = normalize(pp - g_p0 + vec3(1e-9));
+  g_w0 = wet[v0];
+  g_w1 = wet[v0 + 1];
+  g_strand = strand[s];
+  vec4 c0 = u_view_proj * vec4(g_p0, 1.0), c1 = u_view_proj * vec4(g_p1, 1.0);
+  if (c0.w <= 1e-4 || c1.w <= 1e-4) return;  // behind the eye
+  vec3 n0 = c0.xyz / c0.w, n1 = c1.xyz / c1.w;
+  if (n0.z < -1.0 && n1.z < -1.0) return;
+  vec2 a = (n0.xy * 0.5 + 0.5) * u_viewport, b = (n1.xy * 0.5 + 0.5) * u_viewport;
+  float za = -(u_view * vec4(g_p0, 1.0)).z, zb = -(u_view * vec4(g_p1, 1.0)).z;
+  float zmid = max(0.5 * (za + zb), 1e-3);
+  float width_px = 2.0 * g_strand.w * u_width_scale * (u_ortho == 1 ? u_px_per_m : u_px_per_m / zmid);
+  float hw = max(0.5, 0.5 * width_px);   // never thinner than one pixel...
+  g_cov_scale = min(1.0, width_px);      // ...thinner strands become transparent
+  SEGMENT_BEGIN();
+  bool first = i == 0, last = i == segs - 1;
+  vec2 lo = floor(min(a, b) - hw - 1.0), hi = ceil(max(a, b) + hw + 1.0);
+  lo = max(lo, vec2(0.0));
+  hi = min(hi, u_viewport - 1.0);
+  if (any(greaterThan(lo, hi))) return;
+  vec2 d = b - a;
+  float len2 = max(dot(d, d), 1e-8);
+  bool major_x = abs(d.x) >= abs(d.y);
+  // Walk the major axis; on each line, only the pixels within hw + 1 of the axis.
+  int m0 = int(major_x ? lo.x : lo.y), m1 = int(major_x ? hi.x : hi.y);
+  if (m1 - m0 > 4096) return;  // degenerate projection
+  for (int m = m0; m <= m1; ++m) {
+    float mc = float(m) + 0.5;
+    float tm = major_x ? (abs(d.x) > 1e-6 ? (mc - a.x) / d.x : 0.0) : (abs(d.y) > 1e-6 ? (mc - a.y) / d.y : 0.0);
+    vec2 pc = a + d * clamp(tm, 0.0, 1.0);
+    float minor = major_x ? pc.y : pc.x;
+    float slope = major_x ? abs(d.y) / max(abs(d.x), 1e-6) : abs(d.x) / max(abs(d.y), 1e-6);
+    float reach = (hw + 1.0) * sqrt(1.0 + slope * slope);
+    int n0i = int(floor(minor - reach)), n1i = int(ceil(minor + reach));
+    for (int n = n0i; n <= n1i; ++n) {
+      ivec2 pix = major_x ? ivec2(m, n) : ivec2(n, m);
+      if (pix.x < int(lo.x) || pix.y < int(lo.y) || pix.x > int(hi.x) || pix.y > int(hi.y)) continue;
+      vec2 p = vec2(pix) + 0.5;
+      float t = dot(p - a, d) / len2;
+      // Half-open ownership so joints of a strand are not covered twice.
+      if ((t < 0.0 && !first) || (t >= 1.0 && !last)) continue;
+      float tc = clamp(t, 0.0, 1.0);
+      float dist = length(p - (a + d * tc));
+      float coverage = clamp(hw + 0.5 - dist, 0.0, 1.0);
+      if (coverage <= 0.0) continue;
+      float depth01 = mix(n0.z, n1.z, tc) * 0.5 + 0.5;
+      float zview = mix(za, zb, tc);
+      FRAGMENT(pix, tc, depth01, zview, coverage * g_cov_scale);
+    }
+  }
+}
+)";
+
+// Pass 1a: opacity shadow map from the light.
+inline constexpr const char* kOpacity = R"(
+layout(std430, binding = 3) buffer Opacity { uint opacity[]; };  // size^2 * slices, alpha * 1024
+uniform int u_shadow_size;
+uniform int u_slices;
+uniform float u_alpha_dry, u_alpha_wet;
+void Splat(ivec2 pix, float t, float depth01, float cov) {
+  float f = mix(g_w0, g_w1, t);
+  float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
+  int k = clamp(int(depth01 * float(u_slices)), 0, u_slices - 1);
+  atomicAdd(opacity[(pix.y * u_shadow_size + pix.x) * u_slices + k], uint(alpha * 1024.0));
+}
+#define SEGMENT_BEGIN()
+#define FRAGMENT(pix, t, depth01, zview, cov) Splat(pix, t, depth01, cov)
+)";
+
+// Pass 1b: running sum of opacity along each shadow texel's slices.
+inline constexpr const char* kOpacityPrefix = R"(
+layout(local_size_x = 64) in;
+layout(std430, binding = 3) buffer Opacity { uint opacity[]; };
+uniform int u_texels;
+uniform int u_slices;
+void main() {
+  int t = int(gl_GlobalInvocationID.x);
+  if (t >= u_texels) return;
+  uint sum = 0u;
+  for (int k = 0; k < u_slices; ++k) {
+    sum += opacity[t * u_slices + k];
+    opacity[t * u_slices + k] = sum;
+  }
+}
+)";
+
+// Shadow lookup shared by the body and hair shading: transmittance of the
+// hair in front of world point p along the light, and the body's own shadow.
+inline constexpr const char* kShadowLookup = R"(
+layout(std430, binding = 3) readonly buffer OpacityR { uint opacity_r[]; };
+uniform mat4 u_light_view_proj;
+uniform int u_shadow_size;
+uniform int u_slices;
+uniform int u_shadows;
+uniform float u_kappa;                 // optical depth per unit of summed alpha
+layout(binding = 1) uniform sampler2D u_body_light_depth;
+// Summed opacity in front of light depth z at texel tx (interpolated between slices).
+float OpacityAt(ivec2 tx, float z) {
+  tx = clamp(tx, ivec2(0), ivec2(u_shadow_size - 1));
+  float s = clamp(z * float(u_slices) - 0.5, 0.0, float(u_slices) - 1.0);
+  int k = int(floor(s));
+  int base = (tx.y * u_shadow_size + tx.x) * u_slices;
+  float before = k > 0 ? float(opacity_r[base + k - 1]) : 0.0;
+  return mix(before, float(opacity_r[base + k]), s - float(k)) / 1024.0;
+}
+float Shadow(vec3 p, float bias) {
+  if (u_shadows == 0) return 1.0;
+  vec4 c = u_light_view_proj * vec4(p, 1.0);
+  vec3 n = c.xyz / c.w * 0.5 + 0.5;
+  if (any(lessThan(n.xy, vec2(0.0))) || any(greaterThan(n.xy, vec2(1.0)))) return 1.0;
+  vec2 st = n.xy * float(u_shadow_size) - 0.5;
+  ivec2 t0 = ivec2(floor(st));
+  vec2 fr = st - vec2(t0);
+  float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(u_shadow_size)), ivec2(0), ivec2(u_shadow_size - 1)), 0).r;
+  float lit = n.z - bias > body ? 0.0 : 1.0;
+  // Bilinear between texels, so strands crossing texels are not blocky.
+  float sum = mix(mix(OpacityAt(t0, n.z), OpacityAt(t0 + ivec2(1, 0), n.z), fr.x),
+                  mix(OpacityAt(t0 + ivec2(0, 1), n.z), OpacityAt(t0 + ivec2(1, 1), n.z), fr.x), fr.y);
+  return lit * exp(-u_kappa * sum);
+}
+)";
+
+// Pass 3: nearest strand depth (view depth, m) per pixel, behind no body.
+inline constexpr const char* kHairDepth = R"(
+layout(std430, binding = 4) buffer Near { uint near_depth[]; };
+layout(binding = 0) uniform sampler2D u_body_depth;
+void Nearest(ivec2 pix, float depth01, float zview, float cov) {
+  if (cov < 0.05) return;
+  if (depth01 > texelFetch(u_body_depth, pix, 0).r) return;
+  atomicMin(near_depth[pix.y * int(u_viewport.x) + pix.x], floatBitsToUint(zview));
+}
+#define SEGMENT_BEGIN()
+#define FRAGMENT(pix, t, depth01, zview, cov) Nearest(pix, depth01, zview, cov)
+)";
+
+// Pass 4: Kajiya-Kay shading of every strand fragment, accumulated with
+// weights that favour the strands nearest the eye.
+inline constexpr const char* kHairShade = R"(
+layout(std430, binding = 4) readonly buffer NearR { uint near_depth_r[]; };
+layout(std430, binding = 5) buffer Accum { uint accum[]; };  // r, g, b, weight, optical depth
+layout(binding = 0) uniform sampler2D u_body_depth;
+uniform vec3 u_eye;
+uniform vec3 u_light_dir;
+uniform vec3 u_light_color;
+uniform float u_ambient;
+uniform float u_alpha_dry, u_alpha_wet, u_s_dry, u_s_wet, u_fa_dry, u_fa_wet;
+uniform float u_kd, u_ks_dry, u_ks_wet, u_wet_darkening;
+uniform float u_layer;   // depth over which weights fall by e behind the nearest strand, m
+// Kajiya-Kay at point p with wetness f, tangent T (linear RGB).
+vec3 Radiance(vec3 p, vec3 T, float f) {
+  vec3 L = normalize(u_light_dir);
+  vec3 V = normalize(u_eye - p);
+  float s = mix(u_s_dry, u_s_wet, f);
+  float fa = mix(u_fa_dry, u_fa_wet, f);
+  float ks = mix(u_ks_dry, u_ks_wet, f);
+  vec3 ka = g_strand.rgb * (1.0 - u_wet_darkening * f);
+  float tl = dot(T, L), tv = dot(T, V);
+  float sin_l = sqrt(max(0.0, 1.0 - tl * tl)), sin_v = sqrt(max(0.0, 1.0 - tv * tv));
+  float diffuse = sin_l;                                   // <L, N'>
+  float spec = pow(max(0.0, sin_l * sin_v - tl * tv), s);  // <V, R> on the reflection cone
+  float shadow = Shadow(p, 0.004);
+  vec3 io = (1.0 - fa) * ka * u_ambient * (0.4 + 0.6 * shadow)
+          + fa * (u_kd * ka * diffuse + vec3(ks * spec)) * u_light_color * shadow;
+  return min(io, vec3(4.0));
+}
+// Shading is evaluated once at each end of the segment (it is a few pixels
+// long) and interpolated along it; the per-pixel work is coverage and sums.
+vec3 g_io0, g_io1;
+void ShadeSegment() {
+  g_io0 = Radiance(g_p0, g_t0, g_w0);
+  g_io1 = Radiance(g_p1, g_t1, g_w1);
+}
+void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
+  if (depth01 > texelFetch(u_body_depth, pix, 0).r) return;
+  int idx = pix.y * int(u_viewport.x) + pix.x;
+  float f = mix(g_w0, g_w1, t);
+  float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
+  vec3 io = mix(g_io0, g_io1, t);
+  float znear = uintBitsToFloat(near_depth_r[idx]);
+  float w = alpha * exp(-max(0.0, zview - znear) / u_layer);
+  atomicAdd(accum[idx * 5 + 0], uint(w * io.r * 8192.0));
+  atomicAdd(accum[idx * 5 + 1], uint(w * io.g * 8192.0));
+  atomicAdd(accum[idx * 5 + 2], uint(w * io.b * 8192.0));
+  atomicAdd(accum[idx * 5 + 3], uint(w * 8192.0));
+  atomicAdd(accum[idx * 5 + 4], uint(-log(1.0 - min(alpha, 0.999)) * 4096.0));
+}
+#define SEGMENT_BEGIN() ShadeSegment()
+#define FRAGMENT(pix, t, depth01, zview, cov) Shade(pix, t, depth01, zview, cov)
+)";
+
+// Pass 5: hair over body and background; sRGB; rows top to bottom.
+inline constexpr const char* kComposite = R"(
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, binding = 5) readonly buffer AccumR { uint accum[]; };
+layout(std430, binding = 6) writeonly buffer Out { uint out_rgba[]; };
+layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB, alpha = body coverage
+uniform ivec2 u_size;
+uniform vec3 u_background;
+vec3 ToSrgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+void main() {
+  ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  if (p.x >= u_size.x || p.y >= u_size.y) return;
+  int idx = p.y * u_size.x + p.x;
+  vec4 body = texelFetch(u_body_color, p, 0);
+  vec3 under = mix(u_background, body.rgb, body.a);
+  float w = float(accum[idx * 5 + 3]);
+  vec3 hair = w > 0.0 ? vec3(float(accum[idx * 5]), float(accum[idx * 5 + 1]), float(accum[idx * 5 + 2])) / w : vec3(0.0);
+  float trans = exp(-float(accum[idx * 5 + 4]) / 4096.0);
+  vec3 c = ToSrgb(hair * (1.0 - trans) + under * trans);
+  uvec3 q = uvec3(c * 255.0 + 0.5);
+  int row = u_size.y - 1 - p.y;
+  out_rgba[row * u_size.x + p.x] = q.r | (q.g << 8) | (q.b << 16) | (255u << 24);
+}
+)";
+
+// Body: depth from the light, and lit and shadowed from the camera.
+inline constexpr const char* kBodyVertex = R"(
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_mvp;
+out vec3 v_pos;
+out vec3 v_normal;
+void main() {
+  v_pos = a_pos;
+  v_normal = a_normal;
+  gl_Position = u_mvp * vec4(a_pos, 1.0);
+}
+)";
+inline constexpr const char* kBodyDepthFragment = R"(
+void main() {}
+)";
+inline constexpr const char* kBodyFragment = R"(
+in vec3 v_pos;
+in vec3 v_normal;
+out vec4 o_color;
+uniform vec3 u_color;
+uniform vec3 u_light_dir;
+uniform vec3 u_light_color;
+uniform float u_ambient;
+void main() {
+  vec3 n = normalize(v_normal);
+  vec3 l = normalize(u_light_dir);
+  float lambert = max(0.0, dot(n, l));
+  float shadow = lambert > 0.0 ? Shadow(v_pos + n * 0.002, 0.003) : 0.0;
+  vec3 c = u_color * (u_ambient * (0.6 + 0.4 * max(0.0, n.y * 0.5 + 0.5)) + lambert * shadow * u_light_color);
+  o_color = vec4(c, 1.0);
+}
+)";
+
+}  // namespace hairsim::shaders

@@ -1,0 +1,276 @@
+// Renderer tests on the real GL path (llvmpipe in CI). Label: gl.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "hairsim/renderer/egl_context.h"
+#include "hairsim/renderer/encode.h"
+#include "hairsim/renderer/render_pool.h"
+#include "hairsim/renderer/scene_builder.h"
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/substances.h"
+#include "sim_fixture.h"
+
+namespace hairsim {
+namespace {
+
+class RendererGLTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Status s = RenderPool::Create(2, "auto", &pool_);
+    ASSERT_TRUE(s.ok()) << s.message();
+    GroomDef g = MakeGroomDef(HairStyle::kCurly, HairLength::kMedium, 2);
+    g.wisp_count = 160;
+    g.strands_per_wisp = 12;
+    model_ = new HairModel(test::MakeModel(g));
+  }
+  static void TearDownTestSuite() {
+    pool_.reset();
+    delete model_;
+  }
+
+  static RenderScene SceneFor(const HairState& s, const StrandGeometry* g, NamedView view,
+                              int w = 200, int h = 150) {
+    RenderScene sc;
+    sc.strands = g;
+    sc.body = MakeBodyMesh(model_->body, s.head_pose);
+    sc.camera = NamedCamera(view, Vec3(0, -0.05, 0), 0.9);
+    sc.width = w;
+    sc.height = h;
+    sc.shadow_size = 256;
+    return sc;
+  }
+  static Image Render(const RenderScene& sc) {
+    Image img;
+    const Status s = pool_->Render(sc, &img, nullptr);
+    EXPECT_TRUE(s.ok()) << s.message();
+    return img;
+  }
+  static double Luma(const Image& im, size_t p) {
+    return 0.2126 * im.rgba[p * 4] + 0.7152 * im.rgba[p * 4 + 1] + 0.0722 * im.rgba[p * 4 + 2];
+  }
+  // Pixels where the hair changed the body-and-background image.
+  static std::vector<char> HairMask(const Image& with, const Image& without) {
+    std::vector<char> m(static_cast<size_t>(with.width) * with.height);
+    for (size_t p = 0; p < m.size(); ++p)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(with.rgba[p * 4 + c] - without.rgba[p * 4 + c]) > 4) m[p] = 1;
+    return m;
+  }
+  static double Fraction(const std::vector<char>& m) {
+    size_t n = 0;
+    for (char c : m) n += c;
+    return static_cast<double>(n) / m.size();
+  }
+
+  static std::unique_ptr<RenderPool> pool_;
+  static HairModel* model_;
+};
+std::unique_ptr<RenderPool> RendererGLTest::pool_;
+HairModel* RendererGLTest::model_ = nullptr;
+
+TEST_F(RendererGLTest, HairCoversASensibleFractionFromEveryNamedView) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  for (NamedView v : {NamedView::kFront, NamedView::kBack, NamedView::kLeft, NamedView::kRight,
+                      NamedView::kThreeQuarter}) {
+    const Image with = Render(SceneFor(s, &g, v));
+    const Image without = Render(SceneFor(s, nullptr, v));
+    const double f = Fraction(HairMask(with, without));
+    EXPECT_GT(f, 0.05) << NamedViewName(v);
+    EXPECT_LT(f, 0.8) << NamedViewName(v);
+  }
+}
+
+TEST_F(RendererGLTest, NothingIsDrawnWhenTheCameraLooksAway) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  RenderScene sc = SceneFor(s, &g, NamedView::kFront);
+  sc.camera.target = sc.camera.eye + (sc.camera.eye - sc.camera.target);  // look away from the head
+  const Image img = Render(sc);
+  const uint8_t bg = static_cast<uint8_t>(
+      std::lround(255.0 * (1.055 * std::pow(sc.background.x(), 1 / 2.4) - 0.055)));
+  for (size_t p = 0; p < img.rgba.size() / 4; ++p)
+    ASSERT_NEAR(img.rgba[p * 4], bg, 1) << "pixel " << p;
+}
+
+TEST_F(RendererGLTest, WetHairIsDarkerWithANarrowerBrighterHighlight) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry dry;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &dry);
+  StrandGeometry wet = dry;  // same geometry, only the wetness differs
+  std::fill(wet.wetness.begin(), wet.wetness.end(), 1.0f);
+  // Hair alone on a dark background, so only hair is measured.
+  RenderScene base = SceneFor(s, nullptr, NamedView::kFront, 320, 240);
+  base.body = BodyMesh{};
+  base.background = Vec3(0.02, 0.02, 0.02);
+  RenderScene sd = base, sw = base;
+  sd.strands = &dry;
+  sw.strands = &wet;
+  const Image bare = Render(base), d = Render(sd), w = Render(sw);
+  const std::vector<char> mask = HairMask(d, bare);
+  double ld = 0, lw = 0, maxd = 0, maxw = 0;
+  size_t n = 0;
+  for (size_t p = 0; p < mask.size(); ++p)
+    if (mask[p]) {
+      ld += Luma(d, p), lw += Luma(w, p), ++n;
+      maxd = std::max(maxd, Luma(d, p));
+      maxw = std::max(maxw, Luma(w, p));
+    }
+  ASSERT_GT(n, 1000u);
+  EXPECT_LT(lw / n, 0.9 * ld / n);  // darker
+  EXPECT_GT(maxw, maxd);            // brighter highlight
+  // Narrower: fewer hair pixels lie near the image's own highlight.
+  size_t hd = 0, hw = 0;
+  for (size_t p = 0; p < mask.size(); ++p)
+    if (mask[p]) hd += Luma(d, p) > 0.8 * maxd, hw += Luma(w, p) > 0.8 * maxw;
+  EXPECT_LT(hw, hd);
+}
+
+TEST_F(RendererGLTest, AHalfWetGroomDiffersOnlyOnTheWetHalf) {
+  HairState dry = MakeRestState(*model_), half = dry;
+  ASSERT_TRUE(ApplyWater(*model_, Region::Section(ScalpSection::kLeft), 1.0, &half, nullptr).ok());
+  StrandGeometry gd, gh;
+  BuildStrandGeometry(*model_, dry, 3, nullptr, &gd);
+  BuildStrandGeometry(*model_, dry, 3, nullptr, &gh);
+  // Same positions; the wetness of the wet section's strands only.
+  StrandGeometry wet_geom;
+  BuildStrandGeometry(*model_, half, 3, nullptr, &wet_geom);
+  gh.wetness = wet_geom.wetness;
+  const RenderScene base = SceneFor(dry, nullptr, NamedView::kFront, 320, 240);
+  RenderScene sd = base, sh = base;
+  sd.strands = &gd;
+  sh.strands = &gh;
+  const Image d = Render(sd), h = Render(sh);
+  // The person's left (+x) is on the image's right in the front view.
+  double diff_left_img = 0, diff_right_img = 0;
+  for (int y = 0; y < d.height; ++y)
+    for (int x = 0; x < d.width; ++x) {
+      const size_t p = static_cast<size_t>(y) * d.width + x;
+      const double diff = std::abs(Luma(d, p) - Luma(h, p));
+      (x < d.width * 0.4 ? diff_left_img : diff_right_img) +=
+          (x < d.width * 0.4 || x > d.width * 0.6) ? diff : 0;
+    }
+  EXPECT_GT(diff_right_img, 20 * (diff_left_img + 1));
+}
+
+TEST_F(RendererGLTest, ShadowsDarkenTheHair) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  RenderScene on = SceneFor(s, &g, NamedView::kBack), off = on, bare = on;
+  off.shadows = false;
+  bare.strands = nullptr;
+  const Image a = Render(on), b = Render(off), c = Render(bare);
+  const std::vector<char> mask = HairMask(b, c);
+  double la = 0, lb = 0;
+  for (size_t p = 0; p < mask.size(); ++p)
+    if (mask[p]) la += Luma(a, p), lb += Luma(b, p);
+  EXPECT_LT(la, 0.9 * lb);
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST_F(RendererGLTest, GoldenImageOfASmallSceneAndDeterministicRunToRun) {
+  HairState s = MakeRestState(*model_);
+  ASSERT_TRUE(ApplyWater(*model_, Region::Section(ScalpSection::kBack), 1.0, &s, nullptr).ok());
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  const RenderScene sc = SceneFor(s, &g, NamedView::kThreeQuarter, 160, 120);
+  const Image a = Render(sc), b = Render(sc);
+  EXPECT_EQ(a.rgba, b.rgba);  // bit-identical run to run
+  const std::string path = std::string(HAIRSIM_TEST_DATA) + "/golden_small.png";
+  if (std::getenv("HAIRSIM_UPDATE_GOLDEN") != nullptr) {
+    std::string png;
+    ASSERT_TRUE(EncodePng(a, 9, &png).ok());
+    std::ofstream(path, std::ios::binary) << png;
+  }
+  Image golden;
+  const Status st = DecodePng(ReadFile(path), &golden);
+  ASSERT_TRUE(st.ok()) << path << ": " << st.message() << " (HAIRSIM_UPDATE_GOLDEN=1 writes it)";
+  ASSERT_EQ(golden.width, a.width);
+  ASSERT_EQ(golden.height, a.height);
+  // Thresholds: no channel off by more than 24 levels, and at most 0.5% of
+  // pixels off by more than 4 (room for another GL driver's rounding).
+  int max_diff = 0;
+  size_t failing = 0;
+  for (size_t p = 0; p < golden.rgba.size() / 4; ++p) {
+    int d = 0;
+    for (int c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(golden.rgba[p * 4 + c] - a.rgba[p * 4 + c]));
+    max_diff = std::max(max_diff, d);
+    failing += d > 4;
+  }
+  EXPECT_LE(max_diff, 24);
+  EXPECT_LE(static_cast<double>(failing) / (golden.rgba.size() / 4), 0.005);
+}
+
+TEST_F(RendererGLTest, ManyRendersFromSeveralThreadsWithoutErrors) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 2, nullptr, &g);
+  const RenderScene sc = SceneFor(s, &g, NamedView::kFront, 96, 72);
+  const Image reference = Render(sc);
+  std::vector<std::thread> threads;
+  std::vector<int> mismatches(4, 0), failures(4, 0);
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 8; ++k) {
+        Image img;
+        if (!pool_->Render(sc, &img, nullptr).ok())
+          ++failures[t];
+        else if (img.rgba != reference.rgba)
+          ++mismatches[t];
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) {
+    EXPECT_EQ(failures[t], 0);
+    EXPECT_EQ(mismatches[t], 0);
+  }
+}
+
+TEST_F(RendererGLTest, BadScenesAndPlatformsAreReportedNotAborted) {
+  RenderScene sc;
+  sc.width = 5000;
+  Image img;
+  Status s = pool_->Render(sc, &img, nullptr);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("width"), std::string::npos);
+  sc.width = 64;
+  sc.camera.fov_y = NAN;
+  EXPECT_NE(pool_->Render(sc, &img, nullptr).message().find("fov"), std::string::npos);
+  std::unique_ptr<EglContext> ctx;
+  EXPECT_EQ(EglContext::Create("vulkan", &ctx).code(), StatusCode::kInvalidArgument);
+}
+
+TEST(EncodeTest, PngRoundTripsAndJpegIsSmall) {
+  Image img;
+  img.width = 64;
+  img.height = 32;
+  img.rgba.resize(64 * 32 * 4);
+  for (size_t i = 0; i < img.rgba.size(); ++i) img.rgba[i] = static_cast<uint8_t>(i * 7 % 251);
+  for (size_t p = 0; p < img.rgba.size() / 4; ++p) img.rgba[p * 4 + 3] = 255;
+  std::string png, jpg;
+  ASSERT_TRUE(EncodePng(img, 1, &png).ok());
+  Image back;
+  ASSERT_TRUE(DecodePng(png, &back).ok());
+  EXPECT_EQ(back.rgba, img.rgba);
+  ASSERT_TRUE(EncodeJpeg(img, 80, &jpg).ok());
+  EXPECT_EQ(static_cast<unsigned char>(jpg[0]), 0xFF);
+  EXPECT_EQ(static_cast<unsigned char>(jpg[1]), 0xD8);
+  EXPECT_NE(EncodePng(img, 12, &png).message().find("level"), std::string::npos);
+  EXPECT_NE(EncodeJpeg(img, 0, &jpg).message().find("quality"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hairsim
