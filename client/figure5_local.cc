@@ -1,13 +1,19 @@
 // hairsim_figure5: the paper's figure-5 scene run in-process on the
-// simulation core (dry, wet, fixative side by side), until the service and
-// renderer exist. Prints per-variant timings and shape measures, and writes
-// each variant's final node states as CSV.
+// simulation core and renderer (dry, wet, fixative side by side), until
+// hairctl drives it through the service. Prints per-variant timings and
+// shape measures, writes each variant's image and node states, and the three
+// images side by side.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
+#include "hairsim/renderer/encode.h"
+#include "hairsim/renderer/render_pool.h"
+#include "hairsim/renderer/scene_builder.h"
+#include "hairsim/sim/geometry.h"
 #include "hairsim/sim/scenes.h"
 #include "hairsim/sim/thread_pool.h"
 
@@ -34,6 +40,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::create_directories(out);
+  std::unique_ptr<RenderPool> pool;
+  if (Status st = RenderPool::Create(1, "auto", &pool); !st.ok()) {
+    std::fprintf(stderr, "hairsim_figure5: %s\n", st.message().c_str());
+    return 1;
+  }
+  std::printf("renderer: %s\n", pool->description().c_str());
+  const int width = 640, height = 480;
+  Image side;
+  side.width = 3 * width;
+  side.height = height;
+  side.rgba.assign(static_cast<size_t>(side.width) * height * 4, 0);
+  int column = 0;
   for (Figure5Variant v : {Figure5Variant::kDry, Figure5Variant::kWet, Figure5Variant::kFixative}) {
     StepWorkspace ws(std::max(1, threads));
     HairModel m;
@@ -69,6 +87,33 @@ int main(int argc, char** argv) {
     for (int k = 0; k < kStageCount; ++k)
       std::printf(" %s %.2f", StageName(static_cast<Stage>(k)), total.stage_ms[k] / frames);
     std::printf("\n");
+    // Render the variant from three-quarters front.
+    StrandGeometry geometry;
+    BuildStrandGeometry(m, s, 4, ws.pool(), &geometry);
+    RenderScene scene;
+    scene.strands = &geometry;
+    scene.body = MakeBodyMesh(m.body, s.head_pose);
+    scene.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
+    scene.width = width;
+    scene.height = height;
+    Image image;
+    RenderTimings rt;
+    if (Status st = pool->Render(scene, &image, &rt); !st.ok()) {
+      std::fprintf(stderr, "hairsim_figure5: %s\n", st.message().c_str());
+      return 1;
+    }
+    std::printf("  render %dx%d: %.1f ms (shadows %.1f, body %.1f, hair %.1f)\n", width, height,
+                rt.total_ms, rt.shadow_ms, rt.body_ms, rt.hair_ms);
+    for (int y = 0; y < height; ++y)
+      std::copy_n(&image.rgba[static_cast<size_t>(y) * width * 4], width * 4,
+                  &side.rgba[(static_cast<size_t>(y) * side.width + column * width) * 4]);
+    ++column;
+    std::string png;
+    if (Status st = EncodePng(image, 1, &png); st.ok()) {
+      const std::string ipath = out + "/" + Figure5VariantName(v) + ".png";
+      std::ofstream(ipath, std::ios::binary) << png;
+      std::printf("  wrote %s\n", ipath.c_str());
+    }
     const std::string path = out + "/" + Figure5VariantName(v) + "_nodes.csv";
     FILE* f = std::fopen(path.c_str(), "w");
     if (f == nullptr) {
@@ -86,5 +131,13 @@ int main(int argc, char** argv) {
     std::fclose(f);
     std::printf("  wrote %s\n", path.c_str());
   }
+  std::string png;
+  if (Status st = EncodePng(side, 1, &png); !st.ok()) {
+    std::fprintf(stderr, "hairsim_figure5: %s\n", st.message().c_str());
+    return 1;
+  }
+  const std::string path = out + "/figure5.png";
+  std::ofstream(path, std::ios::binary) << png;
+  std::printf("wrote %s (dry | wet | fixative)\n", path.c_str());
   return 0;
 }
