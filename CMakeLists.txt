@@ -36,8 +36,13 @@ endif()
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+
 add_subdirectory(sim)
 add_subdirectory(renderer)
+add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(HAIRSIM_BUILD_TESTS)

@@ -11,6 +11,7 @@ add_library(hairsim_sim
   src/region.cc
   src/scenes.cc
   src/skeleton.cc
+  src/snapshot.cc
   src/state.cc
   src/step.cc
   src/substances.cc

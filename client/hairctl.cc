@@ -1,0 +1,535 @@
+// hairctl: the debugging client of hairsimd.
+//   hairctl [--server ADDR] [--json] COMMAND ...
+// Every command prints a one-line error and exits non-zero on failure;
+// --json prints the response message as JSON.
+#include <google/protobuf/util/json_util.h>
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "hairsim/v1/hairsim.grpc.pb.h"
+
+namespace pb = hairsim::v1;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;  // --name value (or "" for switches)
+  bool Has(const std::string& k) const { return options.count(k) > 0; }
+  std::string Get(const std::string& k, const std::string& d = "") const {
+    auto it = options.find(k);
+    return it == options.end() ? d : it->second;
+  }
+};
+
+// Options that take no value.
+bool IsSwitch(const std::string& name) {
+  return name == "--json" || name == "--no-shadows";
+}
+
+[[noreturn]] void Die(const std::string& msg) {
+  std::cerr << "hairctl: " << msg << "\n";
+  std::exit(1);
+}
+
+double Num(const std::string& s, const std::string& what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') Die(what + ": not a number: '" + s + "'");
+  return v;
+}
+
+std::vector<double> Nums(const std::string& s, size_t n, const std::string& what) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(Num(item, what));
+  if (n != 0 && out.size() != n)
+    Die(what + ": expected " + std::to_string(n) + " comma-separated numbers");
+  return out;
+}
+
+void SetVec(const std::vector<double>& v, pb::Vec3* out) {
+  out->set_x(v[0]);
+  out->set_y(v[1]);
+  out->set_z(v[2]);
+}
+
+std::string SessionName(const std::string& s) {
+  return s.rfind("sessions/", 0) == 0 ? s : "sessions/" + s;
+}
+
+// --region all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |
+//          cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...
+void ParseRegion(const std::string& spec, pb::Region* r) {
+  const size_t colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon),
+                    rest = colon == std::string::npos ? "" : spec.substr(colon + 1);
+  if (kind == "all") {
+    r->mutable_all();
+  } else if (kind == "sphere") {
+    auto v = Nums(rest, 4, "--region sphere");
+    SetVec({v[0], v[1], v[2]}, r->mutable_sphere()->mutable_center());
+    r->mutable_sphere()->set_radius(v[3]);
+  } else if (kind == "box") {
+    auto v = Nums(rest, 6, "--region box");
+    SetVec({v[0], v[1], v[2]}, r->mutable_box()->mutable_min());
+    SetVec({v[3], v[4], v[5]}, r->mutable_box()->mutable_max());
+  } else if (kind == "half") {
+    auto v = Nums(rest, 6, "--region half");
+    SetVec({v[0], v[1], v[2]}, r->mutable_half_space()->mutable_point());
+    SetVec({v[3], v[4], v[5]}, r->mutable_half_space()->mutable_normal());
+  } else if (kind == "cone") {
+    auto v = Nums(rest, 8, "--region cone");
+    SetVec({v[0], v[1], v[2]}, r->mutable_cone()->mutable_origin());
+    SetVec({v[3], v[4], v[5]}, r->mutable_cone()->mutable_direction());
+    r->mutable_cone()->set_half_angle(v[6]);
+    r->mutable_cone()->set_range(v[7]);
+  } else if (kind == "section") {
+    r->set_section(rest);
+  } else if (kind == "wisps") {
+    for (double d : Nums(rest, 0, "--region wisps"))
+      r->mutable_wisps()->add_ids(static_cast<int>(d));
+  } else {
+    Die("--region: unknown kind '" + kind + "' (all, sphere, box, half, cone, section, wisps)");
+  }
+}
+
+class Client {
+ public:
+  Client(const std::string& addr, bool json)
+      : channel_(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials())),
+        stub_(pb::HairSimulation::NewStub(channel_)),
+        json_(json),
+        addr_(addr) {}
+
+  // A context carrying the session id for session-affine routing (x-session-id).
+  std::unique_ptr<grpc::ClientContext> Ctx(const std::string& name = "", int seconds = 600) {
+    auto c = std::make_unique<grpc::ClientContext>();
+    c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
+    if (!name.empty()) c->AddMetadata("x-session-id", name.substr(name.find('/') + 1));
+    return c;
+  }
+  void Check(const grpc::Status& s, const std::string& what) {
+    if (!s.ok())
+      Die(what + " failed: " + std::to_string(s.error_code()) + " " + s.error_message() +
+          (s.error_code() == grpc::StatusCode::UNAVAILABLE
+               ? " (is hairsimd running on " + addr_ + "?)"
+               : ""));
+  }
+  void Print(const google::protobuf::Message& m, const std::string& text) {
+    if (json_) {
+      std::string out;
+      google::protobuf::util::JsonPrintOptions o;
+      o.always_print_primitive_fields = true;
+      (void)google::protobuf::util::MessageToJsonString(m, &out, o);
+      std::cout << out << "\n";
+    } else {
+      std::cout << text << "\n";
+    }
+  }
+  pb::HairSimulation::Stub* stub() { return stub_.get(); }
+  std::shared_ptr<grpc::Channel> channel() { return channel_; }
+  bool json() const { return json_; }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<pb::HairSimulation::Stub> stub_;
+  bool json_;
+  std::string addr_;
+};
+
+// A progress bar on stderr, shown once an operation has taken over a second.
+class Progress {
+ public:
+  explicit Progress(std::string label) : label_(std::move(label)), start_(Clock::now()) {}
+  void Update(double fraction) {
+    if (Clock::now() - start_ < std::chrono::seconds(1) || !isatty(2)) return;
+    const int width = 30, full = static_cast<int>(fraction * width);
+    std::fprintf(stderr, "\r%s [%s%s] %3d%%", label_.c_str(), std::string(full, '#').c_str(),
+                 std::string(width - full, '.').c_str(), static_cast<int>(fraction * 100));
+    shown_ = true;
+  }
+  ~Progress() {
+    if (shown_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::string label_;
+  Clock::time_point start_;
+  bool shown_ = false;
+};
+
+std::string Describe(const pb::Session& s) {
+  std::ostringstream o;
+  o << s.name() << "  " << s.groom().preset() << "  " << s.wisps() << " wisps, " << s.strands()
+    << " strands, t=" << s.simulated_time() << " s, wetness " << s.mean_wetness() << ", fixative "
+    << s.mean_fixative() << ", bonds " << s.bonds() << ", pod " << s.pod();
+  return o.str();
+}
+
+pb::Session Create(Client& c, const Args& a) {
+  pb::CreateSessionRequest req;
+  req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
+  if (a.Has("--wisps"))
+    req.mutable_groom()->set_wisp_count(static_cast<int>(Num(a.Get("--wisps"), "--wisps")));
+  if (a.Has("--strands"))
+    req.mutable_groom()->set_strands_per_wisp(
+        static_cast<int>(Num(a.Get("--strands"), "--strands")));
+  req.set_seed(static_cast<uint64_t>(Num(a.Get("--seed", "1"), "--seed")));
+  req.set_session_id(a.Get("--id"));
+  req.set_request_id(a.Get("--request-id"));
+  pb::CreateSessionResponse resp;
+  c.Check(c.stub()->CreateSession(c.Ctx().get(), req, &resp), "create");
+  return resp.session();
+}
+
+void Step(Client& c, const std::string& name, int frames, double dt,
+          pb::StepSessionResponse* last) {
+  Progress bar("step " + name);
+  const int chunk = 15;
+  for (int done = 0; done < frames; done += chunk) {
+    pb::StepSessionRequest req;
+    req.set_name(name);
+    req.set_frames(std::min(chunk, frames - done));
+    req.set_dt(dt);
+    c.Check(c.stub()->StepSession(c.Ctx(name).get(), req, last), "step");
+    bar.Update(static_cast<double>(done + req.frames()) / frames);
+  }
+}
+
+void ReadRenderOptions(const Args& a, pb::RenderOptions* o) {
+  o->mutable_camera()->set_view(a.Get("--view", "three-quarter"));
+  if (a.Has("--distance"))
+    o->mutable_camera()->set_distance(Num(a.Get("--distance"), "--distance"));
+  o->set_width(static_cast<int>(Num(a.Get("--width", "640"), "--width")));
+  o->set_height(static_cast<int>(Num(a.Get("--height", "480"), "--height")));
+  const std::string enc = a.Get("--encoding", "png");
+  if (enc == "png")
+    o->set_encoding(pb::PNG);
+  else if (enc == "jpeg" || enc == "jpg")
+    o->set_encoding(pb::JPEG);
+  else if (enc == "raw")
+    o->set_encoding(pb::RAW_RGBA);
+  else
+    Die("--encoding: png, jpeg or raw");
+  if (a.Has("--quality")) o->set_quality(static_cast<int>(Num(a.Get("--quality"), "--quality")));
+  if (a.Has("--no-shadows")) o->set_shadows(false);
+}
+
+void WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f << bytes;
+  if (!f) Die("cannot write " + path);
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) Die("cannot read " + path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+const char* kUsage =
+    "usage: hairctl [--server ADDR] [--json] COMMAND\n"
+    "  create [--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
+    "  list [--page-size N] | get NAME | delete NAME\n"
+    "  apply water|fixative NAME --region SPEC [--amount A] [--strength S] [--falloff F]\n"
+    "      SPEC: all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |\n"
+    "            cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...\n"
+    "  env NAME [--wind-speed S] [--wind-dir X,Y,Z] [--gusts A] [--turbulence T] [--humidity H]\n"
+    "           [--temperature C] [--gravity X,Y,Z] [--dryer on|off] [--dryer-origin X,Y,Z]\n"
+    "           [--dryer-dir X,Y,Z] [--dryer-temperature C]\n"
+    "  step NAME (--frames N | --seconds S) [--dt DT]\n"
+    "  render NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"
+    "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows]\n"
+    "  nodes NAME [--wisp-start N] [--wisp-count N]\n"
+    "  stream NAME -o DIR --frames N [--fps F] [render options]\n"
+    "  snapshot export NAME -o FILE | snapshot import FILE [--id ID]\n"
+    "  health\n"
+    "  demo [-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s == "-o") s = "--out";
+    if (s.rfind("--", 0) == 0) {
+      if (IsSwitch(s) || i + 1 >= argc)
+        a.options[s] = "";
+      else
+        a.options[s] = argv[++i];
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  if (a.positional.empty() || a.Has("--help")) {
+    std::cerr << kUsage;
+    return a.positional.empty() ? 2 : 0;
+  }
+  Client c(a.Get("--server", "127.0.0.1:50051"), a.Has("--json"));
+  const std::string cmd = a.positional[0];
+  auto arg = [&](size_t i, const char* what) {
+    if (a.positional.size() <= i) Die(cmd + ": missing " + what);
+    return a.positional[i];
+  };
+
+  if (cmd == "create") {
+    const pb::Session s = Create(c, a);
+    c.Print(s, s.name());
+  } else if (cmd == "list") {
+    pb::ListSessionsRequest req;
+    req.set_page_size(static_cast<int>(Num(a.Get("--page-size", "0"), "--page-size")));
+    pb::ListSessionsResponse all;
+    do {
+      pb::ListSessionsResponse resp;
+      c.Check(c.stub()->ListSessions(c.Ctx().get(), req, &resp), "list");
+      for (const auto& s : resp.sessions()) *all.add_sessions() = s;
+      req.set_page_token(resp.next_page_token());
+    } while (!req.page_token().empty());
+    std::string text;
+    for (const auto& s : all.sessions()) text += Describe(s) + "\n";
+    c.Print(all, text.empty() ? "(no sessions)" : text.substr(0, text.size() - 1));
+  } else if (cmd == "get") {
+    pb::GetSessionRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    pb::GetSessionResponse resp;
+    c.Check(c.stub()->GetSession(c.Ctx(req.name()).get(), req, &resp), "get");
+    c.Print(resp, Describe(resp.session()));
+  } else if (cmd == "delete") {
+    pb::DeleteSessionRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    pb::DeleteSessionResponse resp;
+    c.Check(c.stub()->DeleteSession(c.Ctx(req.name()).get(), req, &resp), "delete");
+    c.Print(resp, "deleted " + req.name());
+  } else if (cmd == "apply") {
+    const std::string what = arg(1, "water|fixative");
+    pb::ApplySubstanceRequest req;
+    if (what == "water")
+      req.set_substance(pb::WATER);
+    else if (what == "fixative")
+      req.set_substance(pb::FIXATIVE);
+    else
+      Die("apply: water or fixative, not '" + what + "'");
+    req.set_name(SessionName(arg(2, "NAME")));
+    if (!a.Has("--region")) Die("apply: --region is required (e.g. --region all)");
+    ParseRegion(a.Get("--region"), req.mutable_region());
+    req.mutable_region()->set_falloff(Num(a.Get("--falloff", "0"), "--falloff"));
+    req.set_amount(Num(a.Get("--amount", "1"), "--amount"));
+    req.set_strength(Num(a.Get("--strength", "1"), "--strength"));
+    pb::ApplySubstanceResponse resp;
+    c.Check(c.stub()->ApplySubstance(c.Ctx(req.name()).get(), req, &resp), "apply");
+    c.Print(resp, what + ": " + std::to_string(resp.nodes_touched()) + " nodes, " +
+                      std::to_string(resp.bonds_formed()) + " bonds formed, " +
+                      std::to_string(resp.bonds()) + " bonds");
+  } else if (cmd == "env") {
+    pb::SetEnvironmentRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    pb::Environment* e = req.mutable_environment();
+    if (a.Has("--wind-speed"))
+      e->mutable_wind()->set_speed(Num(a.Get("--wind-speed"), "--wind-speed"));
+    if (a.Has("--wind-dir"))
+      SetVec(Nums(a.Get("--wind-dir"), 3, "--wind-dir"), e->mutable_wind()->mutable_direction());
+    if (a.Has("--gusts")) e->mutable_wind()->set_gust_amplitude(Num(a.Get("--gusts"), "--gusts"));
+    if (a.Has("--turbulence"))
+      e->mutable_wind()->set_turbulence(Num(a.Get("--turbulence"), "--turbulence"));
+    if (a.Has("--humidity")) e->set_humidity(Num(a.Get("--humidity"), "--humidity"));
+    if (a.Has("--temperature")) e->set_temperature(Num(a.Get("--temperature"), "--temperature"));
+    if (a.Has("--gravity")) SetVec(Nums(a.Get("--gravity"), 3, "--gravity"), e->mutable_gravity());
+    if (a.Has("--dryer")) e->mutable_dryer()->set_on(a.Get("--dryer") == "on");
+    if (a.Has("--dryer-origin"))
+      SetVec(Nums(a.Get("--dryer-origin"), 3, "--dryer-origin"),
+             e->mutable_dryer()->mutable_origin());
+    if (a.Has("--dryer-dir"))
+      SetVec(Nums(a.Get("--dryer-dir"), 3, "--dryer-dir"), e->mutable_dryer()->mutable_direction());
+    if (a.Has("--dryer-temperature"))
+      e->mutable_dryer()->set_temperature(Num(a.Get("--dryer-temperature"), "--dryer-temperature"));
+    pb::SetEnvironmentResponse resp;
+    c.Check(c.stub()->SetEnvironment(c.Ctx(req.name()).get(), req, &resp), "env");
+    c.Print(resp, "environment set");
+  } else if (cmd == "step") {
+    const std::string name = SessionName(arg(1, "NAME"));
+    const double dt = Num(a.Get("--dt", "0"), "--dt");
+    pb::StepSessionResponse resp;
+    if (a.Has("--seconds")) {
+      pb::StepSessionRequest req;
+      req.set_name(name);
+      req.set_seconds(Num(a.Get("--seconds"), "--seconds"));
+      req.set_dt(dt);
+      c.Check(c.stub()->StepSession(c.Ctx(name).get(), req, &resp), "step");
+    } else {
+      const int frames = static_cast<int>(Num(a.Get("--frames", "1"), "--frames"));
+      if (frames < 1) Die("step: --frames must be at least 1");
+      Step(c, name, frames, dt, &resp);
+    }
+    std::ostringstream o;
+    o << name << " at t=" << resp.simulated_time() << " s (" << resp.steps()
+      << " steps); last call:";
+    for (const auto& st : resp.profile().stages())
+      o << " " << st.stage() << " " << st.ms() << " ms";
+    c.Print(resp, o.str());
+  } else if (cmd == "render") {
+    pb::RenderFrameRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    if (!a.Has("--out")) Die("render: -o FILE is required");
+    ReadRenderOptions(a, req.mutable_options());
+    pb::RenderFrameResponse resp;
+    c.Check(c.stub()->RenderFrame(c.Ctx(req.name()).get(), req, &resp), "render");
+    WriteFile(a.Get("--out"), resp.image());
+    pb::RenderFrameResponse summary = resp;
+    summary.clear_image();
+    c.Print(summary, "wrote " + a.Get("--out") + " (" + std::to_string(resp.width()) + "x" +
+                         std::to_string(resp.height()) + ", render " +
+                         std::to_string(resp.timings().render_ms()) + " ms)");
+  } else if (cmd == "nodes") {
+    pb::GetNodeStatesRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    req.set_wisp_start(static_cast<int>(Num(a.Get("--wisp-start", "0"), "--wisp-start")));
+    req.set_wisp_count(static_cast<int>(Num(a.Get("--wisp-count", "1"), "--wisp-count")));
+    pb::GetNodeStatesResponse resp;
+    c.Check(c.stub()->GetNodeStates(c.Ctx(req.name()).get(), req, &resp), "nodes");
+    std::ostringstream o;
+    for (int n = 0; n < resp.wisp_count() * resp.nodes_per_wisp(); ++n)
+      o << "wisp " << resp.wisp_start() + n / resp.nodes_per_wisp() << " node "
+        << n % resp.nodes_per_wisp() << " global " << resp.global_positions(3 * n) << ","
+        << resp.global_positions(3 * n + 1) << "," << resp.global_positions(3 * n + 2) << " radius "
+        << resp.radius(n) << " wetness " << resp.wetness(n) << " fixative " << resp.fixative(n)
+        << "\n";
+    o << resp.bonds_size() << " bonds; next wisp " << resp.next_wisp_start();
+    c.Print(resp, o.str());
+  } else if (cmd == "stream") {
+    pb::StreamFramesRequest req;
+    req.set_name(SessionName(arg(1, "NAME")));
+    if (!a.Has("--out")) Die("stream: -o DIR is required");
+    const std::string dir = a.Get("--out");
+    std::filesystem::create_directories(dir);
+    ReadRenderOptions(a, req.mutable_options());
+    req.set_max_frames(static_cast<int>(Num(a.Get("--frames", "30"), "--frames")));
+    req.set_fps(Num(a.Get("--fps", "10"), "--fps"));
+    auto ctx = c.Ctx(req.name(), 3600);
+    auto reader = c.stub()->StreamFrames(ctx.get(), req);
+    pb::StreamFramesResponse frame;
+    int n = 0;
+    Progress bar("stream");
+    const char* ext = req.options().encoding() == pb::JPEG       ? "jpg"
+                      : req.options().encoding() == pb::RAW_RGBA ? "rgba"
+                                                                 : "png";
+    while (reader->Read(&frame)) {
+      char file[64];
+      std::snprintf(file, sizeof file, "/frame_%05d.%s", frame.frame(), ext);
+      WriteFile(dir + file, frame.image().image());
+      ++n;
+      bar.Update(static_cast<double>(n) / std::max(1, req.max_frames()));
+    }
+    c.Check(reader->Finish(), "stream");
+    pb::StreamFramesResponse summary;
+    summary.set_frame(n);
+    c.Print(summary, "wrote " + std::to_string(n) + " frames to " + dir);
+  } else if (cmd == "snapshot") {
+    const std::string verb = arg(1, "export|import");
+    if (verb == "export") {
+      pb::ExportSnapshotRequest req;
+      req.set_name(SessionName(arg(2, "NAME")));
+      if (!a.Has("--out")) Die("snapshot export: -o FILE is required");
+      pb::ExportSnapshotResponse resp;
+      c.Check(c.stub()->ExportSnapshot(c.Ctx(req.name()).get(), req, &resp), "snapshot export");
+      WriteFile(a.Get("--out"), resp.snapshot());
+      pb::ExportSnapshotResponse summary;
+      c.Print(summary, "wrote " + a.Get("--out") + " (" + std::to_string(resp.snapshot().size()) +
+                           " bytes)");
+    } else if (verb == "import") {
+      pb::ImportSnapshotRequest req;
+      req.set_snapshot(ReadFile(arg(2, "FILE")));
+      req.set_session_id(a.Get("--id"));
+      pb::ImportSnapshotResponse resp;
+      c.Check(c.stub()->ImportSnapshot(c.Ctx().get(), req, &resp), "snapshot import");
+      c.Print(resp, resp.session().name());
+    } else {
+      Die("snapshot: export or import, not '" + verb + "'");
+    }
+  } else if (cmd == "health") {
+    auto health = grpc::health::v1::Health::NewStub(c.channel());
+    grpc::health::v1::HealthCheckRequest req;
+    grpc::health::v1::HealthCheckResponse resp;
+    c.Check(health->Check(c.Ctx("", 10).get(), req, &resp), "health");
+    c.Print(resp, grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()));
+    if (resp.status() != grpc::health::v1::HealthCheckResponse::SERVING) return 1;
+  } else if (cmd == "demo") {
+    // The paper's figure 5 through the API: three sessions, wind, side by side.
+    const std::string dir = a.Get("--out", "out/demo");
+    const int frames = static_cast<int>(Num(a.Get("--frames", "90"), "--frames"));
+    std::filesystem::create_directories(dir);
+    const char* variants[] = {"dry", "wet", "fixative"};
+    std::vector<std::string> names;
+    for (const char* v : variants) {
+      const auto t0 = Clock::now();
+      Args create;
+      create.options["--preset"] = "figure5";
+      const pb::Session s = Create(c, create);
+      names.push_back(s.name());
+      pb::SetEnvironmentRequest env;
+      env.set_name(s.name());
+      auto* w = env.mutable_environment()->mutable_wind();
+      SetVec({1.0, 0.0, -0.4}, w->mutable_direction());
+      w->set_speed(6.0);
+      w->set_gust_amplitude(0.6);
+      w->set_gust_frequency(0.6);
+      w->set_turbulence(1.5);
+      w->set_seed(5);
+      pb::SetEnvironmentResponse env_resp;
+      c.Check(c.stub()->SetEnvironment(c.Ctx(s.name()).get(), env, &env_resp), "demo env");
+      if (std::string(v) != "dry") {
+        pb::ApplySubstanceRequest ap;
+        ap.set_name(s.name());
+        ap.set_substance(std::string(v) == "wet" ? pb::WATER : pb::FIXATIVE);
+        ap.set_amount(1.0);
+        ap.set_strength(1.0);
+        ap.mutable_region()->mutable_all();
+        pb::ApplySubstanceResponse ap_resp;
+        c.Check(c.stub()->ApplySubstance(c.Ctx(s.name()).get(), ap, &ap_resp), "demo apply");
+      }
+      pb::StepSessionResponse step;
+      Step(c, s.name(), frames, 0, &step);
+      const auto t1 = Clock::now();
+      pb::RenderFrameRequest rr;
+      rr.set_name(s.name());
+      Args ro;
+      ro.options["--view"] = "three-quarter";
+      ro.options["--distance"] = "1.35";
+      ReadRenderOptions(ro, rr.mutable_options());
+      pb::RenderFrameResponse img;
+      c.Check(c.stub()->RenderFrame(c.Ctx(s.name()).get(), rr, &img), "demo render");
+      const std::string path = dir + "/" + v + ".png";
+      WriteFile(path, img.image());
+      const auto t2 = Clock::now();
+      std::printf("demo %-8s %s: %d frames simulated in %.0f ms, rendered in %.0f ms -> %s\n", v,
+                  s.name().c_str(), frames,
+                  std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                  std::chrono::duration<double, std::milli>(t2 - t1).count(), path.c_str());
+    }
+    for (const std::string& n : names) {
+      pb::DeleteSessionRequest d;
+      d.set_name(n);
+      pb::DeleteSessionResponse dr;
+      c.Check(c.stub()->DeleteSession(c.Ctx(n).get(), d, &dr), "demo delete");
+    }
+  } else {
+    std::cerr << "hairctl: unknown command '" << cmd << "'\n" << kUsage;
+    return 2;
+  }
+  return 0;
+}

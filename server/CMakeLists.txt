@@ -1,0 +1,8 @@
+# hairsim_service: the gRPC service over the core; hairsimd: the server binary.
+add_library(hairsim_service convert.cc service.cc session_manager.cc)
+target_include_directories(hairsim_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hairsim_service PUBLIC hairsim_proto hairsim::sim hairsim::renderer
+  PRIVATE hairsim_warnings)
+
+add_executable(hairsimd main.cc)
+target_link_libraries(hairsimd PRIVATE hairsim_service gRPC::grpc++_reflection hairsim_warnings)

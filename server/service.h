@@ -1,0 +1,59 @@
+// The gRPC service: a thin layer that validates requests, converts them
+// (convert.h), calls the core under the session's lock and converts back.
+#pragma once
+
+#include <memory>
+
+#include "hairsim/renderer/render_pool.h"
+#include "hairsim/v1/hairsim.grpc.pb.h"
+#include "session_manager.h"
+
+namespace hairsim {
+
+struct ServiceLimits {
+  int max_frames_per_call = 3000;
+  double max_seconds_per_call = 100.0;
+  int max_nodes_per_response = 200000;
+  size_t max_snapshot_bytes = 256u << 20;
+};
+
+class HairSimulationService final : public v1::HairSimulation::Service {
+ public:
+  // `renderer` may be null (no GL): rendering calls then return UNAVAILABLE.
+  HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {});
+
+  using Ctx = grpc::ServerContext;
+  grpc::Status CreateSession(Ctx*, const v1::CreateSessionRequest*,
+                             v1::CreateSessionResponse*) override;
+  grpc::Status GetSession(Ctx*, const v1::GetSessionRequest*, v1::GetSessionResponse*) override;
+  grpc::Status ListSessions(Ctx*, const v1::ListSessionsRequest*,
+                            v1::ListSessionsResponse*) override;
+  grpc::Status DeleteSession(Ctx*, const v1::DeleteSessionRequest*,
+                             v1::DeleteSessionResponse*) override;
+  grpc::Status ApplySubstance(Ctx*, const v1::ApplySubstanceRequest*,
+                              v1::ApplySubstanceResponse*) override;
+  grpc::Status SetEnvironment(Ctx*, const v1::SetEnvironmentRequest*,
+                              v1::SetEnvironmentResponse*) override;
+  grpc::Status SetHeadPose(Ctx*, const v1::SetHeadPoseRequest*, v1::SetHeadPoseResponse*) override;
+  grpc::Status StepSession(Ctx*, const v1::StepSessionRequest*, v1::StepSessionResponse*) override;
+  grpc::Status RenderFrame(Ctx*, const v1::RenderFrameRequest*, v1::RenderFrameResponse*) override;
+  grpc::Status GetNodeStates(Ctx*, const v1::GetNodeStatesRequest*,
+                             v1::GetNodeStatesResponse*) override;
+  grpc::Status StreamFrames(Ctx*, const v1::StreamFramesRequest*,
+                            grpc::ServerWriter<v1::StreamFramesResponse>*) override;
+  grpc::Status ExportSnapshot(Ctx*, const v1::ExportSnapshotRequest*,
+                              v1::ExportSnapshotResponse*) override;
+  grpc::Status ImportSnapshot(Ctx*, const v1::ImportSnapshotRequest*,
+                              v1::ImportSnapshotResponse*) override;
+
+ private:
+  // Renders a session's current state (geometry under its lock, drawing after).
+  grpc::Status Render(SessionEntry* e, const v1::RenderOptions& options,
+                      v1::RenderFrameResponse* out);
+
+  SessionManager* sessions_;
+  RenderPool* renderer_;
+  ServiceLimits limits_;
+};
+
+}  // namespace hairsim

@@ -1,0 +1,85 @@
+#include "hairsim/sim/snapshot.h"
+
+#include <cstring>
+
+namespace hairsim {
+namespace {
+
+constexpr char kMagic[4] = {'H', 'S', 'S', 'N'};
+constexpr uint32_t kVersion = 1;
+
+// Every field of the definitions, listed once for both directions.
+template <typename F>
+void VisitDefs(GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
+  int style = static_cast<int>(g.style);
+  f(style);
+  g.style = static_cast<HairStyle>(style);
+  f(g.length), f(g.wisp_count), f(g.strands_per_wisp), f(g.nodes_per_skeleton);
+  f(g.curl_radius), f(g.curl_period), f(g.wisp_radius), f(g.length_jitter);
+  f(g.color.x()), f(g.color.y()), f(g.color.z()), f(g.color_jitter), f(g.seed);
+  f(m.strand_radius), f(m.strand_density), f(m.root_mass_factor), f(m.bend_stiffness);
+  f(m.root_bend_factor), f(m.stretch_stiffness), f(m.segment_damping), f(m.air_drag);
+  f(m.wet_mass_gain), f(m.wet_klen_factor), f(m.wet_bend_factor), f(m.fixative_klen_factor);
+  f(m.fixative_bend_factor), f(m.fixative_mass_gain), f(m.bond_stiffness);
+  f(m.bond_break_stretch), f(m.bond_reach), f(m.bond_min_fixative), f(m.bond_wash_rate);
+  f(m.fixative_wash_rate), f(m.body_friction), f(m.body_contact_stiffness);
+  f(m.body_contact_margin), f(m.body_contact_damping), f(m.hair_parallel_damping);
+  f(m.hair_separation), f(m.body_iterations), f(m.evaporation_rate), f(m.dryer_drying_rate);
+  for (Vec3* v : {&b.head_center, &b.head_radii, &b.neck.a, &b.neck.b, &b.shoulders.a,
+                  &b.shoulders.b})
+    f(v->x()), f(v->y()), f(v->z());
+  f(b.neck.radius), f(b.shoulders.radius);
+}
+
+}  // namespace
+
+std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
+  std::string out(kMagic, 4);
+  auto put = [&](const auto& v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(kVersion);
+  GroomDef g = model.groom;
+  MaterialDef m = model.material;
+  BodyDef b = model.body;
+  VisitDefs(g, m, b, [&](auto& v) { put(v); });
+  const std::string s = SerializeState(state);
+  put(static_cast<uint64_t>(s.size()));
+  out += s;
+  return out;
+}
+
+Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState* state) {
+  auto bad = [](const std::string& why) { return InvalidArgument("snapshot: " + why); };
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 4) != 0)
+    return bad("not a hairsim snapshot (bad magic)");
+  size_t pos = 4;
+  bool ok = true;
+  auto get = [&](auto& v) {
+    if (pos + sizeof v > bytes.size()) {
+      ok = false;
+      return;
+    }
+    std::memcpy(&v, bytes.data() + pos, sizeof v);
+    pos += sizeof v;
+  };
+  uint32_t version = 0;
+  get(version);
+  if (version != kVersion) return bad("unsupported version " + std::to_string(version));
+  GroomDef g;
+  MaterialDef m;
+  BodyDef b;
+  VisitDefs(g, m, b, [&](auto& v) { get(v); });
+  uint64_t size = 0;
+  get(size);
+  if (!ok || size != bytes.size() - pos) return bad("truncated");
+  if (g.style != HairStyle::kStraight && g.style != HairStyle::kWavy && g.style != HairStyle::kCurly)
+    return bad("unknown hair style");
+  HairModel built;
+  if (Status s = BuildModel(g, m, b, &built); !s.ok()) return bad(s.message());
+  HairState st;
+  if (Status s = DeserializeState(built, bytes.substr(pos), &st); !s.ok()) return bad(s.message());
+  *model = std::move(built);
+  *state = std::move(st);
+  return Status::Ok();
+}
+
+}  // namespace hairsim
