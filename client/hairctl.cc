@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "hairsim/renderer/encode.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
 
 namespace pb = hairsim::v1;
@@ -475,6 +476,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     const char* variants[] = {"dry", "wet", "fixative"};
     std::vector<std::string> names;
+    hairsim::Image side;
     for (const char* v : variants) {
       const auto t0 = Clock::now();
       Args create;
@@ -509,18 +511,35 @@ int main(int argc, char** argv) {
       rr.set_name(s.name());
       Args ro;
       ro.options["--view"] = "three-quarter";
-      ro.options["--distance"] = "1.35";
+      ro.options["--distance"] = "1.5";
       ReadRenderOptions(ro, rr.mutable_options());
       pb::RenderFrameResponse img;
       c.Check(c.stub()->RenderFrame(c.Ctx(s.name()).get(), rr, &img), "demo render");
       const std::string path = dir + "/" + v + ".png";
       WriteFile(path, img.image());
+      // Side by side: dry | wet | fixative.
+      hairsim::Image one;
+      if (!hairsim::DecodePng(img.image(), &one).ok())
+        Die("demo: the server's PNG does not decode");
+      if (side.rgba.empty()) {
+        side.width = 3 * one.width;
+        side.height = one.height;
+        side.rgba.assign(static_cast<size_t>(side.width) * side.height * 4, 0);
+      }
+      const int col = static_cast<int>(names.size()) - 1;
+      for (int y = 0; y < one.height; ++y)
+        std::copy_n(&one.rgba[static_cast<size_t>(y) * one.width * 4], one.width * 4,
+                    &side.rgba[(static_cast<size_t>(y) * side.width + col * one.width) * 4]);
       const auto t2 = Clock::now();
       std::printf("demo %-8s %s: %d frames simulated in %.0f ms, rendered in %.0f ms -> %s\n", v,
                   s.name().c_str(), frames,
                   std::chrono::duration<double, std::milli>(t1 - t0).count(),
                   std::chrono::duration<double, std::milli>(t2 - t1).count(), path.c_str());
     }
+    std::string png;
+    if (!hairsim::EncodePng(side, 1, &png).ok()) Die("demo: cannot encode the side-by-side image");
+    WriteFile(dir + "/figure5.png", png);
+    std::printf("demo: wrote %s/figure5.png (dry | wet | fixative)\n", dir.c_str());
     for (const std::string& n : names) {
       pb::DeleteSessionRequest d;
       d.set_name(n);

@@ -3,16 +3,19 @@
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(PNG REQUIRED)
 find_library(TURBOJPEG_LIB turbojpeg REQUIRED)
+# hairsim_image: PNG and JPEG codecs alone (no GL), for clients.
+add_library(hairsim_image src/encode.cc src/scene.cc)
+target_include_directories(hairsim_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hairsim_image PUBLIC hairsim::sim PRIVATE PNG::PNG ${TURBOJPEG_LIB} hairsim_warnings)
+
 add_library(hairsim_renderer
   src/egl_context.cc
-  src/encode.cc
   src/gl_renderer.cc
   src/render_pool.cc
-  src/scene.cc
   src/scene_builder.cc
 )
 add_library(hairsim::renderer ALIAS hairsim_renderer)
 target_include_directories(hairsim_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairsim_renderer
-  PUBLIC hairsim::sim
-  PRIVATE OpenGL::OpenGL OpenGL::EGL PNG::PNG ${TURBOJPEG_LIB} hairsim_warnings)
+  PUBLIC hairsim::sim hairsim_image
+  PRIVATE OpenGL::OpenGL OpenGL::EGL hairsim_warnings)

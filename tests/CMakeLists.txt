@@ -25,3 +25,7 @@ hairsim_test(sim_dynamics_test LABEL slow LIBS hairsim::sim SOURCES
 )
 hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)
 target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
+add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)

@@ -1,0 +1,535 @@
+// The service through an in-process channel: every RPC and its error paths,
+// concurrency, and snapshots across servers. Label: service.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "hairsim/renderer/encode.h"
+#include "service.h"
+
+namespace hairsim {
+namespace {
+
+namespace pb = ::hairsim::v1;
+
+// One server (sessions, renderer, service) reachable through an in-process channel.
+class TestServer {
+ public:
+  explicit TestServer(const std::string& pod, int max_sessions = 16, RenderPool* pool = nullptr)
+      : sessions_(pod, Limits(max_sessions)), service_(&sessions_, pool) {
+    grpc::ServerBuilder b;
+    b.RegisterService(&service_);
+    server_ = b.BuildAndStart();
+    stub_ = pb::HairSimulation::NewStub(server_->InProcessChannel(grpc::ChannelArguments()));
+  }
+  ~TestServer() { server_->Shutdown(); }
+  pb::HairSimulation::Stub* stub() { return stub_.get(); }
+
+ private:
+  static SessionLimits Limits(int max_sessions) {
+    SessionLimits l;
+    l.max_sessions = max_sessions;
+    return l;
+  }
+  SessionManager sessions_;
+  HairSimulationService service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<pb::HairSimulation::Stub> stub_;
+};
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Status s = RenderPool::Create(2, "auto", &pool_);
+    ASSERT_TRUE(s.ok()) << s.message();
+  }
+  static void TearDownTestSuite() { pool_.reset(); }
+  void SetUp() override { server_ = std::make_unique<TestServer>("pod-0", 16, pool_.get()); }
+
+  pb::HairSimulation::Stub* stub() { return server_->stub(); }
+
+  std::string Create(const std::string& preset = "curly-short", int wisps = 30) {
+    pb::CreateSessionRequest req;
+    req.mutable_groom()->set_preset(preset);
+    req.mutable_groom()->set_wisp_count(wisps);
+    req.mutable_groom()->set_strands_per_wisp(6);
+    req.set_seed(3);
+    pb::CreateSessionResponse resp;
+    grpc::ClientContext ctx;
+    const grpc::Status s = stub()->CreateSession(&ctx, req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return resp.session().name();
+  }
+  grpc::Status StepFrames(const std::string& name, int frames,
+                          pb::StepSessionResponse* resp = nullptr) {
+    pb::StepSessionRequest req;
+    req.set_name(name);
+    req.set_frames(frames);
+    pb::StepSessionResponse r;
+    grpc::ClientContext ctx;
+    return stub()->StepSession(&ctx, req, resp ? resp : &r);
+  }
+  pb::GetNodeStatesResponse Nodes(pb::HairSimulation::Stub* s, const std::string& name) {
+    pb::GetNodeStatesRequest req;
+    req.set_name(name);
+    pb::GetNodeStatesResponse resp;
+    grpc::ClientContext ctx;
+    EXPECT_TRUE(s->GetNodeStates(&ctx, req, &resp).ok());
+    return resp;
+  }
+
+  static std::unique_ptr<RenderPool> pool_;
+  std::unique_ptr<TestServer> server_;
+};
+std::unique_ptr<RenderPool> ServiceTest::pool_;
+
+// Expects `s` to fail with `code` and a message naming `field`.
+void ExpectError(const grpc::Status& s, grpc::StatusCode code, const std::string& field) {
+  EXPECT_EQ(s.error_code(), code) << s.error_message();
+  EXPECT_NE(s.error_message().find(field), std::string::npos) << s.error_message();
+}
+
+TEST_F(ServiceTest, CreateGetListDeleteAndIdempotentRetries) {
+  pb::CreateSessionRequest req;
+  req.mutable_groom()->set_preset("straight-short");
+  req.mutable_groom()->set_wisp_count(10);
+  req.set_session_id("salon-42");
+  req.set_request_id("retry-key");
+  pb::CreateSessionResponse a, b;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->CreateSession(&ctx, req, &a).ok());
+  }
+  EXPECT_EQ(a.session().name(), "sessions/pod-0.salon-42");
+  EXPECT_EQ(a.session().wisps(), 10);
+  EXPECT_EQ(a.session().pod(), "pod-0");
+  {
+    grpc::ClientContext ctx;  // the same request id: the same session, not a second one
+    ASSERT_TRUE(stub()->CreateSession(&ctx, req, &b).ok());
+  }
+  EXPECT_EQ(b.session().name(), a.session().name());
+  for (int i = 0; i < 4; ++i) Create();
+  // Paged listing visits each session once.
+  std::set<std::string> seen;
+  pb::ListSessionsRequest lr;
+  lr.set_page_size(2);
+  do {
+    pb::ListSessionsResponse resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ListSessions(&ctx, lr, &resp).ok());
+    EXPECT_LE(resp.sessions_size(), 2);
+    for (const auto& s : resp.sessions()) EXPECT_TRUE(seen.insert(s.name()).second);
+    lr.set_page_token(resp.next_page_token());
+  } while (!lr.page_token().empty());
+  EXPECT_EQ(seen.size(), 5u);
+  pb::DeleteSessionRequest dr;
+  dr.set_name(a.session().name());
+  pb::DeleteSessionResponse dresp;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->DeleteSession(&ctx, dr, &dresp).ok());
+  }
+  pb::GetSessionRequest gr;
+  gr.set_name(a.session().name());
+  pb::GetSessionResponse gresp;
+  grpc::ClientContext ctx;
+  ExpectError(stub()->GetSession(&ctx, gr, &gresp), grpc::StatusCode::NOT_FOUND, "name");
+}
+
+TEST_F(ServiceTest, CreateRejectsBadFieldsByName) {
+  auto create = [&](const std::function<void(pb::CreateSessionRequest*)>& edit) {
+    pb::CreateSessionRequest req;
+    req.mutable_groom()->set_preset("curly-short");
+    edit(&req);
+    pb::CreateSessionResponse resp;
+    grpc::ClientContext ctx;
+    return stub()->CreateSession(&ctx, req, &resp);
+  };
+  ExpectError(create([](auto* r) { r->mutable_groom()->set_preset("beehive"); }),
+              grpc::StatusCode::INVALID_ARGUMENT, "preset");
+  ExpectError(create([](auto* r) { r->mutable_groom()->set_wisp_count(-3); }),
+              grpc::StatusCode::INVALID_ARGUMENT, "groom.wisp_count");
+  ExpectError(create([](auto* r) { r->mutable_groom()->set_length(NAN); }),
+              grpc::StatusCode::INVALID_ARGUMENT, "groom.length");
+  ExpectError(create([](auto* r) { r->set_session_id("Bad Id!"); }),
+              grpc::StatusCode::INVALID_ARGUMENT, "session_id");
+  ExpectError(create([](auto* r) { r->mutable_environment()->set_humidity(2.0); }),
+              grpc::StatusCode::INVALID_ARGUMENT, "environment.humidity");
+  ExpectError(
+      create([](auto* r) { r->mutable_environment()->mutable_wind()->set_speed(INFINITY); }),
+      grpc::StatusCode::INVALID_ARGUMENT, "environment.wind.speed");
+}
+
+TEST_F(ServiceTest, SessionLimitIsResourceExhaustedAndOthersKeepWorking) {
+  TestServer small("pod-s", 2);
+  pb::CreateSessionRequest req;
+  req.mutable_groom()->set_preset("straight-short");
+  req.mutable_groom()->set_wisp_count(5);
+  pb::CreateSessionResponse resp;
+  for (int i = 0; i < 2; ++i) {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(small.stub()->CreateSession(&ctx, req, &resp).ok());
+  }
+  grpc::ClientContext ctx;
+  ExpectError(small.stub()->CreateSession(&ctx, req, &resp), grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "sessions");
+  pb::StepSessionRequest sr;
+  sr.set_name(resp.session().name());
+  sr.set_frames(2);
+  pb::StepSessionResponse sresp;
+  grpc::ClientContext ctx2;
+  EXPECT_TRUE(small.stub()->StepSession(&ctx2, sr, &sresp).ok());
+}
+
+TEST_F(ServiceTest, ApplySubstanceToRegionsAndItsErrors) {
+  const std::string name = Create();
+  auto apply = [&](pb::Substance sub, const std::function<void(pb::Region*)>& region, double amount,
+                   pb::ApplySubstanceResponse* resp) {
+    pb::ApplySubstanceRequest req;
+    req.set_name(name);
+    req.set_substance(sub);
+    req.set_amount(amount);
+    req.set_strength(0.9);
+    region(req.mutable_region());
+    grpc::ClientContext ctx;
+    return stub()->ApplySubstance(&ctx, req, resp);
+  };
+  pb::ApplySubstanceResponse r;
+  ASSERT_TRUE(apply(
+                  pb::WATER, [](pb::Region* g) { g->set_section("crown"); }, 0.7, &r)
+                  .ok());
+  EXPECT_GT(r.nodes_touched(), 0);
+  ASSERT_TRUE(apply(
+                  pb::FIXATIVE, [](pb::Region* g) { g->mutable_all(); }, 1.0, &r)
+                  .ok());
+  EXPECT_GT(r.bonds(), 0);
+  const auto nodes = Nodes(stub(), name);
+  double wet = 0;
+  for (float f : nodes.wetness()) wet += f;
+  EXPECT_GT(wet, 0.0);
+  EXPECT_LT(wet, 0.7 * nodes.wetness_size());  // only the crown
+  ExpectError(apply(
+                  pb::SUBSTANCE_UNSPECIFIED, [](pb::Region* g) { g->mutable_all(); }, 0.5, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "substance");
+  ExpectError(apply(
+                  pb::WATER, [](pb::Region* g) { g->mutable_all(); }, 3.0, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "amount");
+  ExpectError(apply(
+                  pb::WATER, [](pb::Region*) {}, 0.5, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "region");
+  ExpectError(apply(
+                  pb::WATER, [](pb::Region* g) { g->mutable_sphere()->set_radius(-1); }, 0.5, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "region.sphere.radius");
+  ExpectError(apply(
+                  pb::WATER, [](pb::Region* g) { g->mutable_wisps()->add_ids(999); }, 0.5, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "region.wisps");
+  ExpectError(apply(
+                  pb::WATER, [](pb::Region* g) { g->set_section("chin"); }, 0.5, &r),
+              grpc::StatusCode::INVALID_ARGUMENT, "region.section");
+  ExpectError(
+      apply(
+          pb::WATER, [](pb::Region* g) { g->mutable_half_space()->mutable_point()->set_x(NAN); },
+          0.5, &r),
+      grpc::StatusCode::INVALID_ARGUMENT, "region.half_space");
+}
+
+TEST_F(ServiceTest, EnvironmentMergesOnlySetFieldsAndHeadPoseMovesRoots) {
+  const std::string name = Create();
+  pb::SetEnvironmentRequest req;
+  req.set_name(name);
+  req.mutable_environment()->mutable_wind()->set_speed(4.0);
+  pb::SetEnvironmentResponse resp;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->SetEnvironment(&ctx, req, &resp).ok());
+  }
+  EXPECT_EQ(resp.environment().wind().speed(), 4.0);
+  EXPECT_EQ(resp.environment().humidity(), 0.5);  // untouched default
+  req.mutable_environment()->set_temperature(500);
+  {
+    grpc::ClientContext ctx;
+    ExpectError(stub()->SetEnvironment(&ctx, req, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+                "environment.temperature");
+  }
+  pb::SetHeadPoseRequest pose;
+  pose.set_name(name);
+  pose.mutable_position()->set_y(0.05);
+  pb::SetHeadPoseResponse presp;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->SetHeadPose(&ctx, pose, &presp).ok());
+  }
+  const float root_y_before = Nodes(stub(), name).global_positions(1);
+  ASSERT_TRUE(StepFrames(name, 1).ok());
+  EXPECT_NEAR(Nodes(stub(), name).global_positions(1) - root_y_before, 0.05, 1e-5);
+  pose.mutable_rotation_axis()->set_x(NAN);
+  grpc::ClientContext ctx;
+  ExpectError(stub()->SetHeadPose(&ctx, pose, &presp), grpc::StatusCode::INVALID_ARGUMENT,
+              "rotation_axis");
+}
+
+TEST_F(ServiceTest, StepReportsTimeAndProfileAndValidatesItsDuration) {
+  const std::string name = Create();
+  pb::StepSessionResponse resp;
+  ASSERT_TRUE(StepFrames(name, 6, &resp).ok());
+  EXPECT_NEAR(resp.simulated_time(), 0.2, 1e-9);
+  EXPECT_EQ(resp.steps_taken(), 6);
+  EXPECT_EQ(resp.profile().stages_size(), kStageCount);
+  EXPECT_EQ(resp.profile().stages(2).stage(), "solve");
+  ExpectError(StepFrames(name, 0), grpc::StatusCode::INVALID_ARGUMENT, "frames");
+  ExpectError(StepFrames(name, 1000000), grpc::StatusCode::INVALID_ARGUMENT, "frames");
+  pb::StepSessionRequest req;
+  req.set_name(name);
+  req.set_seconds(0.5);
+  req.set_dt(-0.01);
+  {
+    grpc::ClientContext ctx;
+    ExpectError(stub()->StepSession(&ctx, req, &resp), grpc::StatusCode::INVALID_ARGUMENT, "dt");
+  }
+  req.set_dt(0);
+  req.set_seconds(NAN);
+  {
+    grpc::ClientContext ctx;
+    ExpectError(stub()->StepSession(&ctx, req, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+                "seconds");
+  }
+  req.clear_duration();
+  {
+    grpc::ClientContext ctx;
+    ExpectError(stub()->StepSession(&ctx, req, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+                "duration");
+  }
+  ExpectError(StepFrames("sessions/pod-0.nope", 1), grpc::StatusCode::NOT_FOUND, "name");
+  ExpectError(StepFrames("nope", 1), grpc::StatusCode::INVALID_ARGUMENT, "name");
+}
+
+TEST_F(ServiceTest, StepHonoursTheDeadlineBetweenSteps) {
+  const std::string name = Create("figure5", 484);
+  pb::StepSessionRequest req;
+  req.set_name(name);
+  req.set_frames(3000);  // far more than 200 ms allows
+  pb::StepSessionResponse resp;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(200));
+  const auto t0 = std::chrono::steady_clock::now();
+  const grpc::Status s = stub()->StepSession(&ctx, req, &resp);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  // The session is still there and usable.
+  EXPECT_TRUE(StepFrames(name, 1).ok());
+}
+
+TEST_F(ServiceTest, RenderFrameEncodesAndValidates) {
+  const std::string name = Create();
+  pb::RenderFrameRequest req;
+  req.set_name(name);
+  req.mutable_options()->set_width(128);
+  req.mutable_options()->set_height(96);
+  req.mutable_options()->mutable_camera()->set_view("back");
+  pb::RenderFrameResponse resp;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->RenderFrame(&ctx, req, &resp).ok());
+  }
+  Image img;
+  ASSERT_TRUE(DecodePng(resp.image(), &img).ok());
+  EXPECT_EQ(img.width, 128);
+  EXPECT_EQ(img.height, 96);
+  req.mutable_options()->set_encoding(pb::JPEG);
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->RenderFrame(&ctx, req, &resp).ok());
+    EXPECT_EQ(static_cast<unsigned char>(resp.image()[0]), 0xFF);
+  }
+  req.mutable_options()->set_encoding(pb::RAW_RGBA);
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->RenderFrame(&ctx, req, &resp).ok());
+    EXPECT_EQ(resp.image().size(), 128u * 96u * 4u);
+  }
+  auto bad = [&](const std::function<void(pb::RenderOptions*)>& edit, const std::string& field) {
+    pb::RenderFrameRequest r = req;
+    edit(r.mutable_options());
+    grpc::ClientContext ctx;
+    ExpectError(stub()->RenderFrame(&ctx, r, &resp), grpc::StatusCode::INVALID_ARGUMENT, field);
+  };
+  bad([](auto* o) { o->set_width(5000); }, "width");
+  bad([](auto* o) { o->set_height(-4); }, "height");
+  bad([](auto* o) { o->mutable_camera()->set_view("ceiling"); }, "camera.view");
+  bad([](auto* o) { o->mutable_camera()->mutable_look_at()->mutable_eye()->set_x(INFINITY); },
+      "camera.look_at.eye");
+  bad([](auto* o) { o->set_encoding(pb::JPEG), o->set_quality(500); }, "quality");
+  bad([](auto* o) { o->set_encoding(static_cast<pb::Encoding>(17)); }, "encoding");
+}
+
+TEST_F(ServiceTest, NodeStatesPageThroughTheGroom) {
+  const std::string name = Create("curly-short", 25);
+  pb::GetNodeStatesRequest req;
+  req.set_name(name);
+  req.set_wisp_count(10);
+  int wisps = 0;
+  for (;;) {
+    pb::GetNodeStatesResponse resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->GetNodeStates(&ctx, req, &resp).ok());
+    const int nodes = resp.wisp_count() * resp.nodes_per_wisp();
+    EXPECT_EQ(resp.global_positions_size(), 3 * nodes);
+    EXPECT_EQ(resp.local_positions_size(), 3 * nodes);
+    EXPECT_EQ(resp.radius_size(), nodes);
+    wisps += resp.wisp_count();
+    if (resp.next_wisp_start() < 0) break;
+    req.set_wisp_start(resp.next_wisp_start());
+  }
+  EXPECT_EQ(wisps, 25);
+  pb::GetNodeStatesResponse resp;
+  req.set_wisp_start(25);
+  {
+    grpc::ClientContext ctx;
+    ExpectError(stub()->GetNodeStates(&ctx, req, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+                "wisp_start");
+  }
+  req.set_wisp_start(0);
+  req.set_wisp_count(1 << 30);
+  grpc::ClientContext ctx;
+  ExpectError(stub()->GetNodeStates(&ctx, req, &resp), grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "wisp_count");
+}
+
+TEST_F(ServiceTest, StreamFramesDeliversFramesAndAdvancesTime) {
+  const std::string name = Create();
+  pb::StreamFramesRequest req;
+  req.set_name(name);
+  req.set_fps(20);
+  req.set_max_frames(4);
+  req.mutable_options()->set_width(64);
+  req.mutable_options()->set_height(48);
+  req.mutable_options()->set_encoding(pb::JPEG);
+  grpc::ClientContext ctx;
+  auto reader = stub()->StreamFrames(&ctx, req);
+  pb::StreamFramesResponse frame;
+  int n = 0;
+  double last_time = -1;
+  while (reader->Read(&frame)) {
+    EXPECT_EQ(frame.frame(), n++);
+    EXPECT_GE(frame.simulated_time(), last_time);
+    last_time = frame.simulated_time();
+    EXPECT_FALSE(frame.image().image().empty());
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(n, 4);
+  EXPECT_GT(last_time, 0.0);
+  pb::StreamFramesRequest bad = req;
+  bad.set_fps(1000);
+  grpc::ClientContext ctx2;
+  auto r2 = stub()->StreamFrames(&ctx2, bad);
+  while (r2->Read(&frame)) {
+  }
+  ExpectError(r2->Finish(), grpc::StatusCode::INVALID_ARGUMENT, "fps");
+}
+
+TEST_F(ServiceTest, EightSessionsFromEightThreadsMatchEachRunAlone) {
+  // Each thread creates, wets, steps and renders its own session.
+  auto run = [&](pb::HairSimulation::Stub* s, int k, std::string* nodes_bytes, std::string* image) {
+    pb::CreateSessionRequest cr;
+    cr.mutable_groom()->set_preset("wavy-short");
+    cr.mutable_groom()->set_wisp_count(20);
+    cr.mutable_groom()->set_strands_per_wisp(4);
+    cr.set_seed(100 + k);
+    pb::CreateSessionResponse created;
+    grpc::ClientContext c1;
+    ASSERT_TRUE(s->CreateSession(&c1, cr, &created).ok());
+    pb::ApplySubstanceRequest ar;
+    ar.set_name(created.session().name());
+    ar.set_substance(pb::WATER);
+    ar.set_amount(0.1 * k);
+    ar.mutable_region()->mutable_all();
+    pb::ApplySubstanceResponse ap;
+    grpc::ClientContext c2;
+    ASSERT_TRUE(s->ApplySubstance(&c2, ar, &ap).ok());
+    pb::StepSessionRequest sr;
+    sr.set_name(created.session().name());
+    sr.set_frames(10);
+    pb::StepSessionResponse st;
+    grpc::ClientContext c3;
+    ASSERT_TRUE(s->StepSession(&c3, sr, &st).ok());
+    pb::RenderFrameRequest rr;
+    rr.set_name(created.session().name());
+    rr.mutable_options()->set_width(64);
+    rr.mutable_options()->set_height(48);
+    rr.mutable_options()->set_encoding(pb::RAW_RGBA);
+    pb::RenderFrameResponse img;
+    grpc::ClientContext c4;
+    ASSERT_TRUE(s->RenderFrame(&c4, rr, &img).ok());
+    *image = img.image();
+    auto n = Nodes(s, created.session().name());
+    n.SerializeToString(nodes_bytes);
+  };
+  std::vector<std::string> alone_nodes(8), alone_images(8), nodes(8), images(8);
+  for (int k = 0; k < 8; ++k) {
+    TestServer solo("pod-0", 16, pool_.get());
+    run(solo.stub(), k, &alone_nodes[k], &alone_images[k]);
+  }
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 8; ++k)
+    threads.emplace_back([&, k] { run(stub(), k, &nodes[k], &images[k]); });
+  for (auto& t : threads) t.join();
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_EQ(nodes[k], alone_nodes[k]) << "session " << k;
+    EXPECT_EQ(images[k], alone_images[k]) << "session " << k;
+  }
+}
+
+TEST_F(ServiceTest, SnapshotImportedIntoASecondServerStepsIdentically) {
+  const std::string name = Create("curly-short", 30);
+  pb::ApplySubstanceRequest ar;
+  ar.set_name(name);
+  ar.set_substance(pb::FIXATIVE);
+  ar.set_amount(1);
+  ar.set_strength(1);
+  ar.mutable_region()->mutable_all();
+  pb::ApplySubstanceResponse ap;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ApplySubstance(&ctx, ar, &ap).ok());
+  }
+  ASSERT_TRUE(StepFrames(name, 5).ok());
+  pb::ExportSnapshotRequest er;
+  er.set_name(name);
+  pb::ExportSnapshotResponse snap;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportSnapshot(&ctx, er, &snap).ok());
+  }
+  TestServer other("pod-1");
+  pb::ImportSnapshotRequest ir;
+  ir.set_snapshot(snap.snapshot());
+  pb::ImportSnapshotResponse imported;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(other.stub()->ImportSnapshot(&ctx, ir, &imported).ok());
+  }
+  EXPECT_EQ(imported.session().pod(), "pod-1");
+  EXPECT_EQ(imported.session().bonds(), ap.bonds());
+  pb::StepSessionRequest sr;
+  sr.set_name(imported.session().name());
+  sr.set_frames(10);
+  pb::StepSessionResponse st;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(other.stub()->StepSession(&ctx, sr, &st).ok());
+  }
+  ASSERT_TRUE(StepFrames(name, 10).ok());
+  std::string a, b;
+  auto na = Nodes(stub(), name), nb = Nodes(other.stub(), imported.session().name());
+  na.SerializeToString(&a);
+  nb.SerializeToString(&b);
+  EXPECT_EQ(a, b);
+  ir.set_snapshot("garbage");
+  grpc::ClientContext ctx;
+  ExpectError(other.stub()->ImportSnapshot(&ctx, ir, &imported), grpc::StatusCode::INVALID_ARGUMENT,
+              "snapshot");
+}
+
+}  // namespace
+}  // namespace hairsim
