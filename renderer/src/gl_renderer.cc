@@ -95,10 +95,10 @@ std::string Cat(std::initializer_list<const char*> parts) {
 }  // namespace
 
 struct GlRenderer::Impl {
-  GLuint opacity_prog = 0, prefix_prog = 0, depth_prog = 0, shade_prog = 0, composite_prog = 0;
+  GLuint opacity_prog = 0, prefix_prog = 0, shade_prog = 0, composite_prog = 0;
   GLuint body_depth_prog = 0, body_prog = 0;
   GLuint vao = 0;
-  GLuint buf[7] = {};  // positions, wetness, strands, opacity, near, accum, out
+  GLuint buf[7] = {};  // positions, wetness, strands, opacity, (unused), accum, out
   GLuint body_vbo = 0, body_nbo = 0, body_ibo = 0;
   // Light depth map (body), camera MSAA target and its resolve.
   GLuint light_fbo = 0, light_depth = 0;
@@ -107,7 +107,7 @@ struct GlRenderer::Impl {
   int shadow_size = 0, width = 0, height = 0;
 
   ~Impl() {
-    GLuint progs[] = {opacity_prog,   prefix_prog,     depth_prog, shade_prog,
+    GLuint progs[] = {opacity_prog,   prefix_prog,     shade_prog,
                       composite_prog, body_depth_prog, body_prog};
     for (GLuint p : progs)
       if (p) glDeleteProgram(p);
@@ -181,8 +181,6 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out) {
       {&m.opacity_prog,
        {{GL_COMPUTE_SHADER, Cat({kVersion, kStrandCommon, kOpacity, kStrandMain})}}},
       {&m.prefix_prog, {{GL_COMPUTE_SHADER, Cat({kVersion, kOpacityPrefix})}}},
-      {&m.depth_prog,
-       {{GL_COMPUTE_SHADER, Cat({kVersion, kStrandCommon, kHairDepth, kStrandMain})}}},
       {&m.shade_prog,
        {{GL_COMPUTE_SHADER,
          Cat({kVersion, kStrandCommon, kShadowLookup, kHairShade, kStrandMain})}}},
@@ -400,17 +398,20 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   const auto t3 = Clock::now();
   t.body_ms = Ms(t2, t3);
 
-  // --- 3-4. Hair: nearest depth, then shaded and accumulated ---
+  // --- 3. Hair: shaded and accumulated ---
   const size_t npix = static_cast<size_t>(w) * h;
-  ClearUint(m.buf[4], npix, 0x7f7fffffu);  // +FLT_MAX bits: atomicMin of positive floats
   ClearUint(m.buf[5], npix * 5, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
   if (segments > 0) {
-    glUseProgram(m.depth_prog);
-    strand_uniforms(m.depth_prog, vp, view, w, h, px_per_m_eye, false);
-    glDispatchCompute(groups, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    // Reference depth: the nearest hair vertex in front of the camera.
+    double zref = 1e30;
+    const Vec3 fwd = (cam.target - cam.eye).normalized();
+    for (size_t i = 0; i + 2 < g->position.size(); i += 3 * 5) {
+      const double z =
+          (Vec3(g->position[i], g->position[i + 1], g->position[i + 2]) - cam.eye).dot(fwd);
+      if (z > cam.near_plane) zref = std::min(zref, z);
+    }
+    if (zref > 1e29) zref = cam.near_plane;
     glUseProgram(m.shade_prog);
     strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);
     shadow_uniforms(m.shade_prog);
@@ -428,14 +429,15 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     SetFloat(m.shade_prog, "u_ks_dry", sh.ks_dry);
     SetFloat(m.shade_prog, "u_ks_wet", sh.ks_wet);
     SetFloat(m.shade_prog, "u_wet_darkening", sh.wet_darkening);
-    SetFloat(m.shade_prog, "u_layer", 0.01);
+    SetFloat(m.shade_prog, "u_layer", 0.03);
+    SetFloat(m.shade_prog, "u_zref", zref);
     glDispatchCompute(groups, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   }
   const auto t4 = Clock::now();
   t.hair_ms = Ms(t3, t4);
 
-  // --- 5. Composite and read back ---
+  // --- 4. Composite and read back ---
   ClearUint(m.buf[6], npix, 0u);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m.buf[6]);
   glUseProgram(m.composite_prog);

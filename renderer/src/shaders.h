@@ -167,23 +167,9 @@ float Shadow(vec3 p, float bias) {
 }
 )";
 
-// Pass 3: nearest strand depth (view depth, m) per pixel, behind no body.
-inline constexpr const char* kHairDepth = R"(
-layout(std430, binding = 4) buffer Near { uint near_depth[]; };
-layout(binding = 0) uniform sampler2D u_body_depth;
-void Nearest(ivec2 pix, float depth01, float zview, float cov) {
-  if (cov < 0.05) return;
-  if (depth01 > texelFetch(u_body_depth, pix, 0).r) return;
-  atomicMin(near_depth[pix.y * int(u_viewport.x) + pix.x], floatBitsToUint(zview));
-}
-#define SEGMENT_BEGIN()
-#define FRAGMENT(pix, t, depth01, zview, cov) Nearest(pix, depth01, zview, cov)
-)";
-
-// Pass 4: Kajiya-Kay shading of every strand fragment, accumulated with
+// Pass 3: Kajiya-Kay shading of every strand fragment, accumulated with
 // weights that favour the strands nearest the eye.
 inline constexpr const char* kHairShade = R"(
-layout(std430, binding = 4) readonly buffer NearR { uint near_depth_r[]; };
 layout(std430, binding = 5) buffer Accum { uint accum[]; };  // r, g, b, weight, optical depth
 layout(binding = 0) uniform sampler2D u_body_depth;
 uniform vec3 u_eye;
@@ -192,7 +178,8 @@ uniform vec3 u_light_color;
 uniform float u_ambient;
 uniform float u_alpha_dry, u_alpha_wet, u_s_dry, u_s_wet, u_fa_dry, u_fa_wet;
 uniform float u_kd, u_ks_dry, u_ks_wet, u_wet_darkening;
-uniform float u_layer;   // depth over which weights fall by e behind the nearest strand, m
+uniform float u_layer;   // depth over which weights fall by e, m
+uniform float u_zref;    // view depth of the nearest hair in the frame, m
 // Kajiya-Kay at point p with wetness f, tangent T (linear RGB).
 vec3 Radiance(vec3 p, vec3 T, float f) {
   vec3 L = normalize(u_light_dir);
@@ -223,19 +210,22 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   float f = mix(g_w0, g_w1, t);
   float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
   vec3 io = mix(g_io0, g_io1, t);
-  float znear = uintBitsToFloat(near_depth_r[idx]);
-  float w = alpha * exp(-max(0.0, zview - znear) / u_layer);
-  atomicAdd(accum[idx * 5 + 0], uint(w * io.r * 8192.0));
-  atomicAdd(accum[idx * 5 + 1], uint(w * io.g * 8192.0));
-  atomicAdd(accum[idx * 5 + 2], uint(w * io.b * 8192.0));
-  atomicAdd(accum[idx * 5 + 3], uint(w * 8192.0));
+  // Weights fall off with depth, so the nearest strands of a pixel dominate;
+  // only ratios matter, so a frame-wide reference depth serves every pixel.
+  // The floor keeps far-behind hair from rounding to nothing (or to one
+  // colour channel) where it is all a pixel sees.
+  float w = alpha * max(exp(-max(0.0, zview - u_zref) / u_layer), 1e-3) * 1048576.0;
+  atomicAdd(accum[idx * 5 + 0], uint(w * io.r));
+  atomicAdd(accum[idx * 5 + 1], uint(w * io.g));
+  atomicAdd(accum[idx * 5 + 2], uint(w * io.b));
+  atomicAdd(accum[idx * 5 + 3], uint(w));
   atomicAdd(accum[idx * 5 + 4], uint(-log(1.0 - min(alpha, 0.999)) * 4096.0));
 }
 #define SEGMENT_BEGIN() ShadeSegment()
 #define FRAGMENT(pix, t, depth01, zview, cov) Shade(pix, t, depth01, zview, cov)
 )";
 
-// Pass 5: hair over body and background; sRGB; rows top to bottom.
+// Pass 4: hair over body and background; sRGB; rows top to bottom.
 inline constexpr const char* kComposite = R"(
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 5) readonly buffer AccumR { uint accum[]; };

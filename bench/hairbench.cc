@@ -1,0 +1,228 @@
+// hairbench: runs a named scenario and prints one JSON object of timings.
+//   hairbench --scenario NAME --frames N [--threads T] [--width W --height H] [--json]
+// Scenarios: figure5, figure5-wet, figure5-fixative, every-strand, and
+// figure5-wisps-N (figure 5 with N wisps, for scaling).
+// A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
+// one RenderFrame (JPEG) round trip through a real gRPC server on loopback TCP.
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hairsim/renderer/encode.h"
+#include "hairsim/renderer/render_pool.h"
+#include "hairsim/renderer/scene_builder.h"
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/scenes.h"
+#include "hairsim/sim/substances.h"
+#include "service.h"
+
+using namespace hairsim;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+struct Stats {
+  double median = 0, p90 = 0;
+};
+Stats Summarise(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.p90 = v[std::min(v.size() - 1, static_cast<size_t>(0.9 * v.size()))];
+  return s;
+}
+
+struct Scenario {
+  std::string groom_preset = "figure5";
+  int wisps = 484, strands = 20;
+  Figure5Variant variant = Figure5Variant::kDry;
+};
+
+bool ParseScenario(const std::string& name, Scenario* s) {
+  if (name == "figure5") return true;
+  if (name == "figure5-wet") return s->variant = Figure5Variant::kWet, true;
+  if (name == "figure5-fixative") return s->variant = Figure5Variant::kFixative, true;
+  if (name == "every-strand") return s->wisps = 9680, s->strands = 1, true;
+  if (name.rfind("figure5-wisps-", 0) == 0) {
+    s->wisps = std::atoi(name.c_str() + 14);
+    s->strands = 9680 / std::max(1, s->wisps);
+    return s->wisps > 0;
+  }
+  return false;
+}
+
+// The figure-5 scene with the scenario's wisp and strand counts.
+Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState* s) {
+  GroomDef g;
+  if (Status st = GroomPreset(sc.groom_preset, 1, &g); !st.ok()) return st;
+  g.wisp_count = sc.wisps;
+  g.strands_per_wisp = std::max(1, sc.strands);
+  if (Status st = BuildModel(g, MaterialDef{}, BodyDef{}, m); !st.ok()) return st;
+  *s = MakeRestState(*m);
+  s->env.wind = Figure5Wind();
+  if (sc.variant == Figure5Variant::kWet) return ApplyWater(*m, Region::All(), 1.0, s, nullptr);
+  if (sc.variant == Figure5Variant::kFixative)
+    return ApplyFixative(*m, Region::All(), 1.0, 1.0, s, ws->grid(), ws->pool(), nullptr);
+  return Status::Ok();
+}
+
+int Fail(const std::string& m) {
+  std::fprintf(stderr, "hairbench: %s\n", m.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario_name = "figure5";
+  int frames = 60, threads = 1, width = 640, height = 480;
+  bool render = true, rpc = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+    if (a == "--scenario")
+      scenario_name = next();
+    else if (a == "--frames")
+      frames = std::atoi(next().c_str());
+    else if (a == "--threads")
+      threads = std::atoi(next().c_str());
+    else if (a == "--width")
+      width = std::atoi(next().c_str());
+    else if (a == "--height")
+      height = std::atoi(next().c_str());
+    else if (a == "--no-render")
+      render = false;
+    else if (a == "--no-rpc")
+      rpc = false;
+    else if (a == "--json") {
+    } else
+      return Fail("unknown argument " + a);
+  }
+  Scenario sc;
+  if (!ParseScenario(scenario_name, &sc)) return Fail("unknown scenario " + scenario_name);
+  if (frames < 1 || threads < 1) return Fail("--frames and --threads must be at least 1");
+
+  StepWorkspace ws(threads);
+  HairModel m;
+  HairState s;
+  if (Status st = MakeScene(sc, &ws, &m, &s); !st.ok()) return Fail(st.message());
+
+  // Simulation: per-frame wall time and per-stage times.
+  std::vector<double> sim_ms;
+  std::vector<std::vector<double>> stage_ms(kStageCount);
+  for (int f = 0; f < frames; ++f) {
+    StepProfile p;
+    const auto t0 = Clock::now();
+    if (Status st = Step(m, StepOptions{}, &ws, &s, &p); !st.ok()) return Fail(st.message());
+    sim_ms.push_back(Ms(t0, Clock::now()));
+    for (int k = 0; k < kStageCount; ++k) stage_ms[k].push_back(p.stage_ms[k]);
+  }
+
+  // Rendering and encoding of the final state.
+  std::vector<double> render_ms;
+  double png_ms = 0, jpeg_ms = 0;
+  std::string renderer = "none";
+  std::unique_ptr<RenderPool> pool;
+  if (render) {
+    if (Status st = RenderPool::Create(1, "auto", &pool); !st.ok()) return Fail(st.message());
+    renderer = pool->description();
+    StrandGeometry g;
+    BuildStrandGeometry(m, s, 4, ws.pool(), &g);
+    RenderScene scene;
+    scene.strands = &g;
+    scene.body = MakeBodyMesh(m.body, s.head_pose);
+    scene.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
+    scene.width = width;
+    scene.height = height;
+    Image img;
+    for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
+      RenderTimings rt;
+      if (Status st = pool->Render(scene, &img, &rt); !st.ok()) return Fail(st.message());
+      if (r > 0) render_ms.push_back(rt.total_ms);  // the first warms caches and buffers
+    }
+    std::vector<double> png, jpg;
+    for (int r = 0; r < 10; ++r) {
+      std::string bytes;
+      auto t0 = Clock::now();
+      (void)EncodePng(img, 1, &bytes);
+      png.push_back(Ms(t0, Clock::now()));
+      t0 = Clock::now();
+      (void)EncodeJpeg(img, 85, &bytes);
+      jpg.push_back(Ms(t0, Clock::now()));
+    }
+    png_ms = Summarise(png).median;
+    jpeg_ms = Summarise(jpg).median;
+  }
+
+  // One StepSession + RenderFrame round trip through a real server on loopback TCP.
+  Stats rpc_stats;
+  if (render && rpc) {
+    SessionLimits limits;
+    limits.step_threads = threads;
+    SessionManager sessions("bench", limits);
+    HairSimulationService service(&sessions, pool.get());
+    grpc::ServerBuilder b;
+    int port = 0;
+    b.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    b.RegisterService(&service);
+    auto server = b.BuildAndStart();
+    auto stub = v1::HairSimulation::NewStub(grpc::CreateChannel(
+        "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
+    v1::CreateSessionRequest cr;
+    cr.mutable_groom()->set_preset("figure5");
+    cr.mutable_groom()->set_wisp_count(sc.wisps);
+    cr.mutable_groom()->set_strands_per_wisp(std::max(1, sc.strands));
+    cr.mutable_environment()->mutable_wind()->set_speed(Figure5Wind().speed);
+    v1::CreateSessionResponse created;
+    grpc::ClientContext c0;
+    if (!stub->CreateSession(&c0, cr, &created).ok()) return Fail("rpc: create failed");
+    std::vector<double> trips;
+    for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
+      const auto t0 = Clock::now();
+      v1::StepSessionRequest sr;
+      sr.set_name(created.session().name());
+      sr.set_frames(1);
+      v1::StepSessionResponse sresp;
+      grpc::ClientContext c1;
+      if (!stub->StepSession(&c1, sr, &sresp).ok()) return Fail("rpc: step failed");
+      v1::RenderFrameRequest rr;
+      rr.set_name(created.session().name());
+      rr.mutable_options()->set_width(width);
+      rr.mutable_options()->set_height(height);
+      rr.mutable_options()->set_encoding(v1::JPEG);
+      rr.mutable_options()->mutable_camera()->set_view("three-quarter");
+      v1::RenderFrameResponse rresp;
+      grpc::ClientContext c2;
+      if (!stub->RenderFrame(&c2, rr, &rresp).ok()) return Fail("rpc: render failed");
+      if (r > 0) trips.push_back(Ms(t0, Clock::now()));
+    }
+    rpc_stats = Summarise(trips);
+    server->Shutdown();
+  }
+
+  const Stats sim = Summarise(sim_ms), ren = Summarise(render_ms);
+  std::printf(
+      "{\"scenario\":\"%s\",\"wisps\":%d,\"strands\":%d,\"nodes\":%d,\"threads\":%d,\"frames\":%d,",
+      scenario_name.c_str(), m.nwisp, m.nwisp * m.nstrand, m.NodeCount(), threads, frames);
+  std::printf("\"sim_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", sim.median, sim.p90);
+  std::printf("\"render_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", ren.median, ren.p90);
+  std::printf("\"stages\":{");
+  for (int k = 0; k < kStageCount; ++k)
+    std::printf("%s\"%s\":%.3f", k ? "," : "", StageName(static_cast<Stage>(k)),
+                Summarise(stage_ms[k]).median);
+  std::printf("},\"encode_png_ms\":%.3f,\"encode_jpeg_ms\":%.3f,", png_ms, jpeg_ms);
+  std::printf("\"rpc_frame_ms\":{\"median\":%.3f,\"p90\":%.3f},", rpc_stats.median, rpc_stats.p90);
+  std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\"}\n", width, height,
+              s.bonds.size(), renderer.c_str());
+  return 0;
+}

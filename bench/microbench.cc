@@ -1,0 +1,151 @@
+// Google Benchmark micro-benchmarks of the step's stages and of rendering
+// and encoding, on the figure-5 scene (defined once in scenes.h).
+#include <benchmark/benchmark.h>
+
+#include "hairsim/renderer/encode.h"
+#include "hairsim/renderer/render_pool.h"
+#include "hairsim/renderer/scene_builder.h"
+#include "hairsim/sim/collision.h"
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/scenes.h"
+#include "hairsim/sim/skeleton.h"
+#include "hairsim/sim/substances.h"
+
+namespace hairsim {
+namespace {
+
+// A figure-5 scene stepped into the wind for a second, shared by the benchmarks.
+struct Fixture {
+  explicit Fixture(Figure5Variant v = Figure5Variant::kDry) : ws(1) {
+    (void)MakeFigure5Scene(v, 1, &ws, &model, &state);
+    for (int k = 0; k < 30; ++k) (void)Step(model, StepOptions{}, &ws, &state, nullptr);
+  }
+  StepWorkspace ws;
+  HairModel model;
+  HairState state;
+};
+
+Fixture& Shared() {
+  static Fixture f;  // benchmark-local fixture, built once per process
+  return f;
+}
+
+// The whole step, with each named stage reported as a counter (ms).
+void BM_Step(benchmark::State& st) {
+  Fixture f(static_cast<Figure5Variant>(st.range(0)));
+  StepProfile total;
+  for (auto _ : st) {
+    StepProfile p;
+    (void)Step(f.model, StepOptions{}, &f.ws, &f.state, &p);
+    total.Accumulate(p);
+  }
+  for (int k = 0; k < kStageCount; ++k)
+    st.counters[StageName(static_cast<Stage>(k))] = total.stage_ms[k] / st.iterations();
+  st.SetLabel(Figure5VariantName(static_cast<Figure5Variant>(st.range(0))));
+}
+BENCHMARK(BM_Step)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_HairGridPairs(benchmark::State& st) {
+  Fixture& f = Shared();
+  SectionGrid grid;
+  std::vector<SectionPair> pairs;
+  for (auto _ : st) FindSectionPairs(f.model, f.state, 1.0, &grid, nullptr, &pairs);
+  st.counters["pairs"] = static_cast<double>(pairs.size());
+}
+BENCHMARK(BM_HairGridPairs)->Unit(benchmark::kMillisecond);
+
+void BM_HairContacts(benchmark::State& st) {
+  Fixture& f = Shared();
+  SectionGrid grid;
+  std::vector<SectionPair> pairs;
+  FindSectionPairs(f.model, f.state, 1.0, &grid, nullptr, &pairs);
+  for (auto _ : st) {
+    HairState s = f.state;
+    benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, &s));
+  }
+}
+BENCHMARK(BM_HairContacts)->Unit(benchmark::kMillisecond);
+
+void BM_BodyCollision(benchmark::State& st) {
+  Fixture& f = Shared();
+  std::vector<Vec3> normals(f.model.nnode);
+  HairState s = f.state;
+  for (auto _ : st)
+    for (int w = 0; w < f.model.nwisp; ++w) ResolveBodyContacts(f.model, w, &s, normals.data());
+}
+BENCHMARK(BM_BodyCollision)->Unit(benchmark::kMillisecond);
+
+void BM_LocalSkeleton(benchmark::State& st) {
+  Fixture& f = Shared();
+  HairState s = f.state;
+  for (auto _ : st) UpdateDerived(f.model, &s);
+}
+BENCHMARK(BM_LocalSkeleton)->Unit(benchmark::kMillisecond);
+
+void BM_Bonds(benchmark::State& st) {
+  Fixture f(Figure5Variant::kFixative);
+  for (auto _ : st) {
+    HairState s = f.state;
+    benchmark::DoNotOptimize(UpdateBonds(f.model, 1.0 / 30, &s));
+  }
+  st.counters["bonds"] = static_cast<double>(f.state.bonds.size());
+}
+BENCHMARK(BM_Bonds)->Unit(benchmark::kMillisecond);
+
+void BM_StrandGeometry(benchmark::State& st) {
+  Fixture& f = Shared();
+  StrandGeometry g;
+  for (auto _ : st) BuildStrandGeometry(f.model, f.state, 4, nullptr, &g);
+}
+BENCHMARK(BM_StrandGeometry)->Unit(benchmark::kMillisecond);
+
+struct RenderFixture {
+  RenderFixture() {
+    Fixture& f = Shared();
+    ok = RenderPool::Create(1, "auto", &pool).ok();
+    BuildStrandGeometry(f.model, f.state, 4, nullptr, &geometry);
+    scene.strands = &geometry;
+    scene.body = MakeBodyMesh(f.model.body, f.state.head_pose);
+    scene.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
+    if (ok) ok = pool->Render(scene, &image, nullptr).ok();
+  }
+  bool ok = false;
+  std::unique_ptr<RenderPool> pool;
+  StrandGeometry geometry;
+  RenderScene scene;
+  Image image;
+};
+RenderFixture& SharedRender() {
+  static RenderFixture r;
+  return r;
+}
+
+void BM_Render(benchmark::State& st) {
+  RenderFixture& r = SharedRender();
+  if (!r.ok) return st.SkipWithError("no GL context");
+  r.scene.shadows = st.range(0) != 0;
+  for (auto _ : st) (void)r.pool->Render(r.scene, &r.image, nullptr);
+  st.SetLabel(r.scene.shadows ? "640x480 shadows" : "640x480 no shadows");
+}
+BENCHMARK(BM_Render)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+
+void BM_EncodePng(benchmark::State& st) {
+  RenderFixture& r = SharedRender();
+  std::string out;
+  for (auto _ : st) (void)EncodePng(r.image, static_cast<int>(st.range(0)), &out);
+  st.counters["bytes"] = static_cast<double>(out.size());
+}
+BENCHMARK(BM_EncodePng)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond);
+
+void BM_EncodeJpeg(benchmark::State& st) {
+  RenderFixture& r = SharedRender();
+  std::string out;
+  for (auto _ : st) (void)EncodeJpeg(r.image, 85, &out);
+  st.counters["bytes"] = static_cast<double>(out.size());
+}
+BENCHMARK(BM_EncodeJpeg)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hairsim
+
+BENCHMARK_MAIN();
