@@ -110,10 +110,18 @@ void ParseRegion(const std::string& spec, pb::Region* r) {
 class Client {
  public:
   Client(const std::string& addr, bool json)
-      : channel_(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials())),
+      : channel_(grpc::CreateCustomChannel(addr, grpc::InsecureChannelCredentials(), Args())),
         stub_(pb::HairSimulation::NewStub(channel_)),
         json_(json),
         addr_(addr) {}
+
+  // Large frames and snapshots: the server allows 256 MiB messages.
+  static grpc::ChannelArguments Args() {
+    grpc::ChannelArguments a;
+    a.SetMaxReceiveMessageSize(256 << 20);
+    a.SetMaxSendMessageSize(256 << 20);
+    return a;
+  }
 
   // A context carrying the session id for session-affine routing (x-session-id).
   std::unique_ptr<grpc::ClientContext> Ctx(const std::string& name = "", int seconds = 600) {

@@ -29,3 +29,9 @@ hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_tes
 add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME deploy.manifests COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/manifests_test.py
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(deploy.manifests PROPERTIES LABELS unit TIMEOUT 120)

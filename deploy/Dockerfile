@@ -1,0 +1,32 @@
+# hairsimd container: build stage with the -dev packages of scripts/setup,
+# runtime stage with only the shared libraries, Mesa EGL (llvmpipe, or the
+# host GPU's EGL device) and the two binaries. Runs as a non-root user.
+FROM debian:12 AS build
+ENV DEBIAN_FRONTEND=noninteractive
+RUN apt-get update && apt-get install -y --no-install-recommends \
+      build-essential cmake ninja-build pkg-config git \
+      libeigen3-dev \
+      libgrpc++-dev libgrpc-dev protobuf-compiler-grpc protobuf-compiler libprotobuf-dev grpc-proto \
+      libgtest-dev libgmock-dev libbenchmark-dev \
+      libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri \
+      libpng-dev libturbojpeg0-dev \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY . .
+RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIRSIM_BUILD_TESTS=OFF \
+      -DHAIRSIM_BUILD_BENCH=OFF \
+    && cmake --build /build --target hairsimd hairctl
+
+FROM debian:12 AS runtime
+ENV DEBIAN_FRONTEND=noninteractive
+RUN apt-get update && apt-get install -y --no-install-recommends \
+      libgrpc++1.51 libgrpc29 libprotobuf32 \
+      libegl1 libopengl0 libegl-mesa0 libgl1-mesa-dri \
+      libpng16-16 libturbojpeg0 \
+    && rm -rf /var/lib/apt/lists/* \
+    && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin hairsim
+COPY --from=build /build/server/hairsimd /build/client/hairctl /usr/local/bin/
+USER 10001
+EXPOSE 50051
+# HAIRSIM_POD (the pod's name, from the downward API) prefixes session ids.
+ENTRYPOINT ["/usr/local/bin/hairsimd", "--listen", "0.0.0.0:50051"]

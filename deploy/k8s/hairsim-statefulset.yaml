@@ -1,0 +1,53 @@
+# hairsimd pods. Each pod names its sessions after itself (HAIRSIM_POD), so
+# the router can send every call of a session to the pod that holds it.
+apiVersion: apps/v1
+kind: StatefulSet
+metadata:
+  name: hairsim
+  namespace: hairsim
+  labels: {app: hairsim}
+spec:
+  serviceName: hairsim
+  replicas: 3
+  podManagementPolicy: Parallel
+  selector:
+    matchLabels: {app: hairsim}
+  template:
+    metadata:
+      labels: {app: hairsim}
+    spec:
+      # SIGTERM: health goes NOT_SERVING, in-flight calls finish (10 s), exit.
+      terminationGracePeriodSeconds: 30
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+      containers:
+        - name: hairsimd
+          image: hairsim/hairsimd:latest
+          args:
+            - --listen=0.0.0.0:50051
+            - --max-sessions=64
+            - --threads=2
+            - --render-contexts=2
+            - --idle-timeout=3600
+          env:
+            - name: HAIRSIM_POD
+              valueFrom:
+                fieldRef: {fieldPath: metadata.name}
+          ports:
+            - name: grpc
+              containerPort: 50051
+          startupProbe:
+            grpc: {port: 50051}
+            periodSeconds: 2
+            failureThreshold: 30
+          readinessProbe:
+            grpc: {port: 50051}
+            periodSeconds: 5
+          livenessProbe:
+            grpc: {port: 50051}
+            periodSeconds: 10
+            failureThreshold: 3
+          resources:
+            requests: {cpu: "2", memory: 2Gi}
+            limits: {cpu: "4", memory: 6Gi}

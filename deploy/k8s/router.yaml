@@ -1,0 +1,54 @@
+# nginx router: one address for all clients; routes each session's calls to
+# its pod by the x-session-id header (see deploy/nginx/hairsim.conf.template).
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: hairsim-router
+  namespace: hairsim
+  labels: {app: hairsim-router}
+spec:
+  replicas: 2
+  selector:
+    matchLabels: {app: hairsim-router}
+  template:
+    metadata:
+      labels: {app: hairsim-router}
+    spec:
+      terminationGracePeriodSeconds: 30
+      containers:
+        - name: nginx
+          image: nginx:1.22
+          command: ["nginx", "-c", "/etc/hairsim/nginx.conf", "-g", "daemon off;"]
+          ports:
+            - name: grpc
+              containerPort: 8080
+          volumeMounts:
+            - {name: config, mountPath: /etc/hairsim}
+            - {name: run, mountPath: /var/run/hairsim}
+          readinessProbe:
+            tcpSocket: {port: 8080}
+            periodSeconds: 5
+          livenessProbe:
+            tcpSocket: {port: 8080}
+            periodSeconds: 10
+          resources:
+            requests: {cpu: 250m, memory: 128Mi}
+            limits: {cpu: "1", memory: 512Mi}
+      volumes:
+        - name: config
+          configMap: {name: hairsim-router}
+        - name: run
+          emptyDir: {}
+---
+apiVersion: v1
+kind: Service
+metadata:
+  name: hairsim-router
+  namespace: hairsim
+spec:
+  type: LoadBalancer
+  selector: {app: hairsim-router}
+  ports:
+    - name: grpc
+      port: 50051
+      targetPort: grpc

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Session-affine routing on loopback: three hairsimd pods behind nginx with
+# deploy/nginx's config rendered for loopback. Every call of a session must
+# land on its pod; streams and large frames pass; a stopped pod gives a clear
+# error for its own sessions while the others keep working.
+# Usage: routing_test.sh HAIRSIMD HAIRCTL
+set -euo pipefail
+hairsimd=$1
+hairctl=$2
+here=$(cd "$(dirname "$0")" && pwd)
+command -v nginx >/dev/null || { echo "routing: nginx is not installed (scripts/setup installs it)"; exit 1; }
+work=$(mktemp -d)
+chmod 777 "$work"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  [ -f "$work/nginx.pid" ] && kill -9 "$(cat "$work/nginx.pid")" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+fail() { echo "routing: $*"; tail -n 20 "$work"/*.log 2>/dev/null; exit 1; }
+
+base=$(( 21000 + RANDOM % 20000 ))
+pairs=()
+for i in 0 1 2; do
+  port=$(( base + i ))
+  "$hairsimd" --listen "127.0.0.1:$port" --pod "pod-$i" --render-contexts 1 >"$work/pod-$i.log" 2>&1 &
+  pids+=($!)
+  pairs+=("pod-$i=127.0.0.1:$port")
+done
+router=127.0.0.1:$(( base + 3 ))
+"$here/../deploy/nginx/render.sh" loopback "$work" "$router" "${pairs[@]}" >"$work/nginx.conf"
+nginx -t -p "$work" -c "$work/nginx.conf" >"$work/nginx-t.log" 2>&1 || fail "nginx rejects the config"
+nginx -p "$work" -c "$work/nginx.conf" -g "daemon on;" || fail "nginx did not start"
+
+ctl() { timeout 120 "$hairctl" --server "$router" "$@"; }
+for i in 0 1 2; do
+  for _ in $(seq 50); do timeout 5 "$hairctl" --server "${pairs[$i]#*=}" health >/dev/null 2>&1 && break; sleep 0.2; done
+done
+
+# Sessions created through the router land on every pod (round robin).
+names=()
+for _ in 1 2 3 4 5 6; do names+=("$(ctl create --preset straight-short --wisps 20 --strands 4)"); done
+pods_seen=$(printf '%s\n' "${names[@]}" | sed 's|sessions/\([a-z0-9-]*\)\..*|\1|' | sort -u | wc -l)
+[ "$pods_seen" -ge 2 ] || fail "all sessions landed on one pod: ${names[*]}"
+
+# Every call of a session reaches its own pod (another pod would answer NOT_FOUND).
+for n in "${names[@]}"; do
+  pod=${n#sessions/}
+  pod=${pod%%.*}
+  ctl apply water "$n" --region all --amount 0.5 >/dev/null || fail "apply on $n"
+  ctl step "$n" --frames 3 >/dev/null || fail "step on $n"
+  ctl --json get "$n" | grep -q "\"pod\": *\"$pod\"" || fail "get of $n answered by another pod"
+  ctl nodes "$n" --wisp-count 1 >/dev/null || fail "nodes on $n"
+done
+
+# Streaming and a large frame (2048x2048 RGBA = 16 MiB) through the router.
+ctl stream "${names[0]}" -o "$work/frames" --frames 3 --fps 10 --width 96 --height 72 >/dev/null || fail "stream"
+[ "$(ls "$work/frames" | wc -l)" -eq 3 ] || fail "stream delivered $(ls "$work/frames" | wc -l) frames"
+ctl render "${names[1]}" -o "$work/big.rgba" --encoding raw --width 2048 --height 2048 >/dev/null || fail "large frame"
+[ "$(stat -c %s "$work/big.rgba")" -eq $(( 2048 * 2048 * 4 )) ] || fail "large frame truncated"
+ctl snapshot export "${names[2]}" -o "$work/snap.bin" >/dev/null || fail "snapshot export"
+ctl snapshot import "$work/snap.bin" >/dev/null || fail "snapshot import through the router"
+
+# Stop pod-1: its sessions fail clearly, the others keep working.
+kill -TERM "${pids[1]}"
+wait "${pids[1]}" 2>/dev/null || true
+for n in "${names[@]}"; do
+  if [[ "$n" == sessions/pod-1.* ]]; then
+    if ctl step "$n" --frames 1 2>"$work/err"; then fail "step on a stopped pod's session succeeded"; fi
+    grep -q "unavailable" "$work/err" || fail "unclear error for a stopped pod: $(cat "$work/err")"
+  else
+    ctl step "$n" --frames 1 >/dev/null || fail "session $n on a live pod stopped working"
+  fi
+done
+echo "routing: ok (${#names[@]} sessions on $pods_seen pods)"
