@@ -58,20 +58,37 @@ static double Gust(const WindDef& w, double t) {
 
 // Swirl: three seeded transverse plane waves a_k sin(k_k . p - w_k t + phi_k)
 // with a_k perpendicular to k_k, so the field is divergence free.
-static Vec3 Swirl(const WindDef& w, const Vec3& p, double t) {
+AirField MakeAirField(const Environment& e, double t) {
+  AirField f;
+  const WindDef& w = e.wind;
+  if (w.speed > 0.0)
+    f.mean = w.direction.normalized() * (w.speed * (1.0 + w.gust_amplitude * Gust(w, t)));
+  f.turbulence = w.turbulence;
+  f.k = 2.0 * kPi / w.turbulence_scale;
   Rng rng(MixSeed(w.seed, 2));
-  const double kmag = 2.0 * kPi / w.turbulence_scale;
-  Vec3 out = Vec3::Zero();
-  for (int k = 0; k < 3; ++k) {
+  for (AirField::Wave& wave : f.waves) {
     const double z = rng.Uniform(-1.0, 1.0), az = rng.Uniform(0.0, 2.0 * kPi);
     const double rxy = std::sqrt(1.0 - z * z);
-    const Vec3 kdir(rxy * std::cos(az), z, rxy * std::sin(az));
-    const Vec3 a = MakeFrame(kdir, Vec3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), 1.0)).u;
-    const double omega = 2.0 * kPi * rng.Uniform(0.3, 1.2);
-    const double phase = rng.Uniform(0.0, 2.0 * kPi);
-    out += a * std::sin(kmag * kdir.dot(p) - omega * t + phase);
+    wave.k_dir = Vec3(rxy * std::cos(az), z, rxy * std::sin(az));
+    wave.amplitude = MakeFrame(wave.k_dir, Vec3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), 1.0)).u;
+    wave.omega_t = 2.0 * kPi * rng.Uniform(0.3, 1.2) * t;
+    wave.phase = rng.Uniform(0.0, 2.0 * kPi);
   }
-  return out * (1.0 / std::sqrt(3.0));
+  f.dryer = e.dryer.on ? &e.dryer : nullptr;
+  return f;
+}
+
+Vec3 AirField::Sample(const Vec3& p) const {
+  Vec3 v = mean;
+  if (turbulence > 0.0) {
+    Vec3 swirl = Vec3::Zero();
+    for (const Wave& w : waves)
+      swirl += w.amplitude * std::sin(k * w.k_dir.dot(p) - w.omega_t + w.phase);
+    v += turbulence * (swirl * (1.0 / std::sqrt(3.0)));
+  }
+  if (dryer != nullptr)
+    v += dryer->direction.normalized() * (dryer->speed * DryerWeight(*dryer, p));
+  return v;
 }
 
 double DryerWeight(const DryerDef& d, const Vec3& p) {
@@ -85,16 +102,6 @@ double DryerWeight(const DryerDef& d, const Vec3& p) {
   const double a = 1.0 - angle / d.half_angle;  // 1 on the axis
   const double r = 1.0 - along / d.range;       // 1 at the nozzle
   return a * r;
-}
-
-Vec3 AirVelocity(const Environment& e, const Vec3& p, double t) {
-  const WindDef& w = e.wind;
-  Vec3 v = Vec3::Zero();
-  if (w.speed > 0.0)
-    v += w.direction.normalized() * (w.speed * (1.0 + w.gust_amplitude * Gust(w, t)));
-  if (w.turbulence > 0.0) v += w.turbulence * Swirl(w, p, t);
-  if (e.dryer.on) v += e.dryer.direction.normalized() * (e.dryer.speed * DryerWeight(e.dryer, p));
-  return v;
 }
 
 }  // namespace hairsim

@@ -131,15 +131,15 @@ void BondForces(const HairState& s, StepWorkspace::NodeScratch* w) {
 }
 
 // Forces and Jacobians of wisp w at the step's start.
-void WispForces(const HairModel& model, const HairState& s, int w, bool body,
+void WispForces(const HairModel& model, const HairState& s, const AirField& air, int w, bool body,
                 StepWorkspace::NodeScratch* ws) {
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
   for (int i = 0; i < model.nnode; ++i) {
     const int n = base + i;
     const double drag = model.drag[n];
-    ws->force[n] = s.mass[n] * s.env.gravity +
-                   drag * (AirVelocity(s.env, s.x[n], s.time) - s.v[n]) + ws->bond_force[n];
+    ws->force[n] =
+        s.mass[n] * s.env.gravity + drag * (air.Sample(s.x[n]) - s.v[n]) + ws->bond_force[n];
     ws->k_diag[n] = ws->bond_k[n];
     ws->k_lower[n].setZero();
     ws->d_diag[n] = drag;
@@ -289,8 +289,10 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   {
     StageTimer t(prof, Stage::kForces);
     BondForces(*state, ws);
+    const AirField air = MakeAirField(state->env, state->time);
     ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-      for (int w = begin; w < end; ++w) WispForces(model, *state, w, options.body_collisions, ws);
+      for (int w = begin; w < end; ++w)
+        WispForces(model, *state, air, w, options.body_collisions, ws);
     });
   }
   {

@@ -43,9 +43,27 @@ inline Environment DefaultEnvironment() {
 
 Status ValidateEnvironment(const Environment& env);
 
+// The air at one instant: the gust factor and the swirl's seeded waves are
+// worked out once, so sampling it per node costs three sines.
+struct AirField {
+  struct Wave {
+    Vec3 k_dir, amplitude;  // unit wave vector; unit amplitude perpendicular to it
+    double omega_t = 0, phase = 0;
+  };
+  Vec3 mean = Vec3::Zero();  // wind with its gust at this instant, m/s
+  double turbulence = 0.0;   // m/s
+  double k = 0.0;            // wave number of the swirl, rad/m
+  Wave waves[3];
+  const DryerDef* dryer = nullptr;
+  Vec3 Sample(const Vec3& p) const;
+};
+AirField MakeAirField(const Environment& env, double t);
+
 // Velocity of the air at point p and time t, m/s: wind with gusts and a
-// seeded divergence-free-looking swirl, plus the dryer's jet.
-Vec3 AirVelocity(const Environment& env, const Vec3& p, double t);
+// seeded divergence-free swirl, plus the dryer's jet.
+inline Vec3 AirVelocity(const Environment& env, const Vec3& p, double t) {
+  return MakeAirField(env, t).Sample(p);
+}
 
 // Weight in [0, 1] of point p inside the dryer's jet (1 on the axis near the
 // nozzle, falling off with angle and distance).
