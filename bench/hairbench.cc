@@ -7,6 +7,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -67,6 +68,9 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   if (Status st = GroomPreset(sc.groom_preset, 1, &g); !st.ok()) return st;
   g.wisp_count = sc.wisps;
   g.strands_per_wisp = std::max(1, sc.strands);
+  // Same hair, cut into more, thinner wisps: the cross-section of a wisp
+  // scales with its strands, so the total volume of hair stays figure 5's.
+  g.wisp_radius *= std::sqrt(g.strands_per_wisp / 20.0);
   if (Status st = BuildModel(g, MaterialDef{}, BodyDef{}, m); !st.ok()) return st;
   *s = MakeRestState(*m);
   s->env.wind = Figure5Wind();
@@ -182,6 +186,8 @@ int main(int argc, char** argv) {
     cr.mutable_groom()->set_preset("figure5");
     cr.mutable_groom()->set_wisp_count(sc.wisps);
     cr.mutable_groom()->set_strands_per_wisp(std::max(1, sc.strands));
+    // (The service keeps the preset's wisp radius; rpc_frame_ms is reported
+    // for figure5 itself.)
     cr.mutable_environment()->mutable_wind()->set_speed(Figure5Wind().speed);
     v1::CreateSessionResponse created;
     grpc::ClientContext c0;
