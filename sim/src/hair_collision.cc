@@ -18,7 +18,7 @@ uint64_t CellKey(int64_t ix, int64_t iy, int64_t iz) {
 }
 
 struct SectionBox {
-  Eigen::Vector3i lo, hi;  // cell index range
+  Eigen::Vector3i lo, hi;    // cell index range
   Eigen::Vector3f min, max;  // inflated bounds, m (a cheap reject before the exact test)
 };
 
@@ -71,16 +71,38 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   grid->per_chunk.resize(chunks);
   for (auto& c : grid->per_chunk) c.clear();
 
+  const size_t ne = grid->entries.size();
+  for (auto* v :
+       {&grid->min_x, &grid->min_y, &grid->min_z, &grid->max_x, &grid->max_y, &grid->max_z})
+    v->resize(ne);
+  for (size_t k = 0; k < ne; ++k) {
+    const SectionBox& b = boxes[grid->entries[k].section];
+    grid->min_x[k] = b.min.x(), grid->min_y[k] = b.min.y(), grid->min_z[k] = b.min.z();
+    grid->max_x[k] = b.max.x(), grid->max_y[k] = b.max.y(), grid->max_z[k] = b.max.z();
+  }
+  grid->hits.resize(chunks);
   const int nnode = model.nnode;
   ParallelFor(pool, nruns, [&](int begin, int end, int chunk) {
     std::vector<SectionPair>& out = grid->per_chunk[chunk];
+    std::vector<int>& hits = grid->hits[chunk];
+    const float *x0 = grid->min_x.data(), *y0 = grid->min_y.data(), *z0 = grid->min_z.data();
+    const float *x1 = grid->max_x.data(), *y1 = grid->max_y.data(), *z1 = grid->max_z.data();
     for (int run = begin; run < end; ++run) {
       const int k0 = run_start[run], k1 = run_start[run + 1];
       const uint64_t key = grid->entries[k0].cell;
+      hits.resize(static_cast<size_t>(k1 - k0));
       for (int p = k0; p < k1; ++p) {
         const int a = grid->entries[p].section;
+        // Branch-free box test over the rest of the cell; survivors in order.
+        int count = 0;
         for (int q = p + 1; q < k1; ++q) {
-          const int b = grid->entries[q].section;
+          const bool overlap = (x0[q] <= x1[p]) & (x1[q] >= x0[p]) & (y0[q] <= y1[p]) &
+                               (y1[q] >= y0[p]) & (z0[q] <= z1[p]) & (z1[q] >= z0[p]);
+          hits[count] = q;
+          count += overlap;
+        }
+        for (int h = 0; h < count; ++h) {
+          const int b = grid->entries[hits[h]].section;
           if (a / nnode == b / nnode) continue;  // same wisp
           if (a % nnode <= kRootSectionsWithoutHairContact &&
               b % nnode <= kRootSectionsWithoutHairContact)
@@ -88,9 +110,6 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
           // Report the pair only in the first cell both boxes share.
           const Eigen::Vector3i first = boxes[a].lo.cwiseMax(boxes[b].lo);
           if (CellKey(first.x(), first.y(), first.z()) != key) continue;
-          if ((boxes[a].min.array() > boxes[b].max.array()).any() ||
-              (boxes[b].min.array() > boxes[a].max.array()).any())
-            continue;
           SectionPair sp;
           sp.a = a;
           sp.b = b;

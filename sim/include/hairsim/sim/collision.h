@@ -31,7 +31,12 @@ struct SectionGrid {
     int section;  // node index of the section's far end
   };
   std::vector<Entry> entries;
+  // Inflated bounds of each entry's section, in entry order and one array per
+  // coordinate, so the box test runs through memory in sequence without
+  // branches (it sees ~25 candidates for every pair that touches).
+  std::vector<float> min_x, min_y, min_z, max_x, max_y, max_z;
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
+  std::vector<std::vector<int>> hits;               // scratch, one per thread chunk
 };
 
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
