@@ -25,8 +25,8 @@ void VisitDefs(GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
   f(m.fixative_wash_rate), f(m.body_friction), f(m.body_contact_stiffness);
   f(m.body_contact_margin), f(m.body_contact_damping), f(m.hair_parallel_damping);
   f(m.hair_separation), f(m.body_iterations), f(m.evaporation_rate), f(m.dryer_drying_rate);
-  for (Vec3* v : {&b.head_center, &b.head_radii, &b.neck.a, &b.neck.b, &b.shoulders.a,
-                  &b.shoulders.b})
+  for (Vec3* v :
+       {&b.head_center, &b.head_radii, &b.neck.a, &b.neck.b, &b.shoulders.a, &b.shoulders.b})
     f(v->x()), f(v->y()), f(v->z());
   f(b.neck.radius), f(b.shoulders.radius);
 }
@@ -71,7 +71,8 @@ Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState
   uint64_t size = 0;
   get(size);
   if (!ok || size != bytes.size() - pos) return bad("truncated");
-  if (g.style != HairStyle::kStraight && g.style != HairStyle::kWavy && g.style != HairStyle::kCurly)
+  if (g.style != HairStyle::kStraight && g.style != HairStyle::kWavy &&
+      g.style != HairStyle::kCurly)
     return bad("unknown hair style");
   HairModel built;
   if (Status s = BuildModel(g, m, b, &built); !s.ok()) return bad(s.message());
