@@ -46,9 +46,9 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
                               const Environment& env, const std::string& client_id,
                               const std::string& request_id, std::shared_ptr<SessionEntry>* out) {
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
-  if (groom.wisp_count * groom.nodes_per_skeleton > limits_.max_nodes)
-    return {StatusCode::kResourceExhausted,
-            "groom: wisp_count * nodes_per_skeleton exceeds " + std::to_string(limits_.max_nodes)};
+  if (Status s = CheckSize(groom.wisp_count, groom.nodes_per_skeleton, groom.strands_per_wisp);
+      !s.ok())
+    return s;
   if (Status s = ValidateEnvironment(env); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -85,8 +85,19 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   return Status::Ok();
 }
 
+Status SessionManager::CheckSize(int wisps, int nodes, int strands) const {
+  if (static_cast<int64_t>(wisps) * nodes > limits_.max_nodes)
+    return {StatusCode::kResourceExhausted,
+            "groom: wisp_count * nodes_per_skeleton exceeds " + std::to_string(limits_.max_nodes)};
+  if (static_cast<int64_t>(wisps) * strands > limits_.max_strands)
+    return {StatusCode::kResourceExhausted,
+            "groom: wisp_count * strands_per_wisp exceeds " + std::to_string(limits_.max_strands)};
+  return Status::Ok();
+}
+
 Status SessionManager::Import(HairModel model, HairState state, const std::string& client_id,
                               std::shared_ptr<SessionEntry>* out) {
+  if (Status s = CheckSize(model.nwisp, model.nnode, model.nstrand); !s.ok()) return s;
   auto e = std::make_shared<SessionEntry>();
   e->model = std::move(model);
   e->state = std::move(state);

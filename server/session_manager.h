@@ -31,8 +31,9 @@ struct SessionEntry {
 
 struct SessionLimits {
   int max_sessions = 64;
-  int step_threads = 1;    // threads each session steps with
-  int max_nodes = 400000;  // per session (wisps * nodes per skeleton)
+  int step_threads = 1;      // threads each session steps with
+  int max_nodes = 400000;    // per session (wisps * nodes per skeleton)
+  int max_strands = 200000;  // per session (wisps * strands per wisp): bounds render memory
 };
 
 class SessionManager {
@@ -59,6 +60,7 @@ class SessionManager {
 
  private:
   Status NewId(const std::string& client_id, std::string* id);
+  Status CheckSize(int wisps, int nodes, int strands) const;
   Status Add(std::shared_ptr<SessionEntry> entry);
 
   const std::string pod_;

@@ -154,6 +154,12 @@ TEST_F(ServiceTest, CreateRejectsBadFieldsByName) {
               grpc::StatusCode::INVALID_ARGUMENT, "groom.length");
   ExpectError(create([](auto* r) { r->set_session_id("Bad Id!"); }),
               grpc::StatusCode::INVALID_ARGUMENT, "session_id");
+  ExpectError(create([](auto* r) {
+                r->mutable_groom()->set_wisp_count(20000);
+                r->mutable_groom()->set_strands_per_wisp(256);
+                r->mutable_groom()->set_nodes_per_skeleton(8);
+              }),
+              grpc::StatusCode::RESOURCE_EXHAUSTED, "strands_per_wisp");
   ExpectError(create([](auto* r) { r->mutable_environment()->set_humidity(2.0); }),
               grpc::StatusCode::INVALID_ARGUMENT, "environment.humidity");
   ExpectError(
