@@ -142,10 +142,8 @@ int main(int argc, char** argv) {
     renderer = pool->description();
     StrandGeometry g;
     BuildStrandGeometry(m, s, 4, ws.pool(), &g);
-    RenderScene scene;
-    scene.strands = &g;
-    scene.body = MakeBodyMesh(m.body, s.head_pose);
-    scene.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
+    RenderScene scene = MakeSessionScene(m, s, &g);
+    scene.camera = Figure5Camera();
     scene.width = width;
     scene.height = height;
     Image img;

@@ -104,9 +104,8 @@ struct RenderFixture {
     Fixture& f = Shared();
     ok = RenderPool::Create(1, "auto", &pool).ok();
     BuildStrandGeometry(f.model, f.state, 4, nullptr, &geometry);
-    scene.strands = &geometry;
-    scene.body = MakeBodyMesh(f.model.body, f.state.head_pose);
-    scene.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
+    scene = MakeSessionScene(f.model, f.state, &geometry);
+    scene.camera = Figure5Camera();
     if (ok) ok = pool->Render(scene, &image, nullptr).ok();
   }
   bool ok = false;

@@ -1,6 +1,8 @@
 #include "hairsim/renderer/scene_builder.h"
 
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/state.h"
 
 namespace hairsim {
 namespace {
@@ -58,6 +60,18 @@ BodyMesh MakeBodyMesh(const BodyDef& body, const HeadPose& pose) {
   AddCapsule(&m, body.neck);
   AddCapsule(&m, body.shoulders);
   return m;
+}
+
+RenderScene MakeSessionScene(const HairModel& model, const HairState& state,
+                             const StrandGeometry* strands) {
+  RenderScene scene;
+  scene.strands = strands;
+  scene.body = MakeBodyMesh(model.body, state.head_pose);
+  return scene;
+}
+
+Camera Figure5Camera() {
+  return NamedCamera(NamedView::kThreeQuarter, Vec3(0.05, -0.15, 0.0), 1.35);
 }
 
 }  // namespace hairsim
