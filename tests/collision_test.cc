@@ -19,9 +19,9 @@ TEST(BodyCollision, NoCapsuleIsLeftInsideTheBodyWhileWindPushesHairAtTheHead) {
       worst = std::max(worst, MaxBodyPenetration(m, s));
     }
   }
-  // Within 1 mm (a sixth of the wisp radius) after every step: the push-out
-  // runs a bounded number of sweeps, so a few capsules can end a step grazing.
-  EXPECT_LT(worst, 1e-3);
+  // Within 0.1 mm (under 2% of the wisp radius) after every step: the
+  // push-out runs a bounded number of sweeps, so a capsule can end a step grazing.
+  EXPECT_LT(worst, 1e-4) << "worst " << worst;
 }
 
 TEST(BodyCollision, SphereContactDepthIsExact) {

@@ -9,6 +9,10 @@
 
 namespace hairsim {
 
+// Most wisps settle in one sweep; a wisp wrapped around a shoulder can need
+// several (6 kept every capsule within 0.02 mm in the windy collision test).
+constexpr int kBodySweeps = 6;
+
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
@@ -38,7 +42,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   for (int i = 1; i < model.nnode; ++i) contact_normal[i] = Vec3::Zero();
   // Sweeps from root to tip until no capsule moved: pushing node i-1 out
   // for capsule i can push capsule i-1 back in, which the next sweep undoes.
-  for (int sweep = 0, moved = 1; sweep < 3 && moved > 0; ++sweep) {
+  for (int sweep = 0, moved = 1; sweep < kBodySweeps && moved > 0; ++sweep) {
     moved = 0;
     for (int i = 1; i < model.nnode; ++i) {
       const double r = state->radius[base + i];
