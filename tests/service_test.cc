@@ -434,6 +434,35 @@ TEST_F(ServiceTest, StreamFramesDeliversFramesAndAdvancesTime) {
   ExpectError(r2->Finish(), grpc::StatusCode::INVALID_ARGUMENT, "fps");
 }
 
+TEST_F(ServiceTest, ASlowStreamReaderGetsTheLatestFrameNotABacklog) {
+  const std::string name = Create();
+  pb::StreamFramesRequest req;
+  req.set_name(name);
+  req.set_fps(20);  // a frame every 50 ms of wall time...
+  req.set_max_frames(5);
+  // ...of ~300 KB each, more than the transport's flow-control window, so a
+  // reader that does not read holds the server's next write back.
+  req.mutable_options()->set_width(320);
+  req.mutable_options()->set_height(240);
+  req.mutable_options()->set_encoding(pb::RAW_RGBA);
+  grpc::ClientContext ctx;
+  auto reader = stub()->StreamFrames(&ctx, req);
+  pb::StreamFramesResponse frame;
+  std::vector<double> times;
+  int skipped = 0;
+  while (reader->Read(&frame)) {
+    times.push_back(frame.simulated_time());
+    skipped += frame.steps_skipped();
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));  // ...but the reader takes 400 ms
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(times.size(), 5u);
+  // The simulation followed the wall clock: the last frame shows far more
+  // than the 4 x 50 ms a backlog of queued frames would.
+  EXPECT_GT(times.back() - times.front(), 0.6);
+  EXPECT_GT(skipped, 0);
+}
+
 TEST_F(ServiceTest, EightSessionsFromEightThreadsMatchEachRunAlone) {
   // Each thread creates, wets, steps and renders its own session.
   auto run = [&](pb::HairSimulation::Stub* s, int k, std::string* nodes_bytes, std::string* image) {
