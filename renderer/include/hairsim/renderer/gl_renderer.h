@@ -7,11 +7,11 @@
 //      slices (integer atomics), then a prefix sum along each texel;
 //   2. body: triangles through the regular pipeline (4x MSAA), lit and
 //      shadowed by the body's light depth map and the hair opacity map;
-//   3. hair depth: nearest strand depth per pixel (atomicMin);
-//   4. hair shade: Kajiya-Kay per fragment, weighted by distance behind the
-//      nearest strand and summed with integer atomics, with the optical
+//   3. hair shade: Kajiya-Kay at each segment's ends, interpolated along it;
+//      per fragment a weight falling off with depth behind the frame's
+//      nearest hair, summed with integer atomics together with the optical
 //      depth for coverage; sub-pixel strands add their coverage as opacity;
-//   5. composite over the body and background, sRGB encode, read back.
+//   4. composite over the body and background, sRGB encode, read back.
 // Integer atomics are associative, so an image does not depend on the order
 // threads run in: the same scene gives the same bytes.
 #pragma once
