@@ -98,7 +98,7 @@ struct GlRenderer::Impl {
   GLuint opacity_prog = 0, prefix_prog = 0, shade_prog = 0, composite_prog = 0;
   GLuint body_depth_prog = 0, body_prog = 0;
   GLuint vao = 0;
-  GLuint buf[7] = {};  // positions, wetness, strands, opacity, (unused), accum, out
+  GLuint buf[6] = {};  // SSBO bindings 0-5: positions, wetness, strands, opacity, accum, out
   GLuint body_vbo = 0, body_nbo = 0, body_ibo = 0;
   // Light depth map (body), camera MSAA target and its resolve.
   GLuint light_fbo = 0, light_depth = 0;
@@ -111,7 +111,7 @@ struct GlRenderer::Impl {
                       composite_prog, body_depth_prog, body_prog};
     for (GLuint p : progs)
       if (p) glDeleteProgram(p);
-    glDeleteBuffers(7, buf);
+    glDeleteBuffers(6, buf);
     GLuint bufs[] = {body_vbo, body_nbo, body_ibo};
     glDeleteBuffers(3, bufs);
     glDeleteVertexArrays(1, &vao);
@@ -194,7 +194,7 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out) {
   };
   for (const P& p : programs)
     if (Status s = CompileProgram(p.stages, p.prog); !s.ok()) return s;
-  glCreateBuffers(7, m.buf);
+  glCreateBuffers(6, m.buf);
   glCreateBuffers(1, &m.body_vbo);
   glCreateBuffers(1, &m.body_nbo);
   glCreateBuffers(1, &m.body_ibo);
@@ -333,7 +333,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     SetInt(p, "u_shadows", scene.shadows ? 1 : 0);
     SetFloat(p, "u_kappa", 1.0);
   };
-  for (int k = 0; k < 7; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, m.buf[k]);
+  for (int k = 0; k < 6; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, m.buf[k]);
   const GLuint groups = static_cast<GLuint>((segments + 63) / 64);
 
   // --- 1. Shadows: body depth and hair opacity from the light ---
@@ -400,8 +400,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
 
   // --- 3. Hair: shaded and accumulated ---
   const size_t npix = static_cast<size_t>(w) * h;
-  ClearUint(m.buf[5], npix * 5, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
+  ClearUint(m.buf[4], npix * 5, 0u);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
   if (segments > 0) {
     // Reference depth: the nearest hair vertex in front of the camera.
     double zref = 1e30;
@@ -438,8 +438,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   t.hair_ms = Ms(t3, t4);
 
   // --- 4. Composite and read back ---
-  ClearUint(m.buf[6], npix, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, m.buf[6]);
+  ClearUint(m.buf[5], npix, 0u);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
   glUseProgram(m.composite_prog);
   glProgramUniform2i(m.composite_prog, glGetUniformLocation(m.composite_prog, "u_size"), w, h);
   SetVec3(m.composite_prog, "u_background", scene.background);
@@ -450,7 +450,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   out->width = w;
   out->height = h;
   out->rgba.resize(npix * 4);
-  glGetNamedBufferSubData(m.buf[6], 0, static_cast<GLsizeiptr>(npix * 4), out->rgba.data());
+  glGetNamedBufferSubData(m.buf[5], 0, static_cast<GLsizeiptr>(npix * 4), out->rgba.data());
   const GLenum err = glGetError();
   const auto t6 = Clock::now();
   t.readback_ms = Ms(t5, t6);

@@ -170,7 +170,7 @@ float Shadow(vec3 p, float bias) {
 // Pass 3: Kajiya-Kay shading of every strand fragment, accumulated with
 // weights that favour the strands nearest the eye.
 inline constexpr const char* kHairShade = R"(
-layout(std430, binding = 5) buffer Accum { uint accum[]; };  // r, g, b, weight, optical depth
+layout(std430, binding = 4) buffer Accum { uint accum[]; };  // r, g, b, weight, optical depth
 layout(binding = 0) uniform sampler2D u_body_depth;
 uniform vec3 u_eye;
 uniform vec3 u_light_dir;
@@ -228,8 +228,8 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
 // Pass 4: hair over body and background; sRGB; rows top to bottom.
 inline constexpr const char* kComposite = R"(
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, binding = 5) readonly buffer AccumR { uint accum[]; };
-layout(std430, binding = 6) writeonly buffer Out { uint out_rgba[]; };
+layout(std430, binding = 4) readonly buffer AccumR { uint accum[]; };
+layout(std430, binding = 5) writeonly buffer Out { uint out_rgba[]; };
 layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB, alpha = body coverage
 uniform ivec2 u_size;
 uniform vec3 u_background;

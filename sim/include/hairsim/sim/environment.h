@@ -57,13 +57,8 @@ struct AirField {
   const DryerDef* dryer = nullptr;
   Vec3 Sample(const Vec3& p) const;
 };
+// The air of `env` at time t, s.
 AirField MakeAirField(const Environment& env, double t);
-
-// Velocity of the air at point p and time t, m/s: wind with gusts and a
-// seeded divergence-free swirl, plus the dryer's jet.
-inline Vec3 AirVelocity(const Environment& env, const Vec3& p, double t) {
-  return MakeAirField(env, t).Sample(p);
-}
 
 // Weight in [0, 1] of point p inside the dryer's jet (1 on the axis near the
 // nozzle, falling off with angle and distance).
