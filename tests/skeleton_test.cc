@@ -61,7 +61,8 @@ TEST(Skeleton, CurlsStraightenWhenTheGlobalSkeletonIsStretched) {
     s.x[base + i] = s.x[base + i - 1] + Vec3(0, -m.local_length[base + i], 0);
   UpdateDerived(m, &s);
   for (int i = 0; i < m.nnode; ++i)
-    EXPECT_LT((s.local[base + i] - s.x[base + i]).norm(), 1e-9) << "node " << i;
+    // sqrt(dl^2 - dg^2) of equal lengths leaves ~1e-9 m of rounding per segment.
+    EXPECT_LT((s.local[base + i] - s.x[base + i]).norm(), 1e-7) << "node " << i;
 }
 
 TEST(Skeleton, GlobalSegmentsNeverExceedLocalLengths) {
