@@ -57,7 +57,7 @@ TEST(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
   const Shape d = Measure(m, dry), w = Measure(m, wet);
   EXPECT_LT(w.bounding_volume, d.bounding_volume);
   EXPECT_LT(w.mean_radial, d.mean_radial);
-  EXPECT_LT(w.mean_tip_y, d.mean_tip_y);
+  EXPECT_LT(w.mean_tip_y, d.mean_tip_y - 0.002);  // at least 2 mm lower
 }
 
 TEST(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {

@@ -23,7 +23,11 @@ struct MaterialDef {
   // --- Water (paper 3.1, 5.1) ---
   double wet_mass_gain = 0.45;   // m = m_dry (1 + wet_mass_gain f)
   double wet_klen_factor = 3.0;  // k_len multiplier at f = 1 (longitudinal stiffness)
-  double wet_bend_factor = 1.0;  // bending multiplier at f = 1 (the paper changes k_len only)
+  // Bending multiplier at f = 1. Decision: the paper changes only k_len (by up to
+  // 3x, above), but water plasticises keratin (its 3.1), and wet hair falls
+  // flatter and hangs lower; halving bending stiffness gives that, where the
+  // stiffer k_len alone would hold wet curls up.
+  double wet_bend_factor = 0.5;
 
   // --- Fixative (paper 5.1, 5.3) ---
   double fixative_klen_factor = 10.0;  // k_len multiplier at amount 1, strength 1
