@@ -21,7 +21,7 @@ uint64_t RunScene(int threads) {
 }
 
 // Update only when the physics is meant to change, and say so in the commit.
-constexpr uint64_t kGoldenHash = 0xfaf9c1a63af15052ull;
+constexpr uint64_t kGoldenHash = 0x1176cf2695a258a8ull;
 
 TEST(Determinism, GoldenHashForOneAndTwoThreads) {
   const uint64_t one = RunScene(1), two = RunScene(2), three = RunScene(3);

@@ -135,9 +135,12 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
                 StepWorkspace::NodeScratch* ws) {
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
+  const double wet_drag = 1.0 / std::sqrt(static_cast<double>(model.nstrand));
   for (int i = 0; i < model.nnode; ++i) {
     const int n = base + i;
-    const double drag = model.drag[n];
+    // Air drag goes with the width the wind sees: n separate strands dry,
+    // one clump sqrt(n) strands wide when wet (decision, after MODEL.md 3).
+    const double drag = model.drag[n] * (1.0 - s.wetness[n] * (1.0 - wet_drag));
     ws->force[n] =
         s.mass[n] * s.env.gravity + drag * (air.Sample(s.x[n]) - s.v[n]) + ws->bond_force[n];
     ws->k_diag[n] = ws->bond_k[n];
