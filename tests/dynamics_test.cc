@@ -84,6 +84,38 @@ TEST(Dynamics, GravityPullsTipsDownAndWindBlowsThemDownwind) {
   EXPECT_GT(MeanTip(m, windy).x(), MeanTip(m, still).x() + 0.02);
 }
 
+// Mean stretch of the global segments beyond their rest length, m.
+double MeanStretch(const HairModel& m, const HairState& s) {
+  double sum = 0;
+  int n = 0;
+  for (int w = 0; w < m.nwisp; ++w)
+    for (int i = 1; i < m.nnode; ++i, ++n) {
+      const int k = m.Node(w, i);
+      sum += (s.x[k] - s.x[k - 1]).norm() - m.rest_global_length[k];
+    }
+  return sum / n;
+}
+
+TEST(Dynamics, WaterAndFixativeStiffenTheGlobalSegmentsAgainstTheirWeight) {
+  // Hanging curls stretch their global segments under their own weight; k_len
+  // x3 (water, with 1.45x the mass) and x10 (fixative) stretch them less.
+  const HairModel m = test::MakeModel(test::SmallCurly());
+  StepWorkspace ws(1);
+  HairState dry = MakeRestState(m), wet = dry, fixed = dry;
+  ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, ws.grid(), nullptr, nullptr).ok());
+  fixed.bonds.clear();  // k_len alone
+  StepOptions o;
+  o.hair_collisions = false;
+  test::StepN(m, &dry, 90, &ws, o);
+  test::StepN(m, &wet, 90, &ws, o);
+  test::StepN(m, &fixed, 90, &ws, o);
+  const double sd = MeanStretch(m, dry), sw = MeanStretch(m, wet), sf = MeanStretch(m, fixed);
+  EXPECT_GT(sd, 1e-4);
+  EXPECT_LT(sw, 0.8 * sd);
+  EXPECT_LT(sf, 0.3 * sd);
+}
+
 TEST(Dynamics, RootsFollowTheHeadPose) {
   const HairModel m = test::MakeModel(test::SmallCurly());
   HairState s = MakeRestState(m);
