@@ -23,14 +23,19 @@ void UpdateDerived(const HairModel& model, HairState* s) {
   const int nn = model.NodeCount();
   s->local.resize(nn);
   s->frame.resize(nn);
-  s->radius.resize(nn);
-  s->mass.resize(nn);
-  const MaterialDef& mat = model.material;
   for (int w = 0; w < model.nwisp; ++w) {
     const int base = model.Node(w, 0);
     ComputeWispFrames(model, s->head_pose, w, s->x.data(), &s->frame[base]);
     ComputeLocalSkeleton(model, w, s->x.data(), &s->frame[base], &s->local[base]);
   }
+  UpdateSubstanceDerived(model, s);
+}
+
+void UpdateSubstanceDerived(const HairModel& model, HairState* s) {
+  const int nn = model.NodeCount();
+  s->radius.resize(nn);
+  s->mass.resize(nn);
+  const MaterialDef& mat = model.material;
   for (int n = 0; n < nn; ++n) {
     const double f = s->wetness[n], g = s->fixative[n];
     // MODEL.md 3: CR = DR - (DR - WR) f, m = m_dry (1 + 0.45 f) (+ fixative).

@@ -287,7 +287,7 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   {
     StageTimer t(prof, Stage::kSubstances);
     UpdateSubstances(model, h, state);
-    UpdateDerived(model, state);  // radius and mass follow wetness and fixative
+    UpdateSubstanceDerived(model, state);  // radius and mass follow wetness and fixative
   }
   {
     StageTimer t(prof, Stage::kForces);

@@ -51,7 +51,7 @@ Status ApplyWater(const HairModel& model, const Region& region, double amount, H
   r.nodes_touched = ForEachNodeIn(model, *state, region, [&](int n, double weight) {
     state->wetness[n] = std::min(1.0, state->wetness[n] + amount * weight);
   });
-  UpdateDerived(model, state);
+  UpdateSubstanceDerived(model, state);
   if (result != nullptr) *result = r;
   return Status::Ok();
 }
@@ -73,7 +73,7 @@ Status ApplyFixative(const HairModel& model, const Region& region, double amount
     state->fixative[n] = std::min(1.0, g + add);
     applied[n] = 1;
   });
-  UpdateDerived(model, state);
+  UpdateSubstanceDerived(model, state);
 
   // Dynamic bonds (paper 5.3): every touching pair of sections that carries
   // fixative, where this application reached at least one side, is joined

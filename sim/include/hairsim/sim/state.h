@@ -51,6 +51,8 @@ HairState MakeRestState(const HairModel& model);
 
 // Recomputes local skeleton, frames, radius and mass from x, wetness, fixative.
 void UpdateDerived(const HairModel& model, HairState* state);
+// Recomputes radius and mass only, after wetness or fixative changed.
+void UpdateSubstanceDerived(const HairModel& model, HairState* state);
 
 // Exact binary form of the non-derived fields (little-endian doubles).
 std::string SerializeState(const HairState& state);
