@@ -17,6 +17,7 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "hairsim/renderer/encode.h"
+#include "hairsim/sim/scenes.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
 
 namespace pb = hairsim::v1;
@@ -493,13 +494,15 @@ int main(int argc, char** argv) {
       names.push_back(s.name());
       pb::SetEnvironmentRequest env;
       env.set_name(s.name());
+      // The scene's wind, as the core defines it (scenes.h).
+      const hairsim::WindDef wind = hairsim::Figure5Wind();
       auto* w = env.mutable_environment()->mutable_wind();
-      SetVec({1.0, 0.0, -0.4}, w->mutable_direction());
-      w->set_speed(6.0);
-      w->set_gust_amplitude(0.6);
-      w->set_gust_frequency(0.6);
-      w->set_turbulence(1.5);
-      w->set_seed(5);
+      SetVec({wind.direction.x(), wind.direction.y(), wind.direction.z()}, w->mutable_direction());
+      w->set_speed(wind.speed);
+      w->set_gust_amplitude(wind.gust_amplitude);
+      w->set_gust_frequency(wind.gust_frequency);
+      w->set_turbulence(wind.turbulence);
+      w->set_seed(wind.seed);
       pb::SetEnvironmentResponse env_resp;
       c.Check(c.stub()->SetEnvironment(c.Ctx(s.name()).get(), env, &env_resp), "demo env");
       if (std::string(v) != "dry") {
