@@ -123,10 +123,14 @@ void BM_Render(benchmark::State& st) {
   RenderFixture& r = SharedRender();
   if (!r.ok) return st.SkipWithError("no GL context");
   r.scene.shadows = st.range(0) != 0;
-  for (auto _ : st) (void)r.pool->Render(r.scene, &r.image, nullptr);
+  RenderTimings t;
+  for (auto _ : st) (void)r.pool->Render(r.scene, &r.image, &t);
+  st.counters["shadow_ms"] = t.shadow_ms;
+  st.counters["body_ms"] = t.body_ms;
+  st.counters["hair_ms"] = t.hair_ms;
   st.SetLabel(r.scene.shadows ? "640x480 shadows" : "640x480 no shadows");
 }
-BENCHMARK(BM_Render)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Render)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EncodePng(benchmark::State& st) {
   RenderFixture& r = SharedRender();

@@ -61,34 +61,38 @@ void main() {
   g_cov_scale = min(1.0, width_px);      // ...thinner strands become transparent
   SEGMENT_BEGIN();
   bool first = i == 0, last = i == segs - 1;
-  vec2 lo = floor(min(a, b) - hw - 1.0), hi = ceil(max(a, b) + hw + 1.0);
-  lo = max(lo, vec2(0.0));
-  hi = min(hi, u_viewport - 1.0);
-  if (any(greaterThan(lo, hi))) return;
+  // Pixel centres within reach = hw + 0.5 of the segment have coverage. Walk
+  // the major axis over the band's extent (the segment's span, widened by
+  // the band's slant and, at the strand's ends, by the round caps), and on
+  // each line only the centres within the band.
   vec2 d = b - a;
   float len2 = max(dot(d, d), 1e-8);
   bool major_x = abs(d.x) >= abs(d.y);
-  // Walk the major axis; on each line, only the pixels within hw + 1 of the axis.
-  int m0 = int(major_x ? lo.x : lo.y), m1 = int(major_x ? hi.x : hi.y);
+  float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
+  float dM = major_x ? d.x : d.y, dN = major_x ? d.y : d.x;
+  float reach = hw + 0.5;
+  float slant = reach * abs(dN) * inversesqrt(len2);
+  float lo_m = min(aM, aM + dM) - slant, hi_m = max(aM, aM + dM) + slant;
+  if (first) lo_m = dM >= 0.0 ? min(lo_m, aM - reach) : lo_m, hi_m = dM < 0.0 ? max(hi_m, aM + reach) : hi_m;
+  if (last) hi_m = dM >= 0.0 ? max(hi_m, aM + dM + reach) : hi_m, lo_m = dM < 0.0 ? min(lo_m, aM + dM - reach) : lo_m;
+  ivec2 vp = ivec2(u_viewport);
+  int sizeM = major_x ? vp.x : vp.y, sizeN = major_x ? vp.y : vp.x;
+  int m0 = max(0, int(ceil(lo_m - 0.5))), m1 = min(sizeM - 1, int(floor(hi_m - 0.5)));
   if (m1 - m0 > 4096) return;  // degenerate projection
+  float inv_dM = abs(dM) > 1e-6 ? 1.0 / dM : 0.0;
+  float hh = reach * sqrt(1.0 + dN * dN * inv_dM * inv_dM);  // band half height along the minor axis
   for (int m = m0; m <= m1; ++m) {
-    float mc = float(m) + 0.5;
-    float tm = major_x ? (abs(d.x) > 1e-6 ? (mc - a.x) / d.x : 0.0) : (abs(d.y) > 1e-6 ? (mc - a.y) / d.y : 0.0);
-    vec2 pc = a + d * clamp(tm, 0.0, 1.0);
-    float minor = major_x ? pc.y : pc.x;
-    float slope = major_x ? abs(d.y) / max(abs(d.x), 1e-6) : abs(d.x) / max(abs(d.y), 1e-6);
-    float reach = (hw + 1.0) * sqrt(1.0 + slope * slope);
-    int n0i = int(floor(minor - reach)), n1i = int(ceil(minor + reach));
+    float minor = aN + dN * clamp((float(m) + 0.5 - aM) * inv_dM, 0.0, 1.0);
+    int n0i = max(0, int(ceil(minor - hh - 0.5))), n1i = min(sizeN - 1, int(floor(minor + hh - 0.5)));
     for (int n = n0i; n <= n1i; ++n) {
       ivec2 pix = major_x ? ivec2(m, n) : ivec2(n, m);
-      if (pix.x < int(lo.x) || pix.y < int(lo.y) || pix.x > int(hi.x) || pix.y > int(hi.y)) continue;
       vec2 p = vec2(pix) + 0.5;
       float t = dot(p - a, d) / len2;
       // Half-open ownership so joints of a strand are not covered twice.
       if ((t < 0.0 && !first) || (t >= 1.0 && !last)) continue;
       float tc = clamp(t, 0.0, 1.0);
       float dist = length(p - (a + d * tc));
-      float coverage = clamp(hw + 0.5 - dist, 0.0, 1.0);
+      float coverage = clamp(reach - dist, 0.0, 1.0);
       if (coverage <= 0.0) continue;
       float depth01 = mix(n0.z, n1.z, tc) * 0.5 + 0.5;
       float zview = mix(za, zb, tc);
