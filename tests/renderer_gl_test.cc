@@ -71,6 +71,48 @@ class RendererGLTest : public ::testing::Test {
 std::unique_ptr<RenderPool> RendererGLTest::pool_;
 HairModel* RendererGLTest::model_ = nullptr;
 
+// n identical straight strands across the view, no body: their weighted
+// average is one strand's colour however many there are.
+StrandGeometry StackedStrands(int n) {
+  StrandGeometry g;
+  g.strand_count = n;
+  g.verts_per_strand = 9;
+  for (int s = 0; s < n; ++s)
+    for (int v = 0; v < g.verts_per_strand; ++v) {
+      g.position.insert(g.position.end(), {-0.2f + 0.05f * v, 0.0f, 0.0f});
+      g.tangent.insert(g.tangent.end(), {1.0f, 0.0f, 0.0f});
+      g.radius.push_back(1e-3f);  // drawn about a pixel wide: opaque after a few
+      g.wetness.push_back(0.0f);
+      g.color.insert(g.color.end(), {0.4f, 0.2f, 0.1f});
+    }
+  return g;
+}
+
+// Per pixel the weight and optical depth share one word of two 16-bit sums
+// with carry counts: thousands of strands on one pixel overflow both halves
+// many times over and must still decode to the colour of a few.
+TEST_F(RendererGLTest, ThousandsOfStrandsOnOnePixelKeepTheirColour) {
+  RenderScene sc;
+  sc.camera.eye = Vec3(0, 0, 1.0);
+  sc.camera.target = Vec3::Zero();
+  sc.width = 64;
+  sc.height = 48;
+  sc.shadows = false;
+  const StrandGeometry few = StackedStrands(40), many = StackedStrands(4000);
+  sc.strands = &few;
+  const Image a = Render(sc);
+  sc.strands = &many;
+  const Image b = Render(sc);
+  const size_t centre = static_cast<size_t>(sc.height / 2) * sc.width + sc.width / 2;
+  int on_strand = 0;
+  for (size_t p : {centre, centre - sc.width}) {  // the line lies on a pixel boundary
+    if (a.rgba[p * 4 + 2] > 200) continue;        // background (the hair has little blue)
+    ++on_strand;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a.rgba[p * 4 + c], b.rgba[p * 4 + c], 2) << c;
+  }
+  EXPECT_GE(on_strand, 1);
+}
+
 TEST_F(RendererGLTest, HairCoversASensibleFractionFromEveryNamedView) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;

@@ -174,7 +174,9 @@ float Shadow(vec3 p, float bias) {
 // Pass 3: Kajiya-Kay shading of every strand fragment, accumulated with
 // weights that favour the strands nearest the eye.
 inline constexpr const char* kHairShade = R"(
-layout(std430, binding = 4) buffer Accum { uint accum[]; };  // r, g, b, weight, optical depth
+// Per pixel, five words: weighted radiance r, g, b; one word holding two
+// 16-bit sums, optical depth | weight; and that word's carry counts (AddPair).
+layout(std430, binding = 4) buffer Accum { uint accum[]; };
 layout(binding = 0) uniform sampler2D u_body_depth;
 uniform vec3 u_eye;
 uniform vec3 u_light_dir;
@@ -204,6 +206,18 @@ vec3 Radiance(vec3 p, vec3 T, float f) {
 // Shading is evaluated once at each end of the segment (it is a few pixels
 // long) and interpolated along it; the per-pixel work is coverage and sums.
 vec3 g_io0, g_io1;
+// Two 16-bit sums share one word, so a fragment costs four atomics, not
+// five. Each add is below 2^16 per half; when the low half wraps (its carry
+// lands in the high half) or the whole word wraps, the add counts it in the
+// carry word (low half: low carries, high half: word wraps). A counter wraps
+// floor(total / 2^16) times whatever the order of the adds, so the decoded
+// sums are exact and order-independent.
+void AddPair(int word, int carry_word, uint add) {
+  uint prev = atomicAdd(accum[word], add);
+  uint low_carry = (prev & 0xFFFFu) + (add & 0xFFFFu) > 0xFFFFu ? 1u : 0u;
+  uint wrap = prev > 0xFFFFFFFFu - add ? 0x10000u : 0u;
+  if ((low_carry | wrap) != 0u) atomicAdd(accum[carry_word], low_carry | wrap);
+}
 void ShadeSegment() {
   g_io0 = Radiance(g_p0, g_t0, g_w0);
   g_io1 = Radiance(g_p1, g_t1, g_w1);
@@ -222,8 +236,10 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   atomicAdd(accum[idx * 5 + 0], uint(w * io.r));
   atomicAdd(accum[idx * 5 + 1], uint(w * io.g));
   atomicAdd(accum[idx * 5 + 2], uint(w * io.b));
-  atomicAdd(accum[idx * 5 + 3], uint(w));
-  atomicAdd(accum[idx * 5 + 4], uint(-log(1.0 - min(alpha, 0.999)) * 4096.0));
+  // Weight at 1/16 of the radiance's scale (each add below 2^16) and optical
+  // depth * 4096 (below 2^16 for alpha <= 0.999).
+  uint wq = uint(w / 16.0 + 0.5), od = uint(-log(1.0 - min(alpha, 0.999)) * 4096.0);
+  AddPair(idx * 5 + 3, idx * 5 + 4, wq | (od << 16));
 }
 #define SEGMENT_BEGIN() ShadeSegment()
 #define FRAGMENT(pix, t, depth01, zview, cov) Shade(pix, t, depth01, zview, cov)
@@ -247,9 +263,13 @@ void main() {
   int idx = p.y * u_size.x + p.x;
   vec4 body = texelFetch(u_body_color, p, 0);
   vec3 under = mix(u_background, body.rgb, body.a);
-  float w = float(accum[idx * 5 + 3]);
+  // The pair: low = (word & 0xFFFF) + 2^16 low carries, high =
+  // (word >> 16) + 2^16 word wraps - low carries.
+  uint word = accum[idx * 5 + 3], carries = accum[idx * 5 + 4];
+  float w = 16.0 * (float(word & 0xFFFFu) + 65536.0 * float(carries & 0xFFFFu));
+  float od = float(word >> 16) + 65536.0 * float(carries >> 16) - float(carries & 0xFFFFu);
   vec3 hair = w > 0.0 ? vec3(float(accum[idx * 5]), float(accum[idx * 5 + 1]), float(accum[idx * 5 + 2])) / w : vec3(0.0);
-  float trans = exp(-float(accum[idx * 5 + 4]) / 4096.0);
+  float trans = exp(-od / 4096.0);
   vec3 c = ToSrgb(hair * (1.0 - trans) + under * trans);
   uvec3 q = uvec3(c * 255.0 + 0.5);
   int row = u_size.y - 1 - p.y;

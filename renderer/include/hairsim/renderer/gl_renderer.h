@@ -10,7 +10,10 @@
 //   3. hair shade: Kajiya-Kay at each segment's ends, interpolated along it;
 //      per fragment a weight falling off with depth behind the frame's
 //      nearest hair, summed with integer atomics together with the optical
-//      depth for coverage; sub-pixel strands add their coverage as opacity;
+//      depth for coverage (four per fragment: weight and optical depth share
+//      a word of two 16-bit sums with carry counts); sub-pixel strands add
+//      their coverage as opacity. The walk visits only pixel centres inside
+//      each segment's coverage band;
 //   4. composite over the body and background, sRGB encode, read back.
 // Integer atomics are associative, so an image does not depend on the order
 // threads run in: the same scene gives the same bytes.
