@@ -64,7 +64,10 @@ struct RenderScene {
   Vec3 background = Vec3(0.93, 0.93, 0.95);  // linear RGB
   int width = 640, height = 480;             // pixels
   bool shadows = true;
-  int shadow_size = 512;   // opacity shadow map resolution
+  // Opacity shadow map resolution. Opacity shadows are soft: at 640x480 the
+  // figure-5 frame looks the same at 256 as at 512, and costs ~35 ms less on
+  // llvmpipe.
+  int shadow_size = 256;
   int shadow_slices = 16;  // opacity map layers along the light
 };
 
