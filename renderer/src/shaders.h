@@ -186,8 +186,9 @@ uniform float u_alpha_dry, u_alpha_wet, u_s_dry, u_s_wet, u_fa_dry, u_fa_wet;
 uniform float u_kd, u_ks_dry, u_ks_wet, u_wet_darkening;
 uniform float u_layer;   // depth over which weights fall by e, m
 uniform float u_zref;    // view depth of the nearest hair in the frame, m
-// Kajiya-Kay at point p with wetness f, tangent T (linear RGB).
-vec3 Radiance(vec3 p, vec3 T, float f) {
+// Kajiya-Kay at point p with wetness f, tangent T and light transmittance
+// `shadow` (linear RGB).
+vec3 Radiance(vec3 p, vec3 T, float f, float shadow) {
   vec3 L = normalize(u_light_dir);
   vec3 V = normalize(u_eye - p);
   float s = mix(u_s_dry, u_s_wet, f);
@@ -198,7 +199,6 @@ vec3 Radiance(vec3 p, vec3 T, float f) {
   float sin_l = sqrt(max(0.0, 1.0 - tl * tl)), sin_v = sqrt(max(0.0, 1.0 - tv * tv));
   float diffuse = sin_l;                                   // <L, N'>
   float spec = pow(max(0.0, sin_l * sin_v - tl * tv), s);  // <V, R> on the reflection cone
-  float shadow = Shadow(p, 0.004);
   vec3 io = (1.0 - fa) * ka * u_ambient * (0.4 + 0.6 * shadow)
           + fa * (u_kd * ka * diffuse + vec3(ks * spec)) * u_light_color * shadow;
   return min(io, vec3(4.0));
@@ -219,8 +219,11 @@ void AddPair(int word, int carry_word, uint add) {
   if ((low_carry | wrap) != 0u) atomicAdd(accum[carry_word], low_carry | wrap);
 }
 void ShadeSegment() {
-  g_io0 = Radiance(g_p0, g_t0, g_w0);
-  g_io1 = Radiance(g_p1, g_t1, g_w1);
+  // One shadow lookup per segment, at its middle: a segment (~5 mm) is about
+  // two opacity-map texels long, and the lookup is bilinear.
+  float shadow = Shadow(0.5 * (g_p0 + g_p1), 0.004);
+  g_io0 = Radiance(g_p0, g_t0, g_w0, shadow);
+  g_io1 = Radiance(g_p1, g_t1, g_w1, shadow);
 }
 void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   if (depth01 > texelFetch(u_body_depth, pix, 0).r) return;
