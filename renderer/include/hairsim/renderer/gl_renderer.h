@@ -7,7 +7,8 @@
 //      slices (integer atomics), then a prefix sum along each texel;
 //   2. body: triangles through the regular pipeline (4x MSAA), lit and
 //      shadowed by the body's light depth map and the hair opacity map;
-//   3. hair shade: Kajiya-Kay at each segment's ends, interpolated along it;
+//   3. hair shade: Kajiya-Kay at each segment's ends (one shadow lookup at
+//      its middle), interpolated along it;
 //      per fragment a weight falling off with depth behind the frame's
 //      nearest hair, summed with integer atomics together with the optical
 //      depth for coverage (four per fragment: weight and optical depth share
