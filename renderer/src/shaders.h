@@ -73,8 +73,10 @@ void main() {
   float reach = hw + 0.5;
   float slant = reach * abs(dN) * inversesqrt(len2);
   float lo_m = min(aM, aM + dM) - slant, hi_m = max(aM, aM + dM) + slant;
-  if (first) lo_m = dM >= 0.0 ? min(lo_m, aM - reach) : lo_m, hi_m = dM < 0.0 ? max(hi_m, aM + reach) : hi_m;
-  if (last) hi_m = dM >= 0.0 ? max(hi_m, aM + dM + reach) : hi_m, lo_m = dM < 0.0 ? min(lo_m, aM + dM - reach) : lo_m;
+  // A round cap reaches `reach` either side of its end point; pixels past the
+  // far side belong to the next segment and fail the ownership test below.
+  if (first) lo_m = min(lo_m, aM - reach), hi_m = max(hi_m, aM + reach);
+  if (last) lo_m = min(lo_m, aM + dM - reach), hi_m = max(hi_m, aM + dM + reach);
   ivec2 vp = ivec2(u_viewport);
   int sizeM = major_x ? vp.x : vp.y, sizeN = major_x ? vp.y : vp.x;
   int m0 = max(0, int(ceil(lo_m - 0.5))), m1 = min(sizeM - 1, int(floor(hi_m - 0.5)));
@@ -203,9 +205,6 @@ vec3 Radiance(vec3 p, vec3 T, float f, float shadow) {
           + fa * (u_kd * ka * diffuse + vec3(ks * spec)) * u_light_color * shadow;
   return min(io, vec3(4.0));
 }
-// Shading is evaluated once at each end of the segment (it is a few pixels
-// long) and interpolated along it; the per-pixel work is coverage and sums.
-vec3 g_io0, g_io1;
 // Two 16-bit sums share one word, so a fragment costs four atomics, not
 // five. Each add is below 2^16 per half; when the low half wraps (its carry
 // lands in the high half) or the whole word wraps, the add counts it in the
@@ -218,6 +217,9 @@ void AddPair(int word, int carry_word, uint add) {
   uint wrap = prev > 0xFFFFFFFFu - add ? 0x10000u : 0u;
   if ((low_carry | wrap) != 0u) atomicAdd(accum[carry_word], low_carry | wrap);
 }
+// Shading is evaluated once at each end of the segment (it is a few pixels
+// long) and interpolated along it; the per-pixel work is coverage and sums.
+vec3 g_io0, g_io1;
 void ShadeSegment() {
   // One shadow lookup per segment, at its middle: a segment (~5 mm) is about
   // two opacity-map texels long, and the lookup is bilinear.
