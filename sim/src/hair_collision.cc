@@ -1,6 +1,8 @@
 // Hair-hair collisions: a uniform grid over local-skeleton sections, then an
 // orientation-dependent response (MODEL.md 4).
 #include <algorithm>
+#include <bit>
+#include <cstring>
 
 #include "hairsim/sim/collision.h"
 #include "hairsim/sim/model.h"
@@ -56,7 +58,10 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
       }
       for (int x = b.lo.x(); x <= b.hi.x(); ++x)
         for (int y = b.lo.y(); y <= b.hi.y(); ++y)
-          for (int z = b.lo.z(); z <= b.hi.z(); ++z) grid->entries.push_back({CellKey(x, y, z), n});
+          for (int z = b.lo.z(); z <= b.hi.z(); ++z)
+            grid->entries.push_back({CellKey(x, y, z), n,
+                                     (x == b.lo.x()) | (y == b.lo.y()) << 1 | (z == b.lo.z()) << 2 |
+                                         (i <= kRootSectionsWithoutHairContact) << 3});
     }
   std::sort(grid->entries.begin(), grid->entries.end(), [](const auto& a, const auto& b) {
     return a.cell != b.cell ? a.cell < b.cell : a.section < b.section;
@@ -71,56 +76,69 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   grid->per_chunk.resize(chunks);
   for (auto& c : grid->per_chunk) c.clear();
 
+  // Per entry, in entry order: inflated bounds, wisp and flags (see Entry).
+  // A pair is reported only in the first cell both boxes share: the cell
+  // that is, on every axis, the first of at least one of the two boxes
+  // ((fa | fb) & 7 == 7).
   const size_t ne = grid->entries.size();
   for (auto* v :
        {&grid->min_x, &grid->min_y, &grid->min_z, &grid->max_x, &grid->max_y, &grid->max_z})
     v->resize(ne);
+  grid->wisp.resize(ne);
+  grid->flags.resize(ne);
+  const int nnode = model.nnode;
   for (size_t k = 0; k < ne; ++k) {
-    const SectionBox& b = boxes[grid->entries[k].section];
+    const int n = grid->entries[k].section;
+    const SectionBox& b = boxes[n];
     grid->min_x[k] = b.min.x(), grid->min_y[k] = b.min.y(), grid->min_z[k] = b.min.z();
     grid->max_x[k] = b.max.x(), grid->max_y[k] = b.max.y(), grid->max_z[k] = b.max.z();
+    grid->wisp[k] = n / nnode;
+    grid->flags[k] = grid->entries[k].flags;
   }
-  grid->hits.resize(chunks);
-  const int nnode = model.nnode;
+  grid->keep.resize(chunks);
   ParallelFor(pool, nruns, [&](int begin, int end, int chunk) {
     std::vector<SectionPair>& out = grid->per_chunk[chunk];
-    std::vector<int>& hits = grid->hits[chunk];
+    std::vector<uint8_t>& keep = grid->keep[chunk];
     const float *x0 = grid->min_x.data(), *y0 = grid->min_y.data(), *z0 = grid->min_z.data();
     const float *x1 = grid->max_x.data(), *y1 = grid->max_y.data(), *z1 = grid->max_z.data();
+    const int *wisp = grid->wisp.data(), *flags = grid->flags.data();
     for (int run = begin; run < end; ++run) {
       const int k0 = run_start[run], k1 = run_start[run + 1];
-      const uint64_t key = grid->entries[k0].cell;
-      hits.resize(static_cast<size_t>(k1 - k0));
+      keep.assign(static_cast<size_t>(k1 - k0) + 8, 0);
       for (int p = k0; p < k1; ++p) {
-        const int a = grid->entries[p].section;
-        // Branch-free box test over the rest of the cell; survivors in order.
-        int count = 0;
+        // Every test of the pair in one branch-free pass over the rest of
+        // the cell (it vectorises): boxes overlap, different wisps, not both
+        // near their roots, and this is the first cell the two share.
+        const float px0 = x0[p], py0 = y0[p], pz0 = z0[p], px1 = x1[p], py1 = y1[p], pz1 = z1[p];
+        const int pw = wisp[p], pf = flags[p];
+        uint8_t* kq = keep.data() - k0;
         for (int q = p + 1; q < k1; ++q) {
-          const bool overlap = (x0[q] <= x1[p]) & (x1[q] >= x0[p]) & (y0[q] <= y1[p]) &
-                               (y1[q] >= y0[p]) & (z0[q] <= z1[p]) & (z1[q] >= z0[p]);
-          hits[count] = q;
-          count += overlap;
+          const int any = pf | flags[q], both = pf & flags[q];
+          kq[q] = (x0[q] <= px1) & (x1[q] >= px0) & (y0[q] <= py1) & (y1[q] >= py0) &
+                  (z0[q] <= pz1) & (z1[q] >= pz0) & (wisp[q] != pw) & ((any & 7) == 7) &
+                  ((both & 8) == 0);
         }
-        for (int h = 0; h < count; ++h) {
-          const int b = grid->entries[hits[h]].section;
-          if (a / nnode == b / nnode) continue;  // same wisp
-          if (a % nnode <= kRootSectionsWithoutHairContact &&
-              b % nnode <= kRootSectionsWithoutHairContact)
-            continue;
-          // Report the pair only in the first cell both boxes share.
-          const Eigen::Vector3i first = boxes[a].lo.cwiseMax(boxes[b].lo);
-          if (CellKey(first.x(), first.y(), first.z()) != key) continue;
-          SectionPair sp;
-          sp.a = a;
-          sp.b = b;
-          ClosestSegmentParams(state.local[a - 1], state.local[a], state.local[b - 1],
-                               state.local[b], &sp.s, &sp.t);
-          const Vec3 pa = state.local[a - 1] + sp.s * (state.local[a] - state.local[a - 1]);
-          const Vec3 pb = state.local[b - 1] + sp.t * (state.local[b] - state.local[b - 1]);
-          sp.distance = (pa - pb).norm();
-          const double ra = 0.5 * (state.radius[a] + state.radius[a - 1]);
-          const double rb = 0.5 * (state.radius[b] + state.radius[b - 1]);
-          if (sp.distance < reach * (ra + rb)) out.push_back(sp);
+        // The survivors, eight flags at a time, get the exact segment test.
+        const int a = grid->entries[p].section;
+        for (int q8 = p + 1; q8 < k1; q8 += 8) {
+          uint64_t word;
+          std::memcpy(&word, kq + q8, 8);
+          if (k1 - q8 < 8) word &= (uint64_t{1} << (8 * (k1 - q8))) - 1;
+          for (; word != 0; word &= word - 1) {
+            const int q = q8 + (std::countr_zero(word) >> 3);
+            const int b = grid->entries[q].section;
+            SectionPair sp;
+            sp.a = a;
+            sp.b = b;
+            ClosestSegmentParams(state.local[a - 1], state.local[a], state.local[b - 1],
+                                 state.local[b], &sp.s, &sp.t);
+            const Vec3 pa = state.local[a - 1] + sp.s * (state.local[a] - state.local[a - 1]);
+            const Vec3 pb = state.local[b - 1] + sp.t * (state.local[b] - state.local[b - 1]);
+            sp.distance = (pa - pb).norm();
+            const double ra = 0.5 * (state.radius[a] + state.radius[a - 1]);
+            const double rb = 0.5 * (state.radius[b] + state.radius[b - 1]);
+            if (sp.distance < reach * (ra + rb)) out.push_back(sp);
+          }
         }
       }
     }

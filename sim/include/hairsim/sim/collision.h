@@ -29,14 +29,20 @@ struct SectionGrid {
   struct Entry {
     uint64_t cell;
     int section;  // node index of the section's far end
+    // Bit k (x, y, z): the cell is the first the section's box covers along
+    // axis k. Bit 3: the section is near its root (no contact with another
+    // such section).
+    int flags;
   };
   std::vector<Entry> entries;
-  // Inflated bounds of each entry's section, in entry order and one array per
-  // coordinate, so the box test runs through memory in sequence without
-  // branches (it sees ~25 candidates for every pair that touches).
+  // Per entry, in entry order and one array per field, so the pair test
+  // runs through memory in sequence without branches (it sees ~25
+  // candidates for every pair that touches): the section's inflated bounds
+  // (m), its wisp, and flags (see FindSectionPairs).
   std::vector<float> min_x, min_y, min_z, max_x, max_y, max_z;
+  std::vector<int> wisp, flags;
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
-  std::vector<std::vector<int>> hits;               // scratch, one per thread chunk
+  std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread chunk
 };
 
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
