@@ -13,6 +13,7 @@ add_library(hairsim_renderer
   src/gl_renderer.cc
   src/render_pool.cc
   src/scene_builder.cc
+  src/strand_raster.cc
 )
 add_library(hairsim::renderer ALIAS hairsim_renderer)
 target_include_directories(hairsim_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

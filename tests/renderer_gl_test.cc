@@ -7,6 +7,7 @@
 
 #include "hairsim/renderer/egl_context.h"
 #include "hairsim/renderer/encode.h"
+#include "hairsim/renderer/gl_renderer.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/renderer/scene_builder.h"
 #include "hairsim/sim/geometry.h"
@@ -41,6 +42,13 @@ class RendererGLTest : public ::testing::Test {
     sc.height = h;
     sc.shadow_size = 256;
     return sc;
+  }
+  // The golden image's scene: the back of the head wet, seen three-quarters.
+  static RenderScene WetBackScene(StrandGeometry* g, int w, int h) {
+    HairState s = MakeRestState(*model_);
+    EXPECT_TRUE(ApplyWater(*model_, Region::Section(ScalpSection::kBack), 1.0, &s, nullptr).ok());
+    BuildStrandGeometry(*model_, s, 3, nullptr, g);
+    return SceneFor(s, g, NamedView::kThreeQuarter, w, h);
   }
   static Image Render(const RenderScene& sc) {
     Image img;
@@ -222,12 +230,29 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
+// The largest channel difference between two images of one size, and the
+// fraction of pixels with a channel off by more than `tolerance`.
+struct ImageDiff {
+  int max = 0;
+  double fraction_over = 0;
+};
+ImageDiff Compare(const Image& a, const Image& b, int tolerance) {
+  ImageDiff out;
+  size_t over = 0;
+  const size_t n = a.rgba.size() / 4;
+  for (size_t p = 0; p < n; ++p) {
+    int d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a.rgba[p * 4 + c] - b.rgba[p * 4 + c]));
+    out.max = std::max(out.max, d);
+    over += d > tolerance;
+  }
+  out.fraction_over = n > 0 ? static_cast<double>(over) / n : 0.0;
+  return out;
+}
+
 TEST_F(RendererGLTest, GoldenImageOfASmallSceneAndDeterministicRunToRun) {
-  HairState s = MakeRestState(*model_);
-  ASSERT_TRUE(ApplyWater(*model_, Region::Section(ScalpSection::kBack), 1.0, &s, nullptr).ok());
   StrandGeometry g;
-  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
-  const RenderScene sc = SceneFor(s, &g, NamedView::kThreeQuarter, 160, 120);
+  const RenderScene sc = WetBackScene(&g, 160, 120);
   const Image a = Render(sc), b = Render(sc);
   EXPECT_EQ(a.rgba, b.rgba);  // bit-identical run to run
   const std::string path = std::string(HAIRSIM_TEST_DATA) + "/golden_small.png";
@@ -243,17 +268,49 @@ TEST_F(RendererGLTest, GoldenImageOfASmallSceneAndDeterministicRunToRun) {
   ASSERT_EQ(golden.height, a.height);
   // Thresholds: no channel off by more than 24 levels, and at most 0.5% of
   // pixels off by more than 4 (room for another GL driver's rounding).
-  int max_diff = 0;
-  size_t failing = 0;
-  for (size_t p = 0; p < golden.rgba.size() / 4; ++p) {
-    int d = 0;
-    for (int c = 0; c < 3; ++c)
-      d = std::max(d, std::abs(golden.rgba[p * 4 + c] - a.rgba[p * 4 + c]));
-    max_diff = std::max(max_diff, d);
-    failing += d > 4;
+  const ImageDiff d = Compare(golden, a, 4);
+  EXPECT_LE(d.max, 24);
+  EXPECT_LE(d.fraction_over, 0.005);
+}
+
+// Renders `sc` with its own context and a renderer made with `options`.
+Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
+  std::unique_ptr<EglContext> ctx;
+  Image img;
+  EXPECT_TRUE(EglContext::Create("auto", &ctx).ok());
+  if (!ctx || !ctx->MakeCurrent().ok()) return img;
+  {
+    std::unique_ptr<GlRenderer> r;
+    const Status created = GlRenderer::Create(&r, options);
+    EXPECT_TRUE(created.ok()) << created.message();
+    if (created.ok()) {
+      EXPECT_EQ(r->strand_path(), options.strands);
+      const Status s = r->Render(sc, &img, nullptr);
+      EXPECT_TRUE(s.ok()) << s.message();
+    }
   }
-  EXPECT_LE(max_diff, 24);
-  EXPECT_LE(static_cast<double>(failing) / (golden.rgba.size() / 4), 0.005);
+  ctx->Release();
+  return img;
+}
+
+// The C++ strand passes (chosen on llvmpipe) and the compute shaders walk
+// the same pixels with the same sums: the images differ only by float
+// rounding, and the C++ image does not depend on its thread count.
+TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
+  StrandGeometry g;
+  const RenderScene sc = WetBackScene(&g, 240, 180);
+  RenderScene bare = sc;
+  bare.strands = nullptr;
+  const Image gpu = RenderWith(sc, {StrandPath::kCompute, 0});
+  const Image cpu1 = RenderWith(sc, {StrandPath::kCpu, 1});
+  const Image cpu3 = RenderWith(sc, {StrandPath::kCpu, 3});
+  const Image background = RenderWith(bare, {StrandPath::kCpu, 1});
+  ASSERT_EQ(gpu.rgba.size(), cpu1.rgba.size());
+  EXPECT_EQ(cpu1.rgba, cpu3.rgba);
+  EXPECT_GT(Fraction(HairMask(cpu1, background)), 0.1);  // the hair is there
+  const ImageDiff d = Compare(gpu, cpu1, 2);
+  EXPECT_LE(d.max, 8);  // measured on llvmpipe: 1
+  EXPECT_LE(d.fraction_over, 0.002);
 }
 
 TEST_F(RendererGLTest, ManyRendersFromSeveralThreadsWithoutErrors) {

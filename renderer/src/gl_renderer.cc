@@ -5,14 +5,19 @@
 
 #include <chrono>
 #include <string>
+#include <thread>
 
 #include "shaders.h"
+#include "strand_raster.h"
 
 namespace hairsim {
 namespace {
 
 using Mat4f = Eigen::Matrix4f;
 using Clock = std::chrono::steady_clock;
+
+// Depth over which hair weights fall by e in the blend, m.
+constexpr double kLayer = 0.03;
 
 double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -105,6 +110,10 @@ struct GlRenderer::Impl {
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
   int shadow_size = 0, width = 0, height = 0;
+  // The C++ strand passes (StrandPath::kCpu) and what they read back.
+  std::unique_ptr<StrandRaster> cpu;
+  std::vector<uint32_t> cpu_opacity, cpu_accum;
+  std::vector<float> cpu_light_depth, cpu_body_depth;
 
   ~Impl() {
     GLuint progs[] = {opacity_prog,   prefix_prog,     shade_prog,
@@ -168,7 +177,7 @@ struct GlRenderer::Impl {
   }
 };
 
-Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out) {
+Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOptions& options) {
   std::unique_ptr<GlRenderer> r(new GlRenderer());
   r->impl_ = std::make_unique<Impl>();
   Impl& m = *r->impl_;
@@ -199,11 +208,29 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out) {
   glCreateBuffers(1, &m.body_nbo);
   glCreateBuffers(1, &m.body_ibo);
   glCreateVertexArrays(1, &m.vao);
+  StrandPath path = options.strands;
+  if (path == StrandPath::kAuto) {
+    const char* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string renderer = name != nullptr ? name : "";
+    const bool software = renderer.find("llvmpipe") != std::string::npos ||
+                          renderer.find("softpipe") != std::string::npos;
+    path = software ? StrandPath::kCpu : StrandPath::kCompute;
+  }
+  if (path == StrandPath::kCpu) {
+    const int threads = options.cpu_threads > 0
+                            ? options.cpu_threads
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    m.cpu = std::make_unique<StrandRaster>(threads);
+  }
   *out = std::move(r);
   return Status::Ok();
 }
 
 GlRenderer::~GlRenderer() = default;
+
+StrandPath GlRenderer::strand_path() const {
+  return impl_->cpu ? StrandPath::kCpu : StrandPath::kCompute;
+}
 
 namespace {
 
@@ -351,7 +378,20 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     glBindVertexArray(m.vao);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT, nullptr);
   }
-  if (scene.shadows && segments > 0) {
+  if (scene.shadows && segments > 0 && m.cpu) {
+    StrandView light{light_vp,
+                     light_view,
+                     ss,
+                     ss,
+                     static_cast<float>(ss / (2.0 * radius)),
+                     true,
+                     static_cast<float>(sh.width_scale)};
+    m.cpu->Opacity(*g, light, sh, slices, &m.cpu_opacity);
+    Upload(m.buf[3], m.cpu_opacity.size() * 4, m.cpu_opacity.data());
+    m.cpu_light_depth.resize(static_cast<size_t>(ss) * ss);
+    glGetTextureImage(m.light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                      static_cast<GLsizei>(m.cpu_light_depth.size() * 4), m.cpu_light_depth.data());
+  } else if (scene.shadows && segments > 0) {
     glUseProgram(m.opacity_prog);
     strand_uniforms(m.opacity_prog, light_vp, light_view, ss, ss, ss / (2.0 * radius), true);
     SetInt(m.opacity_prog, "u_shadow_size", ss);
@@ -400,7 +440,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
 
   // --- 3. Hair: shaded and accumulated ---
   const size_t npix = static_cast<size_t>(w) * h;
-  ClearUint(m.buf[4], npix * 5, 0u);
+  if (!m.cpu || segments == 0) ClearUint(m.buf[4], npix * 5, 0u);  // else uploaded whole below
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
   if (segments > 0) {
     // Reference depth: the nearest hair vertex in front of the camera.
@@ -412,27 +452,53 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
       if (z > cam.near_plane) zref = std::min(zref, z);
     }
     if (zref > 1e29) zref = cam.near_plane;
-    glUseProgram(m.shade_prog);
-    strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);
-    shadow_uniforms(m.shade_prog);
-    SetVec3(m.shade_prog, "u_eye", cam.eye);
-    SetVec3(m.shade_prog, "u_light_dir", ldir);
-    SetVec3(m.shade_prog, "u_light_color", scene.light.color);
-    SetFloat(m.shade_prog, "u_ambient", scene.light.ambient);
-    SetFloat(m.shade_prog, "u_alpha_dry", sh.alpha_dry);
-    SetFloat(m.shade_prog, "u_alpha_wet", sh.alpha_wet);
-    SetFloat(m.shade_prog, "u_s_dry", sh.shininess_dry);
-    SetFloat(m.shade_prog, "u_s_wet", sh.shininess_wet);
-    SetFloat(m.shade_prog, "u_fa_dry", sh.fa_dry);
-    SetFloat(m.shade_prog, "u_fa_wet", sh.fa_wet);
-    SetFloat(m.shade_prog, "u_kd", sh.kd);
-    SetFloat(m.shade_prog, "u_ks_dry", sh.ks_dry);
-    SetFloat(m.shade_prog, "u_ks_wet", sh.ks_wet);
-    SetFloat(m.shade_prog, "u_wet_darkening", sh.wet_darkening);
-    SetFloat(m.shade_prog, "u_layer", 0.03);
-    SetFloat(m.shade_prog, "u_zref", zref);
-    glDispatchCompute(groups, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    if (m.cpu) {
+      m.cpu_body_depth.resize(npix);
+      glGetTextureImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                        static_cast<GLsizei>(npix * 4), m.cpu_body_depth.data());
+      StrandView camera{vp,
+                        view,
+                        w,
+                        h,
+                        static_cast<float>(px_per_m_eye),
+                        false,
+                        static_cast<float>(sh.width_scale)};
+      StrandShadeInputs in;
+      in.body_depth = m.cpu_body_depth.data();
+      in.eye = cam.eye;
+      in.light_dir = ldir;
+      in.light_color = scene.light.color;
+      in.ambient = scene.light.ambient;
+      in.shading = sh;
+      in.layer = kLayer;
+      in.zref = zref;
+      in.shadow = {scene.shadows,           light_vp, ss, slices, m.cpu_opacity.data(),
+                   m.cpu_light_depth.data()};
+      m.cpu->Shade(*g, camera, in, &m.cpu_accum);
+      Upload(m.buf[4], m.cpu_accum.size() * 4, m.cpu_accum.data());
+    } else {
+      glUseProgram(m.shade_prog);
+      strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);
+      shadow_uniforms(m.shade_prog);
+      SetVec3(m.shade_prog, "u_eye", cam.eye);
+      SetVec3(m.shade_prog, "u_light_dir", ldir);
+      SetVec3(m.shade_prog, "u_light_color", scene.light.color);
+      SetFloat(m.shade_prog, "u_ambient", scene.light.ambient);
+      SetFloat(m.shade_prog, "u_alpha_dry", sh.alpha_dry);
+      SetFloat(m.shade_prog, "u_alpha_wet", sh.alpha_wet);
+      SetFloat(m.shade_prog, "u_s_dry", sh.shininess_dry);
+      SetFloat(m.shade_prog, "u_s_wet", sh.shininess_wet);
+      SetFloat(m.shade_prog, "u_fa_dry", sh.fa_dry);
+      SetFloat(m.shade_prog, "u_fa_wet", sh.fa_wet);
+      SetFloat(m.shade_prog, "u_kd", sh.kd);
+      SetFloat(m.shade_prog, "u_ks_dry", sh.ks_dry);
+      SetFloat(m.shade_prog, "u_ks_wet", sh.ks_wet);
+      SetFloat(m.shade_prog, "u_wet_darkening", sh.wet_darkening);
+      SetFloat(m.shade_prog, "u_layer", kLayer);
+      SetFloat(m.shade_prog, "u_zref", zref);
+      glDispatchCompute(groups, 1, 1);
+      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    }
   }
   const auto t4 = Clock::now();
   t.hair_ms = Ms(t3, t4);

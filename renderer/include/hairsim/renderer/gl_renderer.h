@@ -18,6 +18,11 @@
 //   4. composite over the body and background, sRGB encode, read back.
 // Integer atomics are associative, so an image does not depend on the order
 // threads run in: the same scene gives the same bytes.
+//
+// On a software rasterizer (llvmpipe) passes 1 and 3 run as C++ instead
+// (strand_raster.h: the same walk and sums, per-thread buffers instead of
+// atomics), with the body depth read back for them and their sums uploaded
+// for the composite; the two paths' images differ by rounding only.
 #pragma once
 
 #include <memory>
@@ -25,6 +30,17 @@
 #include "hairsim/renderer/scene.h"
 
 namespace hairsim {
+
+// Which code draws the strand passes (1 and 3). The compute shaders are the
+// fast path on a GPU; on a software rasterizer (Mesa llvmpipe) the same
+// walk in C++ (strand_raster.h) is faster, since there every atomic of a
+// compute shader runs lane by lane.
+enum class StrandPath { kAuto, kCompute, kCpu };
+
+struct GlRendererOptions {
+  StrandPath strands = StrandPath::kAuto;  // kAuto: kCpu on llvmpipe or softpipe
+  int cpu_threads = 0;                     // for kCpu; 0: one per hardware thread
+};
 
 struct RenderTimings {
   double upload_ms = 0, shadow_ms = 0, body_ms = 0, hair_ms = 0, composite_ms = 0, readback_ms = 0,
@@ -34,12 +50,13 @@ struct RenderTimings {
 class GlRenderer {
  public:
   // Needs a current OpenGL 4.5 context on the calling thread; compiles shaders.
-  static Status Create(std::unique_ptr<GlRenderer>* out);
+  static Status Create(std::unique_ptr<GlRenderer>* out, const GlRendererOptions& options = {});
   ~GlRenderer();  // frees GL objects; the context must still be current
   GlRenderer(const GlRenderer&) = delete;
   GlRenderer& operator=(const GlRenderer&) = delete;
 
   Status Render(const RenderScene& scene, Image* out, RenderTimings* timings);
+  StrandPath strand_path() const;  // kCompute or kCpu, as resolved at Create
 
   struct Impl;
 

@@ -1,0 +1,377 @@
+#include "strand_raster.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "hairsim/sim/thread_pool.h"
+
+namespace hairsim {
+namespace {
+
+using Vec3f = Eigen::Vector3f;
+
+// A strand vertex in a view: window position (pixels), NDC depth and view
+// depth; `ok` is false behind the eye (or not finite).
+struct ViewVertex {
+  float x, y, ndc_z, zview;
+  bool ok;
+};
+
+ViewVertex Project(const StrandView& v, const Vec3f& p) {
+  const Eigen::Vector4f c = v.view_proj * p.homogeneous();
+  ViewVertex out{};
+  out.ok = c.w() > 1e-4f && std::isfinite(c.x()) && std::isfinite(c.y()) && std::isfinite(c.z());
+  if (!out.ok) return out;
+  out.x = (c.x() / c.w() * 0.5f + 0.5f) * static_cast<float>(v.width);
+  out.y = (c.y() / c.w() * 0.5f + 0.5f) * static_cast<float>(v.height);
+  out.ndc_z = c.z() / c.w();
+  out.zview = -(v.view.row(2).head<3>().dot(p) + v.view(2, 3));
+  return out;
+}
+
+Vec3f Position(const StrandGeometry& g, size_t v) {
+  return Vec3f(g.position[3 * v], g.position[3 * v + 1], g.position[3 * v + 2]);
+}
+
+// Inclusive range of integer pixel indices whose centres lie in
+// [lo, hi], clamped to [0, size) (floats clamped first: no int overflow).
+inline void PixelRange(float lo, float hi, int size, int* i0, int* i1) {
+  // floor(x) for x > -2^14 as a truncation (std::floor and std::ceil are
+  // library calls without SSE4.1, and this runs for every row of a walk).
+  auto floor_of = [](double x) { return static_cast<int>(x + 16384.0) - 16384; };
+  lo = std::clamp(lo, -2.0f, static_cast<float>(size) + 2.0f);
+  hi = std::clamp(hi, -2.0f, static_cast<float>(size) + 2.0f);
+  *i0 = std::max(0, -floor_of(0.5 - static_cast<double>(lo)));  // ceil(lo - 0.5)
+  *i1 = std::min(size - 1, floor_of(static_cast<double>(hi) - 0.5));
+}
+
+// The segment walk of kStrandMain: every pixel centre within reach of the
+// segment a-b (pixels), half-open along the strand so joints are drawn once
+// (the same pixels and coverage; here walked in rows along x, where the
+// pixels of a row are neighbours in memory). frag(x, y, t, depth01, zview,
+// coverage); coverage may be 0, and then the fragment must add nothing.
+template <class Frag>
+void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool first, bool last,
+          float hw, float cov_scale, Frag&& frag) {
+  const float dx = b.x - a.x, dy = b.y - a.y;
+  const float len2 = std::max(dx * dx + dy * dy, 1e-8f);
+  const float inv_len2 = 1.0f / len2, inv_len = std::sqrt(inv_len2);
+  const float reach = hw + 0.5f;
+  const float dz = b.ndc_z - a.ndc_z, dzv = b.zview - a.zview;
+  auto emit = [&](int x, int y, float t, float coverage) {
+    frag(x, y, t, (a.ndc_z + dz * t) * 0.5f + 0.5f, a.zview + dzv * t, coverage * cov_scale);
+  };
+  int y0, y1, bx0, bx1;
+  PixelRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, view.height, &y0, &y1);
+  PixelRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, view.width, &bx0, &bx1);
+  if (first || last) {
+    // Round caps: the distance to the nearest point of the segment, over
+    // the band's bounding box.
+    for (int y = y0; y <= y1; ++y)
+      for (int x = bx0; x <= bx1; ++x) {
+        const float ux = static_cast<float>(x) + 0.5f - a.x,
+                    uy = static_cast<float>(y) + 0.5f - a.y;
+        const float t = (ux * dx + uy * dy) * inv_len2;
+        if ((t < 0.0f && !first) || (t >= 1.0f && !last)) continue;
+        const float tc = std::clamp(t, 0.0f, 1.0f);
+        const float ex = ux - dx * tc, ey = uy - dy * tc;
+        const float coverage = std::min(1.0f, reach - std::sqrt(ex * ex + ey * ey));
+        if (coverage > 0.0f) emit(x, y, tc, coverage);
+      }
+    return;
+  }
+  // Inside a strand a centre belongs to the segment when t is in [0, 1),
+  // and its distance is then the distance to the axis, |sd|. On a row both
+  // are linear in x, so the row's span comes from two intervals, and along
+  // it t and sd change by constant steps. The span is widened by a
+  // hundredth of a pixel against rounding; the exact tests per pixel decide.
+  const float t_step = dx * inv_len2, sd_step = dy * inv_len;
+  const float reach_len = reach / inv_len;
+  const float inv_dx = std::abs(dx) > 1e-6f ? 1.0f / dx : 0.0f;
+  const float inv_dy = std::abs(dy) > 1e-6f ? 1.0f / dy : 0.0f;
+  for (int y = y0; y <= y1; ++y) {
+    const float uy = static_cast<float>(y) + 0.5f - a.y;
+    float lo = static_cast<float>(bx0) - a.x, hi = static_cast<float>(bx1) + 1.0f - a.x;
+    auto clip = [&](float inv, float c0, float c1) {  // ux * (1 / inv) in [c0, c1]
+      const float e0 = c0 * inv, e1 = c1 * inv;
+      lo = std::max(lo, std::min(e0, e1) - 0.01f);
+      hi = std::min(hi, std::max(e0, e1) + 0.01f);
+    };
+    if (inv_dx != 0.0f) clip(inv_dx, -uy * dy, len2 - uy * dy);                  // t in [0, 1)
+    if (inv_dy != 0.0f) clip(inv_dy, uy * dx - reach_len, uy * dx + reach_len);  // |sd| < reach
+    int x0, x1;
+    PixelRange(lo + a.x, hi + a.x, view.width, &x0, &x1);
+    const float ux = static_cast<float>(x0) + 0.5f - a.x;
+    float t = (ux * dx + uy * dy) * inv_len2;
+    float sd = (ux * dy - uy * dx) * inv_len;
+    for (int x = x0; x <= x1; ++x, t += t_step, sd += sd_step) {
+      const bool inside = t >= 0.0f && t < 1.0f;
+      const float coverage = inside ? std::clamp(reach - std::abs(sd), 0.0f, 1.0f) : 0.0f;
+      emit(x, y, std::clamp(t, 0.0f, 1.0f), coverage);
+    }
+  }
+}
+
+// Visits every segment of strands [s0, s1) that faces the view: per strand
+// the vertices are projected once; seg(strand, i, a, b, hw, cov_scale)
+// returns a fragment function for segment i, or walks nothing when the
+// segment is culled.
+template <class Segment>
+void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int s1,
+                    Segment&& seg) {
+  const int vps = g.verts_per_strand;
+  std::vector<ViewVertex> vv(static_cast<size_t>(vps));
+  for (int s = s0; s < s1; ++s) {
+    const size_t base = static_cast<size_t>(s) * vps;
+    for (int i = 0; i < vps; ++i) vv[i] = Project(view, Position(g, base + i));
+    const float radius = g.radius[base];
+    for (int i = 0; i + 1 < vps; ++i) {
+      const ViewVertex &a = vv[i], &b = vv[i + 1];
+      if (!a.ok || !b.ok) continue;
+      if (a.ndc_z < -1.0f && b.ndc_z < -1.0f) continue;
+      const float zmid = std::max(0.5f * (a.zview + b.zview), 1e-3f);
+      const float width_px =
+          2.0f * radius * view.width_scale * (view.ortho ? view.px_per_m : view.px_per_m / zmid);
+      const float hw = std::max(0.5f, 0.5f * width_px), cov_scale = std::min(1.0f, width_px);
+      seg(s, i, a, b, hw, cov_scale);
+    }
+  }
+}
+
+// Tables for the two transcendental functions of every fragment, linear
+// between entries (relative error below 1e-5, far below the 1/4096 and
+// 2^-20 steps the sums are quantised to).
+struct FragmentTables {
+  static constexpr int kWeightSteps = 1024;  // over x in [0, 8]
+  static constexpr float kAlphaTop = 0.96f;  // the table ends here; above it, std::log
+  static constexpr int kAlphaSteps = 4096;
+  std::array<float, kWeightSteps + 2> weight;  // max(exp(-x), 1e-3)
+  std::array<float, kAlphaSteps + 2> od;       // -log(1 - alpha) * 4096
+  FragmentTables() {
+    for (int k = 0; k <= kWeightSteps + 1; ++k)
+      weight[k] = std::max(std::exp(-8.0f * k / kWeightSteps), 1e-3f);
+    for (int k = 0; k <= kAlphaSteps + 1; ++k)
+      od[k] = -std::log(1.0f - std::min(kAlphaTop * k / kAlphaSteps, 0.999f)) * 4096.0f;
+  }
+  float Weight(float x) const {
+    if (x >= 8.0f) return 1e-3f;
+    const float u = x * (kWeightSteps / 8.0f);
+    const int k = static_cast<int>(u);
+    return weight[k] + (weight[k + 1] - weight[k]) * (u - static_cast<float>(k));
+  }
+  float OpticalDepth(float alpha) const {
+    if (alpha >= kAlphaTop) return -std::log(1.0f - std::min(alpha, 0.999f)) * 4096.0f;
+    const float u = alpha * (kAlphaSteps / kAlphaTop);
+    const int k = static_cast<int>(u);
+    return od[k] + (od[k + 1] - od[k]) * (u - static_cast<float>(k));
+  }
+};
+
+const FragmentTables& Tables() {
+  static const FragmentTables t;  // constant tables, built once
+  return t;
+}
+
+// kShadowLookup's Shadow(): transmittance of the hair in front of p along
+// the light, times the body's own shadow.
+float ShadowAt(const StrandShadow& sh, const Vec3f& p, float bias) {
+  if (!sh.enabled) return 1.0f;
+  const Eigen::Vector4f c = sh.light_view_proj * p.homogeneous();
+  const float nx = c.x() / c.w() * 0.5f + 0.5f, ny = c.y() / c.w() * 0.5f + 0.5f;
+  const float nz = c.z() / c.w() * 0.5f + 0.5f;
+  if (!(nx >= 0.0f && ny >= 0.0f && nx <= 1.0f && ny <= 1.0f)) return 1.0f;
+  const int size = sh.size, slices = sh.slices;
+  const float fs = static_cast<float>(size);
+  const int bx = std::clamp(static_cast<int>(nx * fs), 0, size - 1);
+  const int by = std::clamp(static_cast<int>(ny * fs), 0, size - 1);
+  const float lit = nz - bias > sh.body_depth[by * size + bx] ? 0.0f : 1.0f;
+  const float s =
+      std::clamp(nz * static_cast<float>(slices) - 0.5f, 0.0f, static_cast<float>(slices) - 1.0f);
+  const int k = static_cast<int>(std::floor(s));
+  const float fk = s - static_cast<float>(k);
+  auto opacity_at = [&](int tx, int ty) {
+    tx = std::clamp(tx, 0, size - 1);
+    ty = std::clamp(ty, 0, size - 1);
+    const uint32_t* o = sh.opacity + (static_cast<size_t>(ty) * size + tx) * slices;
+    const float before = k > 0 ? static_cast<float>(o[k - 1]) : 0.0f;
+    return (before + (static_cast<float>(o[k]) - before) * fk) / 1024.0f;
+  };
+  const float stx = nx * fs - 0.5f, sty = ny * fs - 0.5f;
+  const int tx = static_cast<int>(std::floor(stx)), ty = static_cast<int>(std::floor(sty));
+  const float fx = stx - static_cast<float>(tx), fy = sty - static_cast<float>(ty);
+  const float o00 = opacity_at(tx, ty), o10 = opacity_at(tx + 1, ty);
+  const float o01 = opacity_at(tx, ty + 1), o11 = opacity_at(tx + 1, ty + 1);
+  const float top = o00 + (o10 - o00) * fx, bottom = o01 + (o11 - o01) * fx;
+  return lit * std::exp(-(top + (bottom - top) * fy));  // kappa = 1
+}
+
+// kHairShade's Radiance() at one vertex, split as io = min(lit0 + lit1 *
+// shadow, 4) so both segments sharing the vertex reuse it with their own
+// shadow.
+struct VertexRadiance {
+  Vec3f lit0, lit1;
+};
+
+VertexRadiance Radiance(const StrandShadeInputs& in, const Vec3f& albedo, const Vec3f& L,
+                        const Vec3f& p, const Vec3f& T, float f) {
+  const HairShading& sh = in.shading;
+  const Vec3f V = (in.eye.cast<float>() - p).normalized();
+  const float s = static_cast<float>(sh.shininess_dry + (sh.shininess_wet - sh.shininess_dry) * f);
+  const float fa = static_cast<float>(sh.fa_dry + (sh.fa_wet - sh.fa_dry) * f);
+  const float ks = static_cast<float>(sh.ks_dry + (sh.ks_wet - sh.ks_dry) * f);
+  const Vec3f ka = albedo * (1.0f - static_cast<float>(sh.wet_darkening) * f);
+  const float tl = T.dot(L), tv = T.dot(V);
+  const float sin_l = std::sqrt(std::max(0.0f, 1.0f - tl * tl));
+  const float sin_v = std::sqrt(std::max(0.0f, 1.0f - tv * tv));
+  const float base = sin_l * sin_v - tl * tv;
+  const float spec = base > 0.0f ? std::pow(base, s) : 0.0f;
+  const float amb = static_cast<float>(in.ambient);
+  const Vec3f lc = in.light_color.cast<float>();
+  VertexRadiance r;
+  r.lit0 = (1.0f - fa) * ka * amb * 0.4f;
+  r.lit1 =
+      (1.0f - fa) * ka * amb * 0.6f +
+      (fa * (static_cast<float>(sh.kd) * ka * sin_l + Vec3f::Constant(ks * spec))).cwiseProduct(lc);
+  return r;
+}
+
+Vec3f ShadowedRadiance(const VertexRadiance& r, float shadow) {
+  return (r.lit0 + r.lit1 * shadow).cwiseMin(4.0f);
+}
+
+}  // namespace
+
+StrandRaster::StrandRaster(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
+StrandRaster::~StrandRaster() = default;
+
+// Chunks that get no strands (fewer strands than threads) stay empty and
+// add nothing.
+void StrandRaster::ResetScratch() {
+  scratch_.resize(pool_->threads());
+  for (auto& s : scratch_) s.clear();
+}
+
+void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh,
+                           int slices, std::vector<uint32_t>* out) {
+  const size_t texels = static_cast<size_t>(light.width) * light.height;
+  const size_t words = texels * slices;
+  ResetScratch();
+  const float alpha_dry = static_cast<float>(sh.alpha_dry);
+  const float alpha_wet = static_cast<float>(sh.alpha_wet);
+  const float fslices = static_cast<float>(slices);
+  ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
+    std::vector<uint32_t>& op = scratch_[chunk];
+    op.assign(words, 0u);
+    ForEachSegment(
+        g, light, s0, s1,
+        [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+          const size_t v0 = static_cast<size_t>(s) * g.verts_per_strand + i;
+          const float w0 = g.wetness[v0], w1 = g.wetness[v0 + 1];
+          Walk(light, a, b, i == 0, i + 2 == g.verts_per_strand, hw, cov_scale,
+               [&](int x, int y, float t, float depth01, float, float cov) {
+                 const float f = w0 + (w1 - w0) * t;
+                 const float alpha = (alpha_dry + (alpha_wet - alpha_dry) * f) * cov;
+                 const int k = std::clamp(static_cast<int>(depth01 * fslices), 0, slices - 1);
+                 op[(static_cast<size_t>(y) * light.width + x) * slices + k] +=
+                     static_cast<uint32_t>(alpha * 1024.0f);
+               });
+        });
+  });
+  // Sum the chunks and run the prefix along each texel's slices.
+  out->resize(words);
+  const int chunks = static_cast<int>(scratch_.size());
+  ParallelFor(pool_.get(), static_cast<int>(texels), [&](int t0, int t1, int) {
+    for (size_t t = t0; t < static_cast<size_t>(t1); ++t) {
+      uint32_t sum = 0;
+      for (int k = 0; k < slices; ++k) {
+        const size_t w = t * slices + k;
+        for (int c = 0; c < chunks; ++c)
+          if (!scratch_[c].empty()) sum += scratch_[c][w];
+        (*out)[w] = sum;
+      }
+    }
+  });
+}
+
+void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
+                         const StrandShadeInputs& in, std::vector<uint32_t>* accum) {
+  // Per pixel and chunk: exact sums of r, g, b, weight and optical depth.
+  constexpr int kSums = 5;
+  const size_t npix = static_cast<size_t>(camera.width) * camera.height;
+  ResetScratch();
+  const HairShading& sh = in.shading;
+  const float alpha_dry = static_cast<float>(sh.alpha_dry);
+  const float alpha_wet = static_cast<float>(sh.alpha_wet);
+  const float zref = static_cast<float>(in.zref), inv_layer = static_cast<float>(1.0 / in.layer);
+  const Vec3f L = in.light_dir.normalized().cast<float>();
+  const FragmentTables& tables = Tables();
+  const int vps = g.verts_per_strand;
+  ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
+    std::vector<uint32_t>& acc = scratch_[chunk];
+    acc.assign(npix * kSums, 0u);
+    std::vector<VertexRadiance> rad(static_cast<size_t>(vps));
+    int radiance_strand = -1;
+    ForEachSegment(
+        g, camera, s0, s1,
+        [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+          const size_t base = static_cast<size_t>(s) * vps;
+          if (radiance_strand != s) {
+            // Radiance at every vertex of the strand, with the tangent as the
+            // central difference of its neighbours (the ends: one-sided).
+            radiance_strand = s;
+            const Vec3f albedo(g.color[3 * base], g.color[3 * base + 1], g.color[3 * base + 2]);
+            for (int k = 0; k < vps; ++k) {
+              const Vec3f prev = Position(g, base + std::max(k - 1, 0));
+              const Vec3f next = Position(g, base + std::min(k + 1, vps - 1));
+              const Vec3f T = (next - prev + Vec3f::Constant(1e-9f)).normalized();
+              rad[k] = Radiance(in, albedo, L, Position(g, base + k), T, g.wetness[base + k]);
+            }
+          }
+          // One shadow lookup per segment, at its middle (as kHairShade).
+          const Vec3f mid = 0.5f * (Position(g, base + i) + Position(g, base + i + 1));
+          const float shadow = ShadowAt(in.shadow, mid, 0.004f);
+          const Vec3f io0 = ShadowedRadiance(rad[i], shadow),
+                      io1 = ShadowedRadiance(rad[i + 1], shadow);
+          const float w0 = g.wetness[base + i], w1 = g.wetness[base + i + 1];
+          Walk(camera, a, b, i == 0, i + 2 == vps, hw, cov_scale,
+               [&](int x, int y, float t, float depth01, float zview, float cov) {
+                 const size_t idx = static_cast<size_t>(y) * camera.width + x;
+                 if (depth01 > in.body_depth[idx]) return;
+                 const float f = w0 + (w1 - w0) * t;
+                 const float alpha = (alpha_dry + (alpha_wet - alpha_dry) * f) * cov;
+                 const Vec3f io = io0 + (io1 - io0) * t;
+                 const float w =
+                     alpha * tables.Weight(std::max(0.0f, zview - zref) * inv_layer) * 1048576.0f;
+                 uint32_t* p = &acc[idx * kSums];
+                 p[0] += static_cast<uint32_t>(w * io.x());
+                 p[1] += static_cast<uint32_t>(w * io.y());
+                 p[2] += static_cast<uint32_t>(w * io.z());
+                 p[3] += static_cast<uint32_t>(w / 16.0f + 0.5f);
+                 p[4] += static_cast<uint32_t>(tables.OpticalDepth(alpha));
+               });
+        });
+  });
+  // Sum the chunks into the compute pass's layout: r, g, b wrap like the
+  // atomics; weight and optical depth go into one word of two 16-bit sums
+  // and its carry word, exactly as AddPair leaves them.
+  accum->resize(npix * 5);
+  const int chunks = static_cast<int>(scratch_.size());
+  ParallelFor(pool_.get(), static_cast<int>(npix), [&](int p0, int p1, int) {
+    for (size_t p = p0; p < static_cast<size_t>(p1); ++p) {
+      uint32_t sum[kSums] = {};
+      for (int c = 0; c < chunks; ++c)
+        if (!scratch_[c].empty())
+          for (int k = 0; k < kSums; ++k) sum[k] += scratch_[c][p * kSums + k];
+      uint32_t* o = &(*accum)[p * 5];
+      o[0] = sum[0], o[1] = sum[1], o[2] = sum[2];
+      const uint64_t pair = uint64_t{sum[3]} + (uint64_t{sum[4]} << 16);
+      const uint32_t low_carries = sum[3] >> 16, wraps = static_cast<uint32_t>(pair >> 32);
+      o[3] = static_cast<uint32_t>(pair);
+      o[4] = (low_carries & 0xFFFFu) | (wraps << 16);
+    }
+  });
+}
+
+}  // namespace hairsim

@@ -1,0 +1,75 @@
+// The strand passes of the GL backend (opacity map and hair shading, see
+// gl_renderer.h) in plain C++ for software OpenGL. On llvmpipe a compute
+// shader does each scattered atomic lane by lane (~8 ns each, four per
+// fragment), while here a thread adds into its own buffer; RENDER-NOTES.md
+// measured the plain C++ walk ~2x faster than the compute walk. The math
+// follows shaders.h step for step (same walk, same coverage, same integer
+// sums in the same layout), so both backends give nearly the same image.
+//
+// Threads split the strands; each sums into its own buffer and the buffers
+// are added at the end. Integer sums do not depend on order, so the result
+// is the same for any thread count.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "hairsim/renderer/scene.h"
+
+namespace hairsim {
+
+class ThreadPool;
+
+// A view the strands are walked in: the camera or the key light.
+struct StrandView {
+  Eigen::Matrix4f view_proj, view;
+  int width = 0, height = 0;  // pixels (the shadow map's size for the light)
+  float px_per_m = 0;         // at unit view depth (perspective) or everywhere (ortho)
+  bool ortho = false;
+  float width_scale = 1;
+};
+
+// The opacity shadow map's inputs to hair shading.
+struct StrandShadow {
+  bool enabled = false;
+  Eigen::Matrix4f light_view_proj;
+  int size = 0, slices = 0;
+  const uint32_t* opacity = nullptr;  // size^2 * slices, prefix-summed, alpha * 1024
+  const float* body_depth = nullptr;  // size^2, the body's depth from the light, [0, 1]
+};
+
+struct StrandShadeInputs {
+  const float* body_depth = nullptr;  // width * height, camera depth [0, 1], rows bottom up
+  Vec3 eye, light_dir, light_color;
+  double ambient = 0;
+  HairShading shading;
+  double layer = 0.03;  // depth over which weights fall by e, m
+  double zref = 0;      // view depth of the nearest hair, m
+  StrandShadow shadow;
+};
+
+class StrandRaster {
+ public:
+  explicit StrandRaster(int threads);
+  ~StrandRaster();
+
+  // Pass 1a + 1b: strands splatted into `slices` depth layers of the light's
+  // view (alpha * 1024 per fragment), then summed along each texel.
+  // out: view.width^2 * slices words.
+  void Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh, int slices,
+               std::vector<uint32_t>* out);
+
+  // Pass 3: shaded, weighted fragments summed per pixel, five words each in
+  // the compute pass's layout (r, g, b, weight | optical depth, carries).
+  void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in,
+             std::vector<uint32_t>* accum);
+
+ private:
+  void ResetScratch();
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread chunk
+};
+
+}  // namespace hairsim
