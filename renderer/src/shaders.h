@@ -5,9 +5,11 @@ namespace hairsim::shaders {
 
 inline constexpr const char* kVersion = "#version 450 core\n";
 
-// Strand buffers and the walk over one segment's pixels, shared by the three
+// Strand buffers and the walk over one segment's pixels, shared by the
 // strand passes: kStrandCommon, then the pass (which defines FRAGMENT(ivec2
-// pix, float t, float depth01, float zview, float coverage)), then kStrandMain.
+// pix, float t, float depth01, float zview, float coverage), or
+// SPLAT_SEGMENT to splat each segment instead of walking it), then
+// kStrandMain.
 inline constexpr const char* kStrandCommon = R"(
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Positions { float pos[]; };   // 3 per vertex, m
@@ -59,6 +61,9 @@ void main() {
   float width_px = 2.0 * g_strand.w * u_width_scale * (u_ortho == 1 ? u_px_per_m : u_px_per_m / zmid);
   float hw = max(0.5, 0.5 * width_px);   // never thinner than one pixel...
   g_cov_scale = min(1.0, width_px);      // ...thinner strands become transparent
+#ifdef SPLAT_SEGMENT
+  SPLAT_SEGMENT(a, b, n0.z, n1.z, 2.0 * hw * g_cov_scale);
+#else
   SEGMENT_BEGIN();
   bool first = i == 0, last = i == segs - 1;
   // Pixel centres within reach = hw + 0.5 of the segment have coverage. Walk
@@ -101,23 +106,43 @@ void main() {
       FRAGMENT(pix, tc, depth01, zview, coverage * g_cov_scale);
     }
   }
+#endif
 }
 )";
 
-// Pass 1a: opacity shadow map from the light.
+// Pass 1a: opacity shadow map from the light. Seen from the light a
+// segment is a pixel or two long, so instead of the walk each segment
+// splats samples at most a texel apart, each with its share of the opacity
+// the walk's coverage would add up to (alpha * width * length), bilinearly
+// into the four texels around it: a quarter of the walk's cost, the same
+// opacity.
 inline constexpr const char* kOpacity = R"(
 layout(std430, binding = 3) buffer Opacity { uint opacity[]; };  // size^2 * slices, alpha * 1024
 uniform int u_shadow_size;
 uniform int u_slices;
 uniform float u_alpha_dry, u_alpha_wet;
-void Splat(ivec2 pix, float t, float depth01, float cov) {
-  float f = mix(g_w0, g_w1, t);
-  float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
-  int k = clamp(int(depth01 * float(u_slices)), 0, u_slices - 1);
-  atomicAdd(opacity[(pix.y * u_shadow_size + pix.x) * u_slices + k], uint(alpha * 1024.0));
+void SplatSegment(vec2 a, vec2 b, float za, float zb, float width_px) {
+  float len = length(b - a);
+  int n = clamp(int(ceil(len)), 1, 4096);
+  float mass = width_px * max(len, 1e-3) / float(n) * 1024.0;
+  for (int j = 0; j < n; ++j) {
+    float t = (float(j) + 0.5) / float(n);
+    float m = mix(u_alpha_dry, u_alpha_wet, mix(g_w0, g_w1, t)) * mass;
+    float depth01 = mix(za, zb, t) * 0.5 + 0.5;
+    int k = clamp(int(depth01 * float(u_slices)), 0, u_slices - 1);
+    vec2 p = mix(a, b, t) - 0.5;
+    if (!(p.x > -1.0 && p.y > -1.0 && p.x < float(u_shadow_size) && p.y < float(u_shadow_size))) continue;
+    ivec2 i0 = ivec2(floor(p));
+    vec2 f = p - vec2(i0);
+    for (int c = 0; c < 4; ++c) {
+      ivec2 tx = i0 + ivec2(c & 1, c >> 1);
+      if (any(lessThan(tx, ivec2(0))) || any(greaterThanEqual(tx, ivec2(u_shadow_size)))) continue;
+      float wgt = ((c & 1) == 1 ? f.x : 1.0 - f.x) * ((c >> 1) == 1 ? f.y : 1.0 - f.y);
+      atomicAdd(opacity[(tx.y * u_shadow_size + tx.x) * u_slices + k], uint(m * wgt + 0.5));
+    }
+  }
 }
-#define SEGMENT_BEGIN()
-#define FRAGMENT(pix, t, depth01, zview, cov) Splat(pix, t, depth01, cov)
+#define SPLAT_SEGMENT(a, b, za, zb, width_px) SplatSegment(a, b, za, zb, width_px)
 )";
 
 // Pass 1b: running sum of opacity along each shadow texel's slices.

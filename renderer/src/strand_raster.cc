@@ -31,6 +31,10 @@ ViewVertex Project(const StrandView& v, const Vec3f& p) {
   return out;
 }
 
+// Most splats of one segment into the opacity map (a degenerate projection
+// must not run away).
+constexpr int kMaxSplats = 4096;
+
 Vec3f Position(const StrandGeometry& g, size_t v) {
   return Vec3f(g.position[3 * v], g.position[3 * v + 1], g.position[3 * v + 2]);
 }
@@ -261,6 +265,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
   const float alpha_dry = static_cast<float>(sh.alpha_dry);
   const float alpha_wet = static_cast<float>(sh.alpha_wet);
   const float fslices = static_cast<float>(slices);
+  const float fw = static_cast<float>(light.width), fh = static_cast<float>(light.height);
   ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
     std::vector<uint32_t>& op = scratch_[chunk];
     op.assign(words, 0u);
@@ -269,14 +274,31 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
         [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
           const size_t v0 = static_cast<size_t>(s) * g.verts_per_strand + i;
           const float w0 = g.wetness[v0], w1 = g.wetness[v0 + 1];
-          Walk(light, a, b, i == 0, i + 2 == g.verts_per_strand, hw, cov_scale,
-               [&](int x, int y, float t, float depth01, float, float cov) {
-                 const float f = w0 + (w1 - w0) * t;
-                 const float alpha = (alpha_dry + (alpha_wet - alpha_dry) * f) * cov;
-                 const int k = std::clamp(static_cast<int>(depth01 * fslices), 0, slices - 1);
-                 op[(static_cast<size_t>(y) * light.width + x) * slices + k] +=
-                     static_cast<uint32_t>(alpha * 1024.0f);
-               });
+          // kOpacity's SplatSegment: samples at most a pixel apart, each
+          // splatting its share of the segment's opacity (alpha * width *
+          // length, what the walk's coverage adds up to) bilinearly.
+          const float dx = b.x - a.x, dy = b.y - a.y;
+          const float len = std::sqrt(dx * dx + dy * dy);
+          const int n = std::clamp(static_cast<int>(std::ceil(len)), 1, kMaxSplats);
+          const float mass = 2.0f * hw * cov_scale * std::max(len, 1e-3f) / n * 1024.0f;
+          for (int j = 0; j < n; ++j) {
+            const float t = (static_cast<float>(j) + 0.5f) / n;
+            const float f = w0 + (w1 - w0) * t;
+            const float m = (alpha_dry + (alpha_wet - alpha_dry) * f) * mass;
+            const float depth01 = (a.ndc_z + (b.ndc_z - a.ndc_z) * t) * 0.5f + 0.5f;
+            const int k = std::clamp(static_cast<int>(depth01 * fslices), 0, slices - 1);
+            const float px = a.x + dx * t - 0.5f, py = a.y + dy * t - 0.5f;
+            if (!(px > -1.0f && py > -1.0f && px < fw && py < fh)) continue;
+            const int ix = static_cast<int>(px + 1.0f) - 1, iy = static_cast<int>(py + 1.0f) - 1;
+            const float fx = px - static_cast<float>(ix), fy = py - static_cast<float>(iy);
+            const float weight[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+            for (int c = 0; c < 4; ++c) {
+              const int x = ix + (c & 1), y = iy + (c >> 1);
+              if (x < 0 || y < 0 || x >= light.width || y >= light.height) continue;
+              op[(static_cast<size_t>(y) * light.width + x) * slices + k] +=
+                  static_cast<uint32_t>(m * weight[c] + 0.5f);
+            }
+          }
         });
   });
   // Sum the chunks and run the prefix along each texel's slices.

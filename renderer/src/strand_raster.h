@@ -56,8 +56,8 @@ class StrandRaster {
   ~StrandRaster();
 
   // Pass 1a + 1b: strands splatted into `slices` depth layers of the light's
-  // view (alpha * 1024 per fragment), then summed along each texel.
-  // out: view.width^2 * slices words.
+  // view (alpha * 1024 per unit of covered area), then summed along each
+  // texel. out: width * height * slices words.
   void Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh, int slices,
                std::vector<uint32_t>* out);
 

@@ -4,7 +4,8 @@
 // strand hair), which RENDER-NOTES.md measured ~4x faster than triangle
 // ribbons on llvmpipe and which is the fast path on GPUs too:
 //   1. opacity shadow map: strands splatted from the key light into K depth
-//      slices (integer atomics), then a prefix sum along each texel;
+//      slices (bilinear splats a texel apart, integer atomics), then a
+//      prefix sum along each texel;
 //   2. body: triangles through the regular pipeline (4x MSAA), lit and
 //      shadowed by the body's light depth map and the hair opacity map;
 //   3. hair shade: Kajiya-Kay at each segment's ends (one shadow lookup at
