@@ -292,26 +292,36 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
             const int ix = static_cast<int>(px + 1.0f) - 1, iy = static_cast<int>(py + 1.0f) - 1;
             const float fx = px - static_cast<float>(ix), fy = py - static_cast<float>(iy);
             const float weight[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-            for (int c = 0; c < 4; ++c) {
-              const int x = ix + (c & 1), y = iy + (c >> 1);
-              if (x < 0 || y < 0 || x >= light.width || y >= light.height) continue;
-              op[(static_cast<size_t>(y) * light.width + x) * slices + k] +=
-                  static_cast<uint32_t>(m * weight[c] + 0.5f);
+            // Index of the (ix, iy) texel in slice k; ix or iy may be -1.
+            const ptrdiff_t at = static_cast<ptrdiff_t>(k) * static_cast<ptrdiff_t>(texels) +
+                                 static_cast<ptrdiff_t>(iy) * light.width + ix;
+            const ptrdiff_t offset[4] = {at, at + 1, at + light.width, at + light.width + 1};
+            uint32_t* o = op.data();
+            if (ix >= 0 && iy >= 0 && ix + 1 < light.width && iy + 1 < light.height) {
+              for (int c = 0; c < 4; ++c)
+                o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
+            } else {
+              for (int c = 0; c < 4; ++c) {
+                const int x = ix + (c & 1), y = iy + (c >> 1);
+                if (x >= 0 && y >= 0 && x < light.width && y < light.height)
+                  o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
+              }
             }
           }
         });
   });
-  // Sum the chunks and run the prefix along each texel's slices.
+  // Sum the chunks and run the prefix along each texel's slices, from the
+  // chunks' slice-major layout (the four texels of a splat share one or two
+  // cache lines) into the shaders' texel-major one.
   out->resize(words);
   const int chunks = static_cast<int>(scratch_.size());
   ParallelFor(pool_.get(), static_cast<int>(texels), [&](int t0, int t1, int) {
     for (size_t t = t0; t < static_cast<size_t>(t1); ++t) {
       uint32_t sum = 0;
       for (int k = 0; k < slices; ++k) {
-        const size_t w = t * slices + k;
         for (int c = 0; c < chunks; ++c)
-          if (!scratch_[c].empty()) sum += scratch_[c][w];
-        (*out)[w] = sum;
+          if (!scratch_[c].empty()) sum += scratch_[c][k * texels + t];
+        (*out)[t * slices + k] = sum;
       }
     }
   });
