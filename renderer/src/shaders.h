@@ -245,7 +245,15 @@ void AddPair(int word, int carry_word, uint add) {
 // Shading is evaluated once at each end of the segment (it is a few pixels
 // long) and interpolated along it; the per-pixel work is coverage and sums.
 vec3 g_io0, g_io1;
-void ShadeSegment() {
+float g_weight0, g_weight1;  // depth weights at the ends, interpolated along the segment
+// Weights fall off with depth, so the nearest strands of a pixel dominate;
+// only ratios matter, so a frame-wide reference depth serves every pixel.
+// The floor keeps far-behind hair from rounding to nothing (or to one
+// colour channel) where it is all a pixel sees.
+float DepthWeight(float zview) { return max(exp(-max(0.0, zview - u_zref) / u_layer), 1e-3); }
+void ShadeSegment(float za, float zb) {
+  g_weight0 = DepthWeight(za);
+  g_weight1 = DepthWeight(zb);
   // One shadow lookup per segment, at its middle: a segment (~5 mm) is about
   // two opacity-map texels long, and the lookup is bilinear.
   float shadow = Shadow(0.5 * (g_p0 + g_p1), 0.004);
@@ -258,11 +266,7 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   float f = mix(g_w0, g_w1, t);
   float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
   vec3 io = mix(g_io0, g_io1, t);
-  // Weights fall off with depth, so the nearest strands of a pixel dominate;
-  // only ratios matter, so a frame-wide reference depth serves every pixel.
-  // The floor keeps far-behind hair from rounding to nothing (or to one
-  // colour channel) where it is all a pixel sees.
-  float w = alpha * max(exp(-max(0.0, zview - u_zref) / u_layer), 1e-3) * 1048576.0;
+  float w = alpha * mix(g_weight0, g_weight1, t) * 1048576.0;
   atomicAdd(accum[idx * 5 + 0], uint(w * io.r));
   atomicAdd(accum[idx * 5 + 1], uint(w * io.g));
   atomicAdd(accum[idx * 5 + 2], uint(w * io.b));
@@ -271,7 +275,7 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   uint wq = uint(w / 16.0 + 0.5), od = uint(-log(1.0 - min(alpha, 0.999)) * 4096.0);
   AddPair(idx * 5 + 3, idx * 5 + 4, wq | (od << 16));
 }
-#define SEGMENT_BEGIN() ShadeSegment()
+#define SEGMENT_BEGIN() ShadeSegment(za, zb)
 #define FRAGMENT(pix, t, depth01, zview, cov) Shade(pix, t, depth01, zview, cov)
 )";
 

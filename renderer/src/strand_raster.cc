@@ -52,69 +52,83 @@ inline void PixelRange(float lo, float hi, int size, int* i0, int* i1) {
 }
 
 // The segment walk of kStrandMain: every pixel centre within reach of the
-// segment a-b (pixels), half-open along the strand so joints are drawn once
-// (the same pixels and coverage; here walked in rows along x, where the
-// pixels of a row are neighbours in memory). frag(x, y, t, depth01, zview,
-// coverage); coverage may be 0, and then the fragment must add nothing.
+// segment a-b (pixels), half-open along the strand so joints are drawn once;
+// the same pixels and coverage, found by spans instead of tests. Lines run
+// along the major axis M (at fixed minor coordinate N). On a line, t and
+// the signed distance to the axis, sd, are linear in M: inside a strand a
+// centre belongs to the segment when t is in [0, 1) and |sd| < reach, two
+// intervals, and along the span t, sd and the depth change by constant
+// steps. Round caps (a strand's end segments) test each centre of the
+// |sd| < reach interval against the exact distance instead.
+// frag(pixel index y * width + x, t, depth01, coverage); coverage may be 0,
+// and then the fragment must add nothing.
 template <class Frag>
 void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool first, bool last,
           float hw, float cov_scale, Frag&& frag) {
   const float dx = b.x - a.x, dy = b.y - a.y;
-  const float len2 = std::max(dx * dx + dy * dy, 1e-8f);
-  const float inv_len2 = 1.0f / len2, inv_len = std::sqrt(inv_len2);
-  const float reach = hw + 0.5f;
-  const float dz = b.ndc_z - a.ndc_z, dzv = b.zview - a.zview;
-  auto emit = [&](int x, int y, float t, float coverage) {
-    frag(x, y, t, (a.ndc_z + dz * t) * 0.5f + 0.5f, a.zview + dzv * t, coverage * cov_scale);
-  };
-  int y0, y1, bx0, bx1;
-  PixelRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, view.height, &y0, &y1);
-  PixelRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, view.width, &bx0, &bx1);
-  if (first || last) {
-    // Round caps: the distance to the nearest point of the segment, over
-    // the band's bounding box.
-    for (int y = y0; y <= y1; ++y)
-      for (int x = bx0; x <= bx1; ++x) {
-        const float ux = static_cast<float>(x) + 0.5f - a.x,
-                    uy = static_cast<float>(y) + 0.5f - a.y;
-        const float t = (ux * dx + uy * dy) * inv_len2;
+  const bool major_x = std::abs(dx) >= std::abs(dy);
+  const float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
+  const float dM = major_x ? dx : dy, dN = major_x ? dy : dx;
+  if (std::abs(dM) < 1e-6f) return;  // a point: no length to cover
+  const int sizeM = major_x ? view.width : view.height, sizeN = major_x ? view.height : view.width;
+  const size_t strideM = major_x ? 1 : view.width, strideN = major_x ? view.width : 1;
+  const float len2 = dM * dM + dN * dN, inv_len2 = 1.0f / len2, inv_len = std::sqrt(inv_len2);
+  const float reach = hw + 0.5f, reach_len = reach / inv_len;
+  const float inv_dM = 1.0f / dM;
+  const float t_step = dM * inv_len2, sd_step = dN * inv_len;
+  const float dz = b.ndc_z - a.ndc_z, d01_step = 0.5f * dz * t_step;
+  // On line uN (offsets from a: uM = m + 0.5 - aM, uN = n + 0.5 - aN):
+  // t in [0, 1) for uM in [t_lo, t_lo + t_width), t_lo linear in uN ...
+  const float t_lo0 = inv_dM < 0.0f ? len2 * inv_dM : 0.0f, t_width = std::abs(len2 * inv_dM);
+  const float t_lo_per_n = -dN * inv_dM;
+  // ... and |sd| < reach for uM within sd_half of uN dM / dN.
+  const bool sd_along_m = std::abs(dN) > 1e-6f;
+  const float sd_per_n = sd_along_m ? dM / dN : 0.0f;
+  const float sd_half = sd_along_m ? reach_len / std::abs(dN) : 0.0f;
+  const float view_lo = 0.5f - aM, view_hi = static_cast<float>(sizeM) - 0.5f - aM;
+  const float cap_lo = std::min(0.0f, dM) - reach, cap_hi = std::max(0.0f, dM) + reach;
+  const float cs = cov_scale, cs_reach = cov_scale * reach;
+  int n0, n1;
+  PixelRange(std::min(aN, aN + dN) - reach, std::max(aN, aN + dN) + reach, sizeN, &n0, &n1);
+  for (int n = n0; n <= n1; ++n) {
+    const float uN = static_cast<float>(n) + 0.5f - aN;
+    float lo = view_lo, hi = view_hi;
+    if (sd_along_m) {
+      const float c = uN * sd_per_n;
+      lo = std::max(lo, c - sd_half), hi = std::min(hi, c + sd_half);
+    } else if (std::abs(uN * dM) >= reach_len) {
+      continue;
+    }
+    const bool caps = first || last;
+    if (caps) {
+      lo = std::max(lo, cap_lo), hi = std::min(hi, cap_hi);
+    } else {
+      const float e = uN * t_lo_per_n + t_lo0;
+      lo = std::max(lo, e), hi = std::min(hi, e + t_width);
+    }
+    if (!(lo <= hi)) continue;
+    // Centres m + 0.5 - aM in [lo, hi], within the view: 0 <= m0 <= m1 < sizeM.
+    const float first_m = lo + aM - 0.5f, last_m = hi + aM - 0.5f;
+    int m0 = static_cast<int>(first_m);
+    m0 += static_cast<float>(m0) < first_m;   // ceil
+    const int m1 = static_cast<int>(last_m);  // floor
+    const float uM = static_cast<float>(m0) + 0.5f - aM;
+    float t = (uM * dM + uN * dN) * inv_len2;
+    size_t idx = static_cast<size_t>(n) * strideN + static_cast<size_t>(m0) * strideM;
+    if (caps) {
+      for (int m = m0; m <= m1; ++m, idx += strideM, t += t_step) {
         if ((t < 0.0f && !first) || (t >= 1.0f && !last)) continue;
         const float tc = std::clamp(t, 0.0f, 1.0f);
-        const float ex = ux - dx * tc, ey = uy - dy * tc;
-        const float coverage = std::min(1.0f, reach - std::sqrt(ex * ex + ey * ey));
-        if (coverage > 0.0f) emit(x, y, tc, coverage);
+        const float eM = static_cast<float>(m) + 0.5f - aM - dM * tc, eN = uN - dN * tc;
+        const float coverage = std::min(1.0f, reach - std::sqrt(eM * eM + eN * eN));
+        if (coverage > 0.0f) frag(idx, tc, (a.ndc_z + dz * tc) * 0.5f + 0.5f, coverage * cs);
       }
-    return;
-  }
-  // Inside a strand a centre belongs to the segment when t is in [0, 1),
-  // and its distance is then the distance to the axis, |sd|. On a row both
-  // are linear in x, so the row's span comes from two intervals, and along
-  // it t and sd change by constant steps. The span is widened by a
-  // hundredth of a pixel against rounding; the exact tests per pixel decide.
-  const float t_step = dx * inv_len2, sd_step = dy * inv_len;
-  const float reach_len = reach / inv_len;
-  const float inv_dx = std::abs(dx) > 1e-6f ? 1.0f / dx : 0.0f;
-  const float inv_dy = std::abs(dy) > 1e-6f ? 1.0f / dy : 0.0f;
-  for (int y = y0; y <= y1; ++y) {
-    const float uy = static_cast<float>(y) + 0.5f - a.y;
-    float lo = static_cast<float>(bx0) - a.x, hi = static_cast<float>(bx1) + 1.0f - a.x;
-    auto clip = [&](float inv, float c0, float c1) {  // ux * (1 / inv) in [c0, c1]
-      const float e0 = c0 * inv, e1 = c1 * inv;
-      lo = std::max(lo, std::min(e0, e1) - 0.01f);
-      hi = std::min(hi, std::max(e0, e1) + 0.01f);
-    };
-    if (inv_dx != 0.0f) clip(inv_dx, -uy * dy, len2 - uy * dy);                  // t in [0, 1)
-    if (inv_dy != 0.0f) clip(inv_dy, uy * dx - reach_len, uy * dx + reach_len);  // |sd| < reach
-    int x0, x1;
-    PixelRange(lo + a.x, hi + a.x, view.width, &x0, &x1);
-    const float ux = static_cast<float>(x0) + 0.5f - a.x;
-    float t = (ux * dx + uy * dy) * inv_len2;
-    float sd = (ux * dy - uy * dx) * inv_len;
-    for (int x = x0; x <= x1; ++x, t += t_step, sd += sd_step) {
-      const bool inside = t >= 0.0f && t < 1.0f;
-      const float coverage = inside ? std::clamp(reach - std::abs(sd), 0.0f, 1.0f) : 0.0f;
-      emit(x, y, std::clamp(t, 0.0f, 1.0f), coverage);
+      continue;
     }
+    float sd = (uM * dN - uN * dM) * inv_len;
+    float d01 = (a.ndc_z + dz * t) * 0.5f + 0.5f;
+    for (int m = m0; m <= m1; ++m, idx += strideM, t += t_step, sd += sd_step, d01 += d01_step)
+      frag(idx, t, d01, std::max(0.0f, std::min(cs, cs_reach - cs * std::abs(sd))));
   }
 }
 
@@ -144,9 +158,10 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
   }
 }
 
-// Tables for the two transcendental functions of every fragment, linear
-// between entries (relative error below 1e-5, far below the 1/4096 and
-// 2^-20 steps the sums are quantised to).
+// Tables for the two transcendental functions of the shading pass (optical
+// depth per fragment, depth weight per vertex), linear between entries
+// (relative error below 1e-5, far below the 1/4096 and 2^-20 steps the sums
+// are quantised to).
 struct FragmentTables {
   static constexpr int kWeightSteps = 1024;  // over x in [0, 8]
   static constexpr float kAlphaTop = 0.96f;  // the table ends here; above it, std::log
@@ -366,22 +381,26 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           const float shadow = ShadowAt(in.shadow, mid, 0.004f);
           const Vec3f io0 = ShadowedRadiance(rad[i], shadow),
                       io1 = ShadowedRadiance(rad[i + 1], shadow);
-          const float w0 = g.wetness[base + i], w1 = g.wetness[base + i + 1];
+          // Along the segment alpha and the depth weight are interpolated
+          // between their values at the ends (kHairShade does the same).
+          const float alpha0 = alpha_dry + (alpha_wet - alpha_dry) * g.wetness[base + i];
+          const float alpha1 = alpha_dry + (alpha_wet - alpha_dry) * g.wetness[base + i + 1];
+          const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
+          const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
           Walk(camera, a, b, i == 0, i + 2 == vps, hw, cov_scale,
-               [&](int x, int y, float t, float depth01, float zview, float cov) {
-                 const size_t idx = static_cast<size_t>(y) * camera.width + x;
+               [&](size_t idx, float t, float depth01, float cov) {
                  if (depth01 > in.body_depth[idx]) return;
-                 const float f = w0 + (w1 - w0) * t;
-                 const float alpha = (alpha_dry + (alpha_wet - alpha_dry) * f) * cov;
-                 const Vec3f io = io0 + (io1 - io0) * t;
-                 const float w =
-                     alpha * tables.Weight(std::max(0.0f, zview - zref) * inv_layer) * 1048576.0f;
+                 const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
+                 const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
+                 // Each sum below 2^23 per fragment: int32 conversions (one
+                 // instruction each, unlike float to uint32 without AVX-512).
+                 const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
+                                       w * (io0.y() + (io1.y() - io0.y()) * t),
+                                       w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
                  uint32_t* p = &acc[idx * kSums];
-                 p[0] += static_cast<uint32_t>(w * io.x());
-                 p[1] += static_cast<uint32_t>(w * io.y());
-                 p[2] += static_cast<uint32_t>(w * io.z());
-                 p[3] += static_cast<uint32_t>(w / 16.0f + 0.5f);
-                 p[4] += static_cast<uint32_t>(tables.OpticalDepth(alpha));
+                 for (int k = 0; k < 4; ++k)
+                   p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
+                 p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
                });
         });
   });
