@@ -287,7 +287,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   const int strands = g ? g->strand_count : 0;
   const int vps = g ? g->verts_per_strand : 0;
   const int segments = strands * std::max(0, vps - 1);
-  if (g != nullptr && segments > 0) {
+  if (g != nullptr && segments > 0 && !m.cpu) {  // the C++ passes read the arrays directly
     Upload(m.buf[0], g->position.size() * 4, g->position.data());
     Upload(m.buf[1], g->wetness.size() * 4, g->wetness.data());
     std::vector<float> per_strand(static_cast<size_t>(strands) * 4);

@@ -245,7 +245,9 @@ VertexRadiance Radiance(const StrandShadeInputs& in, const Vec3f& albedo, const 
   const float sin_l = std::sqrt(std::max(0.0f, 1.0f - tl * tl));
   const float sin_v = std::sqrt(std::max(0.0f, 1.0f - tv * tv));
   const float base = sin_l * sin_v - tl * tv;
-  const float spec = base > 0.0f ? std::pow(base, s) : 0.0f;
+  // base^s < 1e-6 when (1 - base) s > 13.8 (ln base <= base - 1): most
+  // vertices are off the highlight, and pow is the costliest call here.
+  const float spec = (1.0f - base) * s < 13.8f ? std::pow(std::max(base, 0.0f), s) : 0.0f;
   const float amb = static_cast<float>(in.ambient);
   const Vec3f lc = in.light_color.cast<float>();
   VertexRadiance r;
