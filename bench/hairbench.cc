@@ -168,6 +168,8 @@ int main(int argc, char** argv) {
 
   // One StepSession + RenderFrame round trip through a real server on loopback TCP.
   Stats rpc_stats;
+  // Medians of the server's own timings within those round trips, ms.
+  double rpc_step_ms = 0, rpc_geometry_ms = 0, rpc_render_ms = 0, rpc_encode_ms = 0;
   if (render && rpc) {
     SessionLimits limits;
     limits.step_threads = threads;
@@ -190,7 +192,7 @@ int main(int argc, char** argv) {
     v1::CreateSessionResponse created;
     grpc::ClientContext c0;
     if (!stub->CreateSession(&c0, cr, &created).ok()) return Fail("rpc: create failed");
-    std::vector<double> trips;
+    std::vector<double> trips, step, geometry, renders, encode;
     for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
       const auto t0 = Clock::now();
       v1::StepSessionRequest sr;
@@ -208,9 +210,18 @@ int main(int argc, char** argv) {
       v1::RenderFrameResponse rresp;
       grpc::ClientContext c2;
       if (!stub->RenderFrame(&c2, rr, &rresp).ok()) return Fail("rpc: render failed");
-      if (r > 0) trips.push_back(Ms(t0, Clock::now()));
+      if (r == 0) continue;  // the first round trip warms the server up
+      trips.push_back(Ms(t0, Clock::now()));
+      step.push_back(sresp.profile().total_ms());
+      geometry.push_back(rresp.timings().geometry_ms());
+      renders.push_back(rresp.timings().render_ms());
+      encode.push_back(rresp.timings().encode_ms());
     }
     rpc_stats = Summarise(trips);
+    rpc_step_ms = Summarise(step).median;
+    rpc_geometry_ms = Summarise(geometry).median;
+    rpc_render_ms = Summarise(renders).median;
+    rpc_encode_ms = Summarise(encode).median;
     server->Shutdown();
   }
 
@@ -226,6 +237,8 @@ int main(int argc, char** argv) {
                 Summarise(stage_ms[k]).median);
   std::printf("},\"encode_png_ms\":%.3f,\"encode_jpeg_ms\":%.3f,", png_ms, jpeg_ms);
   std::printf("\"rpc_frame_ms\":{\"median\":%.3f,\"p90\":%.3f},", rpc_stats.median, rpc_stats.p90);
+  std::printf("\"rpc_parts_ms\":{\"step\":%.3f,\"geometry\":%.3f,\"render\":%.3f,\"encode\":%.3f},",
+              rpc_step_ms, rpc_geometry_ms, rpc_render_ms, rpc_encode_ms);
   std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\"}\n", width, height,
               s.bonds.size(), renderer.c_str());
   return 0;
