@@ -199,7 +199,8 @@ grpc::Status HairSimulationService::Render(SessionEntry* e, const v1::RenderOpti
   RenderRequest rr;
   if (auto s = RenderOptionsFromProto(options, &rr); !s.ok()) return ToGrpc(s);
   const auto t0 = Clock::now();
-  StrandGeometry geometry;
+  std::lock_guard<std::mutex> render_lock(e->render_mu);
+  StrandGeometry& geometry = e->render_strands;
   {
     std::lock_guard<std::mutex> lock(e->mu);
     BuildStrandGeometry(e->model, e->state, 4, e->workspace->pool(), &geometry);
@@ -208,7 +209,7 @@ grpc::Status HairSimulationService::Render(SessionEntry* e, const v1::RenderOpti
   }
   rr.scene.strands = &geometry;
   const double geometry_ms = MsSince(t0);
-  Image image;
+  Image& image = e->render_image;
   RenderTimings rt;
   if (auto s = renderer_->Render(rr.scene, &image, &rt); !s.ok()) return ToGrpc(s);
   const auto t1 = Clock::now();

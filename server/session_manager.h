@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "hairsim/renderer/scene.h"
+#include "hairsim/sim/geometry.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/step.h"
@@ -25,6 +27,12 @@ struct SessionEntry {
   HairState state;
   std::unique_ptr<StepWorkspace> workspace;
   std::mutex mu;  // held while the session is read or changed
+  // The strands and image of the frame being drawn, kept from render to
+  // render: a figure-5 frame's strands are ~26 MB, and on a VM fresh pages
+  // cost as much as drawing (~50 ms).
+  std::mutex render_mu;  // held from building the strands until the frame is encoded
+  StrandGeometry render_strands;
+  Image render_image;
   std::chrono::steady_clock::time_point last_used;
   std::string Name() const { return "sessions/" + id; }
 };
