@@ -198,32 +198,34 @@ const FragmentTables& Tables() {
 float ShadowAt(const StrandShadow& sh, const Vec3f& p, float bias) {
   if (!sh.enabled) return 1.0f;
   const Eigen::Vector4f c = sh.light_view_proj * p.homogeneous();
-  const float nx = c.x() / c.w() * 0.5f + 0.5f, ny = c.y() / c.w() * 0.5f + 0.5f;
-  const float nz = c.z() / c.w() * 0.5f + 0.5f;
+  const float inv_w = 0.5f / c.w();
+  const float nx = c.x() * inv_w + 0.5f, ny = c.y() * inv_w + 0.5f, nz = c.z() * inv_w + 0.5f;
   if (!(nx >= 0.0f && ny >= 0.0f && nx <= 1.0f && ny <= 1.0f)) return 1.0f;
   const int size = sh.size, slices = sh.slices;
   const float fs = static_cast<float>(size);
-  const int bx = std::clamp(static_cast<int>(nx * fs), 0, size - 1);
-  const int by = std::clamp(static_cast<int>(ny * fs), 0, size - 1);
+  // Floors below are truncations of numbers >= -1 (std::floor is a library
+  // call without SSE4.1).
+  const int bx = std::min(static_cast<int>(nx * fs), size - 1);
+  const int by = std::min(static_cast<int>(ny * fs), size - 1);
   const float lit = nz - bias > sh.body_depth[by * size + bx] ? 0.0f : 1.0f;
   const float s =
       std::clamp(nz * static_cast<float>(slices) - 0.5f, 0.0f, static_cast<float>(slices) - 1.0f);
-  const int k = static_cast<int>(std::floor(s));
+  const int k = static_cast<int>(s);
   const float fk = s - static_cast<float>(k);
   auto opacity_at = [&](int tx, int ty) {
     tx = std::clamp(tx, 0, size - 1);
     ty = std::clamp(ty, 0, size - 1);
     const uint32_t* o = sh.opacity + (static_cast<size_t>(ty) * size + tx) * slices;
     const float before = k > 0 ? static_cast<float>(o[k - 1]) : 0.0f;
-    return (before + (static_cast<float>(o[k]) - before) * fk) / 1024.0f;
+    return before + (static_cast<float>(o[k]) - before) * fk;
   };
   const float stx = nx * fs - 0.5f, sty = ny * fs - 0.5f;
-  const int tx = static_cast<int>(std::floor(stx)), ty = static_cast<int>(std::floor(sty));
+  const int tx = static_cast<int>(stx + 1.0f) - 1, ty = static_cast<int>(sty + 1.0f) - 1;
   const float fx = stx - static_cast<float>(tx), fy = sty - static_cast<float>(ty);
   const float o00 = opacity_at(tx, ty), o10 = opacity_at(tx + 1, ty);
   const float o01 = opacity_at(tx, ty + 1), o11 = opacity_at(tx + 1, ty + 1);
   const float top = o00 + (o10 - o00) * fx, bottom = o01 + (o11 - o01) * fx;
-  return lit * std::exp(-(top + (bottom - top) * fy));  // kappa = 1
+  return lit * std::exp(-(top + (bottom - top) * fy) / 1024.0f);  // kappa = 1
 }
 
 // kHairShade's Radiance() at one vertex, split as io = min(lit0 + lit1 *
