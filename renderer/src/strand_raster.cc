@@ -264,6 +264,41 @@ Vec3f ShadowedRadiance(const VertexRadiance& r, float shadow) {
   return (r.lit0 + r.lit1 * shadow).cwiseMin(4.0f);
 }
 
+// Segments the body hides whole are skipped before any work: the farthest
+// body depth of every 8x8-pixel tile, and a segment whose nearest end is
+// behind it on every tile of its band would have every fragment rejected
+// by the fragment's own depth test (a fifth of figure 5's fragments).
+class BodyOccluder {
+ public:
+  BodyOccluder(const float* depth, int width, int height, std::vector<float>* tiles)
+      : tiles_x_((width + kTile - 1) / kTile), tiles_y_((height + kTile - 1) / kTile) {
+    tiles->assign(static_cast<size_t>(tiles_x_) * tiles_y_, 0.0f);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) {
+        float& m = (*tiles)[(y / kTile) * tiles_x_ + x / kTile];
+        m = std::max(m, depth[static_cast<size_t>(y) * width + x]);
+      }
+    tile_max_ = tiles->data();
+  }
+  bool Hides(const ViewVertex& a, const ViewVertex& b, float reach) const {
+    // Depth is linear along the segment: its nearest point is an end.
+    const float nearest = std::min(a.ndc_z, b.ndc_z) * 0.5f + 0.5f;
+    int x0, x1, y0, y1;
+    PixelRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, tiles_x_ * kTile, &x0, &x1);
+    PixelRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, tiles_y_ * kTile, &y0, &y1);
+    if (x0 > x1 || y0 > y1) return false;
+    for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
+      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
+        if (!(nearest > tile_max_[ty * tiles_x_ + tx])) return false;
+    return true;
+  }
+
+ private:
+  static constexpr int kTile = 8;
+  int tiles_x_, tiles_y_;
+  const float* tile_max_ = nullptr;
+};
+
 }  // namespace
 
 StrandRaster::StrandRaster(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
@@ -359,6 +394,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const Vec3f L = in.light_dir.normalized().cast<float>();
   const FragmentTables& tables = Tables();
   const int vps = g.verts_per_strand;
+  const BodyOccluder occluder(in.body_depth, camera.width, camera.height, &body_tiles_);
   ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
     std::vector<uint32_t>& acc = scratch_[chunk];
     acc.assign(npix * kSums, 0u);
@@ -367,6 +403,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
     ForEachSegment(
         g, camera, s0, s1,
         [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+          if (occluder.Hides(a, b, hw + 0.5f)) return;
           const size_t base = static_cast<size_t>(s) * vps;
           if (radiance_strand != s) {
             // Radiance at every vertex of the strand, with the tangent as the

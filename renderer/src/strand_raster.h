@@ -70,6 +70,7 @@ class StrandRaster {
   void ResetScratch();
   std::unique_ptr<ThreadPool> pool_;
   std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread chunk
+  std::vector<float> body_tiles_;               // farthest body depth per 8x8 tile (Shade)
 };
 
 }  // namespace hairsim
