@@ -153,6 +153,12 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
       const float width_px =
           2.0f * radius * view.width_scale * (view.ortho ? view.px_per_m : view.px_per_m / zmid);
       const float hw = std::max(0.5f, 0.5f * width_px), cov_scale = std::min(1.0f, width_px);
+      // Off the view: no pixel centre within reach (and no splat texel).
+      const float reach = hw + 0.5f, w = static_cast<float>(view.width);
+      const float h = static_cast<float>(view.height);
+      if (std::max(a.x, b.x) + reach < 0.0f || std::min(a.x, b.x) - reach > w ||
+          std::max(a.y, b.y) + reach < 0.0f || std::min(a.y, b.y) - reach > h)
+        continue;
       seg(s, i, a, b, hw, cov_scale);
     }
   }
