@@ -405,6 +405,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
     std::vector<uint32_t>& acc = scratch_[chunk];
     acc.assign(npix * kSums, 0u);
     std::vector<VertexRadiance> rad(static_cast<size_t>(vps));
+    std::vector<uint8_t> rad_done(static_cast<size_t>(vps));
     int radiance_strand = -1;
     ForEachSegment(
         g, camera, s0, s1,
@@ -412,16 +413,20 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           if (occluder.Hides(a, b, hw + 0.5f)) return;
           const size_t base = static_cast<size_t>(s) * vps;
           if (radiance_strand != s) {
-            // Radiance at every vertex of the strand, with the tangent as the
-            // central difference of its neighbours (the ends: one-sided).
             radiance_strand = s;
+            std::fill(rad_done.begin(), rad_done.end(), 0);
+          }
+          // Radiance at the segment's two vertices, once per vertex and only
+          // where a segment is drawn, with the tangent as the central
+          // difference of the vertex's neighbours (the ends: one-sided).
+          for (int k = i; k <= i + 1; ++k) {
+            if (rad_done[k]) continue;
+            rad_done[k] = 1;
             const Vec3f albedo(g.color[3 * base], g.color[3 * base + 1], g.color[3 * base + 2]);
-            for (int k = 0; k < vps; ++k) {
-              const Vec3f prev = Position(g, base + std::max(k - 1, 0));
-              const Vec3f next = Position(g, base + std::min(k + 1, vps - 1));
-              const Vec3f T = (next - prev + Vec3f::Constant(1e-9f)).normalized();
-              rad[k] = Radiance(in, albedo, L, Position(g, base + k), T, g.wetness[base + k]);
-            }
+            const Vec3f prev = Position(g, base + std::max(k - 1, 0));
+            const Vec3f next = Position(g, base + std::min(k + 1, vps - 1));
+            const Vec3f T = (next - prev + Vec3f::Constant(1e-9f)).normalized();
+            rad[k] = Radiance(in, albedo, L, Position(g, base + k), T, g.wetness[base + k]);
           }
           // One shadow lookup per segment, at its middle (as kHairShade).
           const Vec3f mid = 0.5f * (Position(g, base + i) + Position(g, base + i + 1));
