@@ -132,10 +132,10 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
   }
 }
 
-// Visits every segment of strands [s0, s1) that faces the view: per strand
-// the vertices are projected once; seg(strand, i, a, b, hw, cov_scale)
-// returns a fragment function for segment i, or walks nothing when the
-// segment is culled.
+// Calls seg(strand, i, a, b, hw, cov_scale) for every segment i of strands
+// [s0, s1) that is in front of the eye and within reach of the view; per
+// strand the vertices are projected once. hw: half width in pixels (at
+// least half a pixel), cov_scale: the opacity of strands thinner than that.
 template <class Segment>
 void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int s1,
                     Segment&& seg) {
