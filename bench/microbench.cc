@@ -100,9 +100,9 @@ void BM_StrandGeometry(benchmark::State& st) {
 BENCHMARK(BM_StrandGeometry)->Unit(benchmark::kMillisecond);
 
 struct RenderFixture {
-  RenderFixture() {
+  explicit RenderFixture(StrandPath path) {
     Fixture& f = Shared();
-    ok = RenderPool::Create(1, "auto", &pool).ok();
+    ok = RenderPool::Create(1, "auto", &pool, {path, 0}).ok();
     BuildStrandGeometry(f.model, f.state, 4, nullptr, &geometry);
     scene = MakeSessionScene(f.model, f.state, &geometry);
     scene.camera = Figure5Camera();
@@ -114,13 +114,16 @@ struct RenderFixture {
   RenderScene scene;
   Image image;
 };
-RenderFixture& SharedRender() {
-  static RenderFixture r;
-  return r;
+// The renderer as the server makes it (the strand path for this GL
+// implementation), or with the compute-shader strand passes forced.
+RenderFixture& SharedRender(StrandPath path = StrandPath::kAuto) {
+  static RenderFixture automatic(StrandPath::kAuto), compute(StrandPath::kCompute);
+  return path == StrandPath::kCompute ? compute : automatic;
 }
 
+// Args: shadows (0/1), strand path (0: auto, 1: compute shaders).
 void BM_Render(benchmark::State& st) {
-  RenderFixture& r = SharedRender();
+  RenderFixture& r = SharedRender(st.range(1) != 0 ? StrandPath::kCompute : StrandPath::kAuto);
   if (!r.ok) return st.SkipWithError("no GL context");
   r.scene.shadows = st.range(0) != 0;
   RenderTimings t;
@@ -128,9 +131,15 @@ void BM_Render(benchmark::State& st) {
   st.counters["shadow_ms"] = t.shadow_ms;
   st.counters["body_ms"] = t.body_ms;
   st.counters["hair_ms"] = t.hair_ms;
-  st.SetLabel(r.scene.shadows ? "640x480 shadows" : "640x480 no shadows");
+  st.SetLabel(std::string(r.scene.shadows ? "640x480 shadows" : "640x480 no shadows") +
+              (st.range(1) != 0 ? ", compute shaders" : ", auto strand path"));
 }
-BENCHMARK(BM_Render)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Render)
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_EncodePng(benchmark::State& st) {
   RenderFixture& r = SharedRender();

@@ -5,14 +5,14 @@
 namespace hairsim {
 
 Status RenderPool::Create(int contexts, const std::string& platform,
-                          std::unique_ptr<RenderPool>* out) {
+                          std::unique_ptr<RenderPool>* out, const GlRendererOptions& options) {
   if (contexts < 1 || contexts > 64) return InvalidArgument("render contexts: must be in [1, 64]");
   std::unique_ptr<RenderPool> pool(new RenderPool());
   for (int i = 0; i < contexts; ++i) {
     auto slot = std::make_unique<Slot>();
     if (Status s = EglContext::Create(platform, &slot->context); !s.ok()) return s;
     if (Status s = slot->context->MakeCurrent(); !s.ok()) return s;
-    Status s = GlRenderer::Create(&slot->renderer);
+    Status s = GlRenderer::Create(&slot->renderer, options);
     slot->context->Release();
     if (!s.ok()) return s;
     pool->description_ = slot->context->description();

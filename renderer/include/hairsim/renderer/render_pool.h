@@ -18,7 +18,8 @@ class EglContext;
 class RenderPool {
  public:
   // Creates `contexts` contexts on `platform` ("auto", "device", "surfaceless").
-  static Status Create(int contexts, const std::string& platform, std::unique_ptr<RenderPool>* out);
+  static Status Create(int contexts, const std::string& platform, std::unique_ptr<RenderPool>* out,
+                       const GlRendererOptions& options = {});
   ~RenderPool();
 
   // Renders on the first free context, waiting up to `wait` for one;
