@@ -46,10 +46,23 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   // centre (the deepest point for a sphere; close for an ellipsoid).
   const Vec3 center = pose.Apply(body.head_center);
   const double sc = ClosestPointParam(a, b, center);
-  for (double s : {0.0, sc, 1.0}) {
+  const double head_bound = body.head_radii.maxCoeff();
+  const Vec3 nearest = a + sc * (b - a);
+  const double to_center = (nearest - center).norm();
+  if (to_center >= head_bound + r) {
+    // The capsule misses the head's bounding sphere (most of the hair, most
+    // of the time): its depth is at most r - (to_center - head_bound) < 0,
+    // which stands in for the three samples below.
     BodyContact c;
-    c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
-    consider(c, s);
+    c.depth = r - (to_center - head_bound);
+    c.normal = (nearest - center) / to_center;
+    consider(c, sc);
+  } else {
+    for (double s : {0.0, sc, 1.0}) {
+      BodyContact c;
+      c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
+      consider(c, s);
+    }
   }
   // Capsules: closest points between the two segments.
   for (const Capsule* cap : {&body.neck, &body.shoulders}) {

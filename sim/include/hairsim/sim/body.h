@@ -42,7 +42,9 @@ struct BodyContact {
 double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal);
 
 // Deepest penetration of the capsule [a,b] of radius r into the body; also
-// returns, in *s, the parameter along [a,b] of the deepest point.
+// returns, in *s, the parameter along [a,b] of the deepest point. When
+// nothing penetrates, depth is <= 0 but may be a bound on the clearance
+// rather than the clearance itself.
 BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
                                const Vec3& b, double r, double* s);
 
