@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "hairsim/sim/collision.h"
 #include "sim_fixture.h"
 
@@ -110,6 +112,31 @@ TEST(HairCollision, PairsAreBetweenDifferentWispsAndIndependentOfThreads) {
     }
   }
   EXPECT_EQ(missed, 0);
+}
+
+// The grid sorts its cells by counting while they fit a dense block; hair
+// spread far apart takes the comparison sort instead. Both find the same
+// pairs.
+TEST(HairCollision, HairFarApartFindsTheSamePairs) {
+  const HairModel m = test::MakePresetModel("figure5");
+  const HairState s = MakeRestState(m);
+  HairState far = s;
+  const int moved = m.nwisp - 1;  // 5 km away: its cells break the dense block
+  for (int i = 0; i < m.nnode; ++i) far.local[m.Node(moved, i)].x() += 5000.0;
+  SectionGrid grid;
+  std::vector<SectionPair> near_pairs, far_pairs;
+  FindSectionPairs(m, s, 1.0, &grid, nullptr, &near_pairs);
+  FindSectionPairs(m, far, 1.0, &grid, nullptr, &far_pairs);
+  auto key = [&](const SectionPair& p) {
+    return std::make_pair(std::min(p.a, p.b), std::max(p.a, p.b));
+  };
+  std::set<std::pair<int, int>> expected, found;
+  for (const SectionPair& p : near_pairs)
+    if (p.a / m.nnode != moved && p.b / m.nnode != moved) expected.insert(key(p));
+  for (const SectionPair& p : far_pairs) found.insert(key(p));
+  ASSERT_GT(expected.size(), 100u);
+  EXPECT_EQ(found, expected);
+  EXPECT_EQ(far_pairs.size(), found.size());  // each pair once
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <limits>
 
 #include "hairsim/sim/collision.h"
 #include "hairsim/sim/model.h"
@@ -42,7 +43,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   if (!std::isfinite(cell)) return;
   const double inv = 1.0 / cell;
   std::vector<SectionBox> boxes(nn);
-  grid->entries.clear();
+  Eigen::Vector3i cells_lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i cells_hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
   for (int w = 0; w < model.nwisp; ++w)
     for (int i = 1; i < model.nnode; ++i) {
       const int n = model.Node(w, i);
@@ -56,16 +58,48 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
         b.lo[k] = static_cast<int>(std::floor(lo[k] * inv));
         b.hi[k] = static_cast<int>(std::floor(hi[k] * inv));
       }
+      cells_lo = cells_lo.cwiseMin(b.lo);
+      cells_hi = cells_hi.cwiseMax(b.hi);
+    }
+  // Entries go in in section order. Where the cells in use fit a dense
+  // block (always, unless hair flies far apart), a cell's key is its index
+  // in the block, x-major like CellKey, and a counting sort by key, which
+  // keeps the section order within a cell, replaces the comparison sort.
+  const Eigen::Matrix<int64_t, 3, 1> extent =
+      (cells_hi.cast<int64_t>() - cells_lo.cast<int64_t>()).array() + 1;
+  const double block = static_cast<double>(extent.x()) * extent.y() * extent.z();
+  const bool dense = (cells_lo.array() <= cells_hi.array()).all() && block <= 8.0 * nn + 65536.0;
+  auto key = [&](int x, int y, int z) -> uint64_t {
+    if (!dense) return CellKey(x, y, z);
+    return static_cast<uint64_t>(((x - int64_t{cells_lo.x()}) * extent.y() + (y - cells_lo.y())) *
+                                     extent.z() +
+                                 (z - cells_lo.z()));
+  };
+  grid->entries.clear();
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      const SectionBox& b = boxes[n];
       for (int x = b.lo.x(); x <= b.hi.x(); ++x)
         for (int y = b.lo.y(); y <= b.hi.y(); ++y)
           for (int z = b.lo.z(); z <= b.hi.z(); ++z)
-            grid->entries.push_back({CellKey(x, y, z), n,
+            grid->entries.push_back({key(x, y, z), n,
                                      (x == b.lo.x()) | (y == b.lo.y()) << 1 | (z == b.lo.z()) << 2 |
                                          (i <= kRootSectionsWithoutHairContact) << 3});
     }
-  std::sort(grid->entries.begin(), grid->entries.end(), [](const auto& a, const auto& b) {
-    return a.cell != b.cell ? a.cell < b.cell : a.section < b.section;
-  });
+  if (dense) {
+    std::vector<int>& start = grid->cell_start;
+    start.assign(static_cast<size_t>(block) + 1, 0);
+    for (const auto& e : grid->entries) ++start[e.cell + 1];
+    for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    grid->sorted.resize(grid->entries.size());
+    for (const auto& e : grid->entries) grid->sorted[start[e.cell]++] = e;
+    grid->entries.swap(grid->sorted);
+  } else {
+    std::sort(grid->entries.begin(), grid->entries.end(), [](const auto& a, const auto& b) {
+      return a.cell != b.cell ? a.cell < b.cell : a.section < b.section;
+    });
+  }
   // Runs of entries sharing a cell.
   std::vector<int> run_start;
   for (int k = 0; k < static_cast<int>(grid->entries.size()); ++k)

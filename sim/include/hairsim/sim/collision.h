@@ -27,14 +27,16 @@ struct SectionPair {
 // a deterministic order (independent of thread count).
 struct SectionGrid {
   struct Entry {
-    uint64_t cell;
-    int section;  // node index of the section's far end
+    uint64_t cell;  // key of the cell, ordered x, then y, then z
+    int section;    // node index of the section's far end
     // Bit k (x, y, z): the cell is the first the section's box covers along
     // axis k. Bit 3: the section is near its root (no contact with another
     // such section).
     int flags;
   };
-  std::vector<Entry> entries;
+  std::vector<Entry> entries;   // sorted by cell, then section
+  std::vector<Entry> sorted;    // scratch of the counting sort
+  std::vector<int> cell_start;  // scratch of the counting sort, per cell
   // Per entry, in entry order and one array per field, so the pair test
   // runs through memory in sequence without branches (it sees ~25
   // candidates for every pair that touches): the section's inflated bounds
