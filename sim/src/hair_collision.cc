@@ -20,11 +20,6 @@ uint64_t CellKey(int64_t ix, int64_t iy, int64_t iz) {
          (static_cast<uint64_t>(iy + kCellBias) << 21) | static_cast<uint64_t>(iz + kCellBias);
 }
 
-struct SectionBox {
-  Eigen::Vector3i lo, hi;    // cell index range
-  Eigen::Vector3f min, max;  // inflated bounds, m (a cheap reject before the exact test)
-};
-
 }  // namespace
 
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
@@ -42,7 +37,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     }
   if (!std::isfinite(cell)) return;
   const double inv = 1.0 / cell;
-  std::vector<SectionBox> boxes(nn);
+  std::vector<SectionGrid::Box>& boxes = grid->boxes;
+  boxes.resize(nn);
   Eigen::Vector3i cells_lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
   Eigen::Vector3i cells_hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
   for (int w = 0; w < model.nwisp; ++w)
@@ -51,7 +47,7 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
       const double r = reach * std::max(state.radius[n], state.radius[n - 1]);
       const Vec3 lo = state.local[n].cwiseMin(state.local[n - 1]).array() - r;
       const Vec3 hi = state.local[n].cwiseMax(state.local[n - 1]).array() + r;
-      SectionBox& b = boxes[n];
+      SectionGrid::Box& b = boxes[n];
       b.min = (lo.array() - 1e-6).cast<float>();  // padded by 1 um against float rounding
       b.max = (hi.array() + 1e-6).cast<float>();
       for (int k = 0; k < 3; ++k) {
@@ -79,7 +75,7 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   for (int w = 0; w < model.nwisp; ++w)
     for (int i = 1; i < model.nnode; ++i) {
       const int n = model.Node(w, i);
-      const SectionBox& b = boxes[n];
+      const SectionGrid::Box& b = boxes[n];
       for (int x = b.lo.x(); x <= b.hi.x(); ++x)
         for (int y = b.lo.y(); y <= b.hi.y(); ++y)
           for (int z = b.lo.z(); z <= b.hi.z(); ++z)
@@ -101,7 +97,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     });
   }
   // Runs of entries sharing a cell.
-  std::vector<int> run_start;
+  std::vector<int>& run_start = grid->run_start;
+  run_start.clear();
   for (int k = 0; k < static_cast<int>(grid->entries.size()); ++k)
     if (k == 0 || grid->entries[k].cell != grid->entries[k - 1].cell) run_start.push_back(k);
   run_start.push_back(static_cast<int>(grid->entries.size()));
@@ -123,7 +120,7 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   const int nnode = model.nnode;
   for (size_t k = 0; k < ne; ++k) {
     const int n = grid->entries[k].section;
-    const SectionBox& b = boxes[n];
+    const SectionGrid::Box& b = boxes[n];
     grid->min_x[k] = b.min.x(), grid->min_y[k] = b.min.y(), grid->min_z[k] = b.min.z();
     grid->max_x[k] = b.max.x(), grid->max_y[k] = b.max.y(), grid->max_z[k] = b.max.z();
     grid->wisp[k] = n / nnode;

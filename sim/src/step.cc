@@ -60,7 +60,8 @@ struct StepWorkspace::NodeScratch {
   std::vector<Mat3> c_inv;  // Thomas algorithm: inverse of the eliminated diagonal
   std::vector<Vec3> y;      // Thomas algorithm: eliminated right-hand side
   std::vector<SectionPair> pairs;
-  std::vector<Vec3> contact_normal;  // body contact normal of each node, or zero
+  std::vector<Vec3> contact_normal;    // body contact normal of each node, or zero
+  std::vector<Vec3> x_start, v_start;  // positions and velocities at the step's start
   void Resize(int nn) {
     contact_normal.resize(nn);
     force.resize(nn);
@@ -282,7 +283,12 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   ThreadPool* pool = workspace->pool();
   StepWorkspace::NodeScratch* ws = workspace->scratch.get();
   ws->Resize(model.NodeCount());
-  const std::vector<Vec3> x_backup = state->x, v_backup = state->v;
+  // The state at the step's start (kept in the workspace: no fresh pages
+  // per step), for the velocities and for restoring a diverged step.
+  std::vector<Vec3>& x_backup = ws->x_start;
+  std::vector<Vec3>& v_backup = ws->v_start;
+  x_backup = state->x;
+  v_backup = state->v;
 
   {
     StageTimer t(prof, Stage::kSubstances);

@@ -34,7 +34,13 @@ struct SectionGrid {
     // such section).
     int flags;
   };
+  struct Box {
+    Eigen::Vector3i lo, hi;    // cell index range
+    Eigen::Vector3f min, max;  // inflated bounds, m (a cheap reject before the exact test)
+  };
+  std::vector<Box> boxes;       // per node: the section ending there
   std::vector<Entry> entries;   // sorted by cell, then section
+  std::vector<int> run_start;   // first entry of each cell's run, and the end
   std::vector<Entry> sorted;    // scratch of the counting sort
   std::vector<int> cell_start;  // scratch of the counting sort, per cell
   // Per entry, in entry order and one array per field, so the pair test
