@@ -216,14 +216,16 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
     // Velocity changes enter as displacements over the step.
     dva *= dt;
     auto add = [&](int node, double weight, const Vec3& d) {
-      if (node % model.nnode == 0 || weight <= 0.0) return;  // roots are kinematic
+      if (weight <= 0.0) return;
       dx[node] += weight * d;
       ++count[node];
     };
+    // Roots are kinematic: a section's near node is a root when the section
+    // is its wisp's first (a section's far node never is).
     const Vec3 da = push * n + dva;
-    add(a - 1, 1.0 - sp.s, da);
+    if (a % model.nnode != 1) add(a - 1, 1.0 - sp.s, da);
     add(a, sp.s, da);
-    add(b - 1, 1.0 - sp.t, -da);
+    if (b % model.nnode != 1) add(b - 1, 1.0 - sp.t, -da);
     add(b, sp.t, -da);
   }
   // Average the corrections of nodes in several contacts (Jacobi style), so
