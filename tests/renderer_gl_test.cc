@@ -298,19 +298,25 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
 // rounding, and the C++ image does not depend on its thread count.
 TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
   StrandGeometry g;
-  const RenderScene sc = WetBackScene(&g, 240, 180);
-  RenderScene bare = sc;
-  bare.strands = nullptr;
-  const Image gpu = RenderWith(sc, {StrandPath::kCompute, 0});
-  const Image cpu1 = RenderWith(sc, {StrandPath::kCpu, 1});
-  const Image cpu3 = RenderWith(sc, {StrandPath::kCpu, 3});
-  const Image background = RenderWith(bare, {StrandPath::kCpu, 1});
-  ASSERT_EQ(gpu.rgba.size(), cpu1.rgba.size());
-  EXPECT_EQ(cpu1.rgba, cpu3.rgba);
-  EXPECT_GT(Fraction(HairMask(cpu1, background)), 0.1);  // the hair is there
-  const ImageDiff d = Compare(gpu, cpu1, 2);
-  EXPECT_LE(d.max, 8);  // measured on llvmpipe: 1
-  EXPECT_LE(d.fraction_over, 0.002);
+  const RenderScene whole = WetBackScene(&g, 240, 180);
+  // A close-up too: strands several pixels wide with round caps, hair
+  // behind the head and running off the image.
+  RenderScene close = whole;
+  close.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.0, -0.02, 0.0), 0.3);
+  for (const RenderScene& sc : {whole, close}) {
+    RenderScene bare = sc;
+    bare.strands = nullptr;
+    const Image gpu = RenderWith(sc, {StrandPath::kCompute, 0});
+    const Image cpu1 = RenderWith(sc, {StrandPath::kCpu, 1});
+    const Image cpu3 = RenderWith(sc, {StrandPath::kCpu, 3});
+    const Image background = RenderWith(bare, {StrandPath::kCpu, 1});
+    ASSERT_EQ(gpu.rgba.size(), cpu1.rgba.size());
+    EXPECT_EQ(cpu1.rgba, cpu3.rgba);
+    EXPECT_GT(Fraction(HairMask(cpu1, background)), 0.1);  // the hair is there
+    const ImageDiff d = Compare(gpu, cpu1, 2);
+    EXPECT_LE(d.max, 8);  // measured on llvmpipe: 1
+    EXPECT_LE(d.fraction_over, 0.002);
+  }
 }
 
 TEST_F(RendererGLTest, ManyRendersFromSeveralThreadsWithoutErrors) {
