@@ -338,11 +338,13 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
           // splatting its share of the segment's opacity (alpha * width *
           // length, what the walk's coverage adds up to) bilinearly.
           const float dx = b.x - a.x, dy = b.y - a.y;
-          const float len = std::sqrt(dx * dx + dy * dy);
-          const int n = std::clamp(static_cast<int>(std::ceil(len)), 1, kMaxSplats);
-          const float mass = 2.0f * hw * cov_scale * std::max(len, 1e-3f) / n * 1024.0f;
+          const float len = std::min(std::sqrt(dx * dx + dy * dy), static_cast<float>(kMaxSplats));
+          int n = static_cast<int>(len);
+          n = std::max(1, n + (static_cast<float>(n) < len));  // ceil (not a library call)
+          const float inv_n = 1.0f / static_cast<float>(n);
+          const float mass = 2.0f * hw * cov_scale * std::max(len, 1e-3f) * inv_n * 1024.0f;
           for (int j = 0; j < n; ++j) {
-            const float t = (static_cast<float>(j) + 0.5f) / n;
+            const float t = (static_cast<float>(j) + 0.5f) * inv_n;
             const float f = w0 + (w1 - w0) * t;
             const float m = (alpha_dry + (alpha_wet - alpha_dry) * f) * mass;
             const float depth01 = (a.ndc_z + (b.ndc_z - a.ndc_z) * t) * 0.5f + 0.5f;
