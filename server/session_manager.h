@@ -29,7 +29,8 @@ struct SessionEntry {
   std::mutex mu;  // held while the session is read or changed
   // The strands and image of the frame being drawn, kept from render to
   // render: a figure-5 frame's strands are ~26 MB, and on a VM fresh pages
-  // cost as much as drawing (~50 ms).
+  // cost as much as drawing (~50 ms). The price: ~27 MB held per session
+  // that has rendered (64 figure-5 sessions: ~1.7 GB of the pod's 6 GiB).
   std::mutex render_mu;  // held from building the strands until the frame is encoded
   StrandGeometry render_strands;
   Image render_image;

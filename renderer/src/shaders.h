@@ -114,8 +114,8 @@ void main() {
 // segment is a pixel or two long, so instead of the walk each segment
 // splats samples at most a texel apart, each with its share of the opacity
 // the walk's coverage would add up to (alpha * width * length), bilinearly
-// into the four texels around it: a quarter of the walk's cost, the same
-// opacity.
+// into the four texels around it: the same opacity for less work (the C++
+// twin on llvmpipe: shadow pass 28-36 -> 17 ms).
 inline constexpr const char* kOpacity = R"(
 layout(std430, binding = 3) buffer Opacity { uint opacity[]; };  // size^2 * slices, alpha * 1024
 uniform int u_shadow_size;
