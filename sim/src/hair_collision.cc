@@ -20,8 +20,6 @@ uint64_t CellKey(int64_t ix, int64_t iy, int64_t iz) {
          (static_cast<uint64_t>(iy + kCellBias) << 21) | static_cast<uint64_t>(iz + kCellBias);
 }
 
-}  // namespace
-
 // Bins every section's box into cells of size `cell` (m): grid->boxes,
 // grid->entries sorted by cell then section, and grid->run_start.
 void BinSections(const HairModel& model, const HairState& state, double reach, double cell,
@@ -95,6 +93,8 @@ void BinSections(const HairModel& model, const HairState& state, double reach, d
   run_start.push_back(static_cast<int>(grid->entries.size()));
 }
 
+}  // namespace
+
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
                       SectionGrid* grid, ThreadPool* pool, std::vector<SectionPair>* pairs) {
   pairs->clear();
@@ -112,8 +112,8 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   // Dense hair of thin sections (thousands of wisps of a strand or two)
   // crowds thousands of boxes into each cell, and the candidates grow with
   // the square: there, cells a third of the size cut them more than the
-  // extra entries cost (every-strand: 1.9 -> 1.3 s). Figure 5 (~90 a cell)
-  // keeps the first binning.
+  // extra entries cost (every-strand on one thread: 1.9 -> 1.6 s a frame).
+  // Figure 5 (50-90 a cell) keeps the first binning.
   if (grid->entries.size() > 500 * (grid->run_start.size() - 1))
     BinSections(model, state, reach, cell / 3.0, grid);
   const std::vector<int>& run_start = grid->run_start;
