@@ -409,6 +409,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
     std::vector<VertexRadiance> rad(static_cast<size_t>(vps));
     std::vector<uint8_t> rad_done(static_cast<size_t>(vps));
     int radiance_strand = -1;
+    Vec3f albedo = Vec3f::Zero();  // of radiance_strand (per strand: its first vertex's colour)
     ForEachSegment(
         g, camera, s0, s1,
         [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
@@ -416,6 +417,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           const size_t base = static_cast<size_t>(s) * vps;
           if (radiance_strand != s) {
             radiance_strand = s;
+            albedo = Vec3f(g.color[3 * base], g.color[3 * base + 1], g.color[3 * base + 2]);
             std::fill(rad_done.begin(), rad_done.end(), 0);
           }
           // Radiance at the segment's two vertices, once per vertex and only
@@ -424,7 +426,6 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           for (int k = i; k <= i + 1; ++k) {
             if (rad_done[k]) continue;
             rad_done[k] = 1;
-            const Vec3f albedo(g.color[3 * base], g.color[3 * base + 1], g.color[3 * base + 2]);
             const Vec3f prev = Position(g, base + std::max(k - 1, 0));
             const Vec3f next = Position(g, base + std::min(k + 1, vps - 1));
             const Vec3f T = (next - prev + Vec3f::Constant(1e-9f)).normalized();

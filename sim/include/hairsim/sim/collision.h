@@ -46,7 +46,7 @@ struct SectionGrid {
   // Per entry, in entry order and one array per field, so the pair test
   // runs through memory in sequence without branches (it sees ~25
   // candidates for every pair that touches): the section's inflated bounds
-  // (m), its wisp, and flags (see FindSectionPairs).
+  // (m), its wisp, and its flags (see Entry).
   std::vector<float> min_x, min_y, min_z, max_x, max_y, max_z;
   std::vector<int> wisp, flags;
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
