@@ -20,3 +20,4 @@ add_library(hairsim_sim
 add_library(hairsim::sim ALIAS hairsim_sim)
 target_include_directories(hairsim_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairsim_sim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE hairsim_warnings)
+set_source_files_properties(src/hair_collision.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")

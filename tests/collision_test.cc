@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
 #include <set>
 
 #include "hairsim/sim/collision.h"
@@ -137,6 +141,74 @@ TEST(HairCollision, HairFarApartFindsTheSamePairs) {
   ASSERT_GT(expected.size(), 100u);
   EXPECT_EQ(found, expected);
   EXPECT_EQ(far_pairs.size(), found.size());  // each pair once
+}
+
+// The grid's single-precision reject is conservative and its exact test is
+// ClosestSegmentParams bit for bit: two straight wisps, near parallel (down
+// to 1e-7 rad) or crossing, their axes a hair under or over touching, give
+// the pairs a brute-force double-precision search gives, with the same s, t
+// and distance.
+TEST(HairCollision, SinglePrecisionRejectMissesNoTouchingPair) {
+  const HairModel m = test::MakeModel(test::SmallCurly(6));
+  HairState s = MakeRestState(m);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  SectionGrid grid;
+  std::vector<SectionPair> pairs;
+  int touching = 0, near_miss = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // Others far apart, in a row 10 m away.
+    for (int w = 2; w < m.nwisp; ++w)
+      for (int i = 0; i < m.nnode; ++i) s.local[m.Node(w, i)] = Vec3(10.0 + 3.0 * w, 0.02 * i, 0.0);
+    const Vec3 origin(0.1 + u01(rng), 1.5 + u01(rng), -0.3 + u01(rng));
+    const Vec3 dir = Vec3(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5).normalized();
+    const Vec3 side = dir.unitOrthogonal();
+    const double angle = std::pow(10.0, -7.0 + 7.0 * u01(rng));  // 1e-7 to 1 rad
+    const Vec3 dir_b = (std::cos(angle) * dir + std::sin(angle) * dir.cross(side)).normalized();
+    const double len = 0.01 + 0.02 * u01(rng);
+    const double ra = s.radius[m.Node(0, 1)], rb = s.radius[m.Node(1, 1)];
+    const double gap =
+        (ra + rb) * (1.0 + (u01(rng) < 0.5 ? -1.0 : 1.0) * std::pow(10.0, -9.0 + 6.0 * u01(rng)));
+    const Vec3 start_b = origin + gap * side + len * (u01(rng) * 4.0 - 2.0) * dir;
+    for (int i = 0; i < m.nnode; ++i) {
+      s.local[m.Node(0, i)] = origin + i * len * dir;
+      s.local[m.Node(1, i)] = start_b + i * len * dir_b;
+    }
+    FindSectionPairs(m, s, 1.0, &grid, nullptr, &pairs);
+    std::map<std::pair<int, int>, SectionPair> found;
+    for (const SectionPair& p : pairs) found[{std::min(p.a, p.b), std::max(p.a, p.b)}] = p;
+    for (int i = 1; i < m.nnode; ++i)
+      for (int j = 1; j < m.nnode; ++j) {
+        const int a = m.Node(0, i), b = m.Node(1, j);
+        if (i <= kRootSectionsWithoutHairContact && j <= kRootSectionsWithoutHairContact) continue;
+        double sa, sb;
+        ClosestSegmentParams(s.local[a - 1], s.local[a], s.local[b - 1], s.local[b], &sa, &sb);
+        const double d = ((s.local[a - 1] + sa * (s.local[a] - s.local[a - 1])) -
+                          (s.local[b - 1] + sb * (s.local[b] - s.local[b - 1])))
+                             .norm();
+        const double limit = 0.5 * (s.radius[a] + s.radius[a - 1] + s.radius[b] + s.radius[b - 1]);
+        const auto it = found.find({a, b});
+        if (d >= limit) {
+          EXPECT_TRUE(it == found.end()) << "trial " << trial << " pair " << a << "-" << b;
+          near_miss += d < 1.001 * limit;
+          continue;
+        }
+        ++touching;
+        ASSERT_TRUE(it != found.end()) << "trial " << trial << " angle " << angle << " missed " << a
+                                       << "-" << b << " at " << d << " < " << limit;
+        EXPECT_EQ(it->second.a, a);  // the lower entry first: wisp 0
+        EXPECT_EQ(it->second.s, sa);
+        EXPECT_EQ(it->second.t, sb);
+        EXPECT_EQ(it->second.distance, d);
+      }
+    EXPECT_EQ(found.size(), static_cast<size_t>(std::count_if(
+                                pairs.begin(), pairs.end(), [&](const SectionPair& p) {
+                                  return p.a / m.nnode < 2 && p.b / m.nnode < 2;
+                                })));
+  }
+  // The trials reach both sides of the threshold.
+  EXPECT_GT(touching, 1000);
+  EXPECT_GT(near_miss, 100);
 }
 
 }  // namespace

@@ -49,8 +49,28 @@ struct SectionGrid {
   // (m), its wisp, and its flags (see Entry).
   std::vector<float> min_x, min_y, min_z, max_x, max_y, max_z;
   std::vector<int> wisp, flags;
+  // Per entry, the section in single precision for the conservative
+  // reject before the exact test.
+  struct Segment {
+    float x, y, z;     // near end, m
+    float dx, dy, dz;  // far end minus near end, m
+    float r;           // reach times the mean radius plus float rounding's share, m
+  };
+  std::vector<Segment> segments;
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
   std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread chunk
+  // Box-overlapping pairs awaiting their tests (single precision, then
+  // exact), one array per field so both tests vectorise; ~45 KB.
+  struct PairBatch {
+    static constexpr int kSize = 256;
+    int a[kSize], b[kSize];
+    float ux[kSize], uy[kSize], uz[kSize], vx[kSize], vy[kSize], vz[kSize];
+    float rx[kSize], ry[kSize], rz[kSize], lim[kSize], gap[kSize];
+    int pick[kSize];
+    double p0[3][kSize], d1[3][kSize], q0[3][kSize], d2[3][kSize];
+    double s[kSize], t[kSize], dist[kSize];
+  };
+  std::vector<PairBatch> batch;  // one per thread chunk
 };
 
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
