@@ -29,9 +29,9 @@ TEST(StrandGeometry, EveryStrandFollowsItsLocalSkeletonInsideTheCrossSection) {
         const int n = m.Node(w, i);
         EXPECT_LE((p - s.local[n]).norm(), s.radius[n] * (1 + 1e-5) + 1e-6);
         EXPECT_FLOAT_EQ(g.wetness[v], static_cast<float>(s.wetness[n]));
-        const Vec3 t(g.tangent[v * 3], g.tangent[v * 3 + 1], g.tangent[v * 3 + 2]);
-        EXPECT_NEAR(t.norm(), 1.0, 1e-5);
       }
+      EXPECT_FLOAT_EQ(g.color[strand * 3], static_cast<float>(m.strand_color[strand].x()));
+      EXPECT_FLOAT_EQ(g.radius[strand], static_cast<float>(m.material.strand_radius));
     }
 }
 
@@ -62,7 +62,8 @@ TEST(StrandGeometry, SameAnswerOnAnyThreadCount) {
   BuildStrandGeometry(m, s, 3, nullptr, &a);
   BuildStrandGeometry(m, s, 3, ws.pool(), &b);
   EXPECT_EQ(a.position, b.position);
-  EXPECT_EQ(a.tangent, b.tangent);
+  EXPECT_EQ(a.wetness, b.wetness);
+  EXPECT_EQ(a.color, b.color);
 }
 
 }  // namespace

@@ -85,14 +85,14 @@ StrandGeometry StackedStrands(int n) {
   StrandGeometry g;
   g.strand_count = n;
   g.verts_per_strand = 9;
-  for (int s = 0; s < n; ++s)
+  for (int s = 0; s < n; ++s) {
+    g.radius.push_back(1e-3f);  // drawn about a pixel wide: opaque after a few
+    g.color.insert(g.color.end(), {0.4f, 0.2f, 0.1f});
     for (int v = 0; v < g.verts_per_strand; ++v) {
       g.position.insert(g.position.end(), {-0.2f + 0.05f * v, 0.0f, 0.0f});
-      g.tangent.insert(g.tangent.end(), {1.0f, 0.0f, 0.0f});
-      g.radius.push_back(1e-3f);  // drawn about a pixel wide: opaque after a few
       g.wetness.push_back(0.0f);
-      g.color.insert(g.color.end(), {0.4f, 0.2f, 0.1f});
     }
+  }
   return g;
 }
 

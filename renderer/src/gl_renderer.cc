@@ -292,9 +292,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     Upload(m.buf[1], g->wetness.size() * 4, g->wetness.data());
     std::vector<float> per_strand(static_cast<size_t>(strands) * 4);
     for (int s = 0; s < strands; ++s) {
-      const size_t v = static_cast<size_t>(s) * vps;
-      for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[v * 3 + k];
-      per_strand[s * 4 + 3] = g->radius[v];
+      for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[s * 3 + k];
+      per_strand[s * 4 + 3] = g->radius[s];
     }
     Upload(m.buf[2], per_strand.size() * 4, per_strand.data());
   }

@@ -144,7 +144,7 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
   for (int s = s0; s < s1; ++s) {
     const size_t base = static_cast<size_t>(s) * vps;
     for (int i = 0; i < vps; ++i) vv[i] = Project(view, Position(g, base + i));
-    const float radius = g.radius[base];
+    const float radius = g.radius[s];
     for (int i = 0; i + 1 < vps; ++i) {
       const ViewVertex &a = vv[i], &b = vv[i + 1];
       if (!a.ok || !b.ok) continue;
@@ -409,7 +409,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
     std::vector<VertexRadiance> rad(static_cast<size_t>(vps));
     std::vector<uint8_t> rad_done(static_cast<size_t>(vps));
     int radiance_strand = -1;
-    Vec3f albedo = Vec3f::Zero();  // of radiance_strand (per strand: its first vertex's colour)
+    Vec3f albedo = Vec3f::Zero();  // of radiance_strand
     ForEachSegment(
         g, camera, s0, s1,
         [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
@@ -417,7 +417,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           const size_t base = static_cast<size_t>(s) * vps;
           if (radiance_strand != s) {
             radiance_strand = s;
-            albedo = Vec3f(g.color[3 * base], g.color[3 * base + 1], g.color[3 * base + 2]);
+            albedo = Vec3f(g.color[3 * s], g.color[3 * s + 1], g.color[3 * s + 2]);
             std::fill(rad_done.begin(), rad_done.end(), 0);
           }
           // Radiance at the segment's two vertices, once per vertex and only

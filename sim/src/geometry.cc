@@ -7,14 +7,11 @@
 namespace hairsim {
 namespace {
 
-// Uniform Catmull-Rom between p1 and p2 at t in [0, 1]; also the derivative.
-inline void CatmullRom(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double t,
-                       Vec3* pos, Vec3* deriv) {
+// Uniform Catmull-Rom between p1 and p2 at t in [0, 1].
+inline Vec3 CatmullRom(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double t) {
   const double t2 = t * t, t3 = t2 * t;
-  *pos = 0.5 * ((2.0 * p1) + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
+  return 0.5 * ((2.0 * p1) + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
                 (3.0 * (p1 - p2) + p3 - p0) * t3);
-  *deriv = 0.5 * ((p2 - p0) + 2.0 * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t +
-                  3.0 * (3.0 * (p1 - p2) + p3 - p0) * t2);
 }
 
 }  // namespace
@@ -28,11 +25,9 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
   out->verts_per_strand = vps;
   const size_t nv = static_cast<size_t>(out->strand_count) * vps;
   out->position.resize(nv * 3);
-  out->tangent.resize(nv * 3);
-  out->radius.resize(nv);
   out->wetness.resize(nv);
-  out->color.resize(nv * 3);
-  const float strand_radius = static_cast<float>(model.material.strand_radius);
+  out->radius.assign(out->strand_count, static_cast<float>(model.material.strand_radius));
+  out->color.resize(static_cast<size_t>(out->strand_count) * 3);
 
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2);
@@ -56,21 +51,14 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
           ctrl[i + 1] = L[i] + state.radius[base + i] * (o.x() * normal[i] + o.y() * binormal[i]);
         ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
         ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];
-        const Vec3& c = model.strand_color[sk];
+        for (int a = 0; a < 3; ++a)
+          out->color[sk * 3 + a] = static_cast<float>(model.strand_color[sk][a]);
         size_t vi = sk * vps;
         for (int i = 0; i < nn - 1; ++i)
           for (int j = 0; j < subdivisions || (i == nn - 2 && j == subdivisions); ++j, ++vi) {
             const double t = static_cast<double>(j) / subdivisions;
-            Vec3 p, d;
-            CatmullRom(ctrl[i], ctrl[i + 1], ctrl[i + 2], ctrl[i + 3], t, &p, &d);
-            const double dn = d.norm();
-            const Vec3 tan = dn > 1e-12 ? Vec3(d / dn) : normal[i].cross(binormal[i]);
-            for (int a = 0; a < 3; ++a) {
-              out->position[vi * 3 + a] = static_cast<float>(p[a]);
-              out->tangent[vi * 3 + a] = static_cast<float>(tan[a]);
-              out->color[vi * 3 + a] = static_cast<float>(c[a]);
-            }
-            out->radius[vi] = strand_radius;
+            const Vec3 p = CatmullRom(ctrl[i], ctrl[i + 1], ctrl[i + 2], ctrl[i + 3], t);
+            for (int a = 0; a < 3; ++a) out->position[vi * 3 + a] = static_cast<float>(p[a]);
             out->wetness[vi] =
                 static_cast<float>(Lerp(state.wetness[base + i], state.wetness[base + i + 1], t));
           }

@@ -15,10 +15,9 @@ struct StrandGeometry {
   int strand_count = 0;
   int verts_per_strand = 0;     // (nnode - 1) * subdivisions + 1
   std::vector<float> position;  // strand_count * verts_per_strand * 3, m
-  std::vector<float> tangent;   // same layout, unit vectors
-  std::vector<float> radius;    // per vertex, strand radius, m
   std::vector<float> wetness;   // per vertex, [0, 1]
-  std::vector<float> color;     // per vertex, linear RGB albedo (3 per vertex)
+  std::vector<float> radius;    // per strand, m
+  std::vector<float> color;     // per strand, linear RGB albedo (3 per strand)
 };
 
 // subdivisions >= 1 curve samples per local segment.
