@@ -21,7 +21,7 @@ uint64_t RunScene(int threads) {
 }
 
 // Update only when the physics is meant to change, and say so in the commit.
-constexpr uint64_t kGoldenHash = 0x1176cf2695a258a8ull;
+constexpr uint64_t kGoldenHash = 0x086a6c81aee244c2ull;
 
 TEST(Determinism, GoldenHashForOneAndTwoThreads) {
   const uint64_t one = RunScene(1), two = RunScene(2), three = RunScene(3);

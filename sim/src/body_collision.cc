@@ -10,8 +10,9 @@
 namespace hairsim {
 
 // Most wisps settle in one sweep; a wisp wrapped around a shoulder can need
-// several (6 kept every capsule within 0.02 mm in the windy collision test).
-constexpr int kBodySweeps = 6;
+// several (the windy collision test: 6 left a capsule 0.26 mm deep, 8 keep
+// every capsule within 1e-8 m).
+constexpr int kBodySweeps = 8;
 
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {
   const MaterialDef& mat = model.material;

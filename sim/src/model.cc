@@ -80,9 +80,16 @@ std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& no
   std::vector<Vec3> p(nnode);
   p[0] = root;
   const Vec3 q = HeadUnit(body, root);
-  Vec3 sweep(q.x(), 0.0, q.z() > 0.0 ? -0.6 : q.z());
+  // Back at least 0.6: at the crown the scalp's tangent plane is level and
+  // gravity has no part in it, so the sweep alone must lead the hair down
+  // the head (with q.z for its backward part, crown wisps grew straight up).
+  Vec3 sweep(q.x(), 0.0, std::min(q.z(), -0.6));
   if (q.z() > 0.2) sweep.x() += (q.x() >= 0.0 ? 1.0 : -1.0) * 1.2;  // part the fringe sideways
-  Vec3 dir = (normal + Vec3(0.0, -0.3, 0.0) + 0.3 * sweep).normalized();
+  // Roots leave the scalp at 45 degrees, leaning along the comb's flow on
+  // the scalp (gravity plus sweep, in the tangent plane).
+  const Vec3 flow = Vec3(0.0, -1.0, 0.0) + 0.4 * sweep;
+  const Vec3 along = (flow - normal * normal.dot(flow)).normalized();
+  Vec3 dir = (along + normal).normalized();
   const double ear_y = body.head_center.y() - 0.35 * body.head_radii.y();
   const double jitter = 0.15;
   // Layering (decision): hair lies on the hair rooted below it, so a wisp
