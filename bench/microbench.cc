@@ -45,6 +45,28 @@ void BM_Step(benchmark::State& st) {
 }
 BENCHMARK(BM_Step)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+void BM_Forces(benchmark::State& st) {
+  Fixture& f = Shared();
+  for (auto _ : st) StepForces(f.model, StepOptions{}, &f.ws, f.state);
+}
+BENCHMARK(BM_Forces)->Unit(benchmark::kMillisecond);
+
+// The solve from the same forces each time, on a copy of the positions and
+// velocities (restored outside the timing).
+void BM_Solve(benchmark::State& st) {
+  Fixture& f = Shared();
+  StepForces(f.model, StepOptions{}, &f.ws, f.state);
+  HairState s = f.state;
+  for (auto _ : st) {
+    StepSolve(f.model, 1.0 / 30, &f.ws, &s);
+    st.PauseTiming();
+    s.x = f.state.x;
+    s.v = f.state.v;
+    st.ResumeTiming();
+  }
+}
+BENCHMARK(BM_Solve)->Unit(benchmark::kMillisecond);
+
 void BM_HairGridPairs(benchmark::State& st) {
   Fixture& f = Shared();
   SectionGrid grid;

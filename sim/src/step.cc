@@ -270,6 +270,27 @@ void RecomputeSkeletons(const HairModel& model, ThreadPool* pool, HairState* s) 
 
 }  // namespace
 
+void StepForces(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,
+                const HairState& state) {
+  StepWorkspace::NodeScratch* ws = workspace->scratch.get();
+  ws->Resize(model.NodeCount());
+  BondForces(state, ws);
+  const AirField air = MakeAirField(state.env, state.time);
+  ParallelFor(workspace->pool(), model.nwisp, [&](int begin, int end, int) {
+    for (int w = begin; w < end; ++w) WispForces(model, state, air, w, options.body_collisions, ws);
+  });
+}
+
+void StepSolve(const HairModel& model, double h, StepWorkspace* workspace, HairState* state) {
+  StepWorkspace::NodeScratch* ws = workspace->scratch.get();
+  const HeadPose target = state->head_target;
+  ParallelFor(workspace->pool(), model.nwisp, [&](int begin, int end, int) {
+    for (int w = begin; w < end; ++w)
+      WispSolve(model, target.Apply(model.root_position[w]), h, ws, state, w);
+  });
+  state->head_pose = target;
+}
+
 Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,
             HairState* state, StepProfile* profile) {
   if (Status st = ValidateStepOptions(options); !st.ok()) return st;
@@ -297,21 +318,11 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   }
   {
     StageTimer t(prof, Stage::kForces);
-    BondForces(*state, ws);
-    const AirField air = MakeAirField(state->env, state->time);
-    ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-      for (int w = begin; w < end; ++w)
-        WispForces(model, *state, air, w, options.body_collisions, ws);
-    });
+    StepForces(model, options, workspace, *state);
   }
   {
     StageTimer t(prof, Stage::kSolve);
-    const HeadPose target = state->head_target;
-    ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-      for (int w = begin; w < end; ++w)
-        WispSolve(model, target.Apply(model.root_position[w]), h, ws, state, w);
-    });
-    state->head_pose = target;
+    StepSolve(model, h, workspace, state);
   }
   {
     StageTimer t(prof, Stage::kLocalSkeleton);

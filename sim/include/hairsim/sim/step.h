@@ -65,6 +65,14 @@ class StepWorkspace {
 
 Status ValidateStepOptions(const StepOptions& options);
 
+// Two of Step's stages on their own, as Step runs them (for benchmarks;
+// the other stages have their own headers). StepForces: every node's force
+// and Jacobian blocks at the state's start, into the workspace. StepSolve:
+// the linearised backward-Euler solve over h (s) from those, moving x and v.
+void StepForces(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,
+                const HairState& state);
+void StepSolve(const HairModel& model, double h, StepWorkspace* workspace, HairState* state);
+
 // Advances `state` by options.dt. The model is only read.
 Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,
             HairState* state, StepProfile* profile);
