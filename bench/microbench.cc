@@ -81,9 +81,12 @@ void BM_HairContacts(benchmark::State& st) {
   SectionGrid grid;
   std::vector<SectionPair> pairs;
   FindSectionPairs(f.model, f.state, 1.0, &grid, nullptr, &pairs);
+  HairState s = f.state;
   for (auto _ : st) {
-    HairState s = f.state;
     benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, &s));
+    st.PauseTiming();
+    s.x = f.state.x;  // the response moves only the positions
+    st.ResumeTiming();
   }
 }
 BENCHMARK(BM_HairContacts)->Unit(benchmark::kMillisecond);
