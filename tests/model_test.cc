@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "hairsim/sim/collision.h"
@@ -116,6 +117,20 @@ TEST(Groom, NoRestCapsuleDeepInTheBody) {
   const HairState s = MakeRestState(m);
   // The comb keeps the rest shape outside the body up to the curls' reach.
   EXPECT_LT(MaxBodyPenetration(m, s), m.groom.curl_radius * 2.0);
+}
+
+// At the crown the scalp is level: the comb must still lead the hair down
+// the head. (Crown wisps once grew straight up, 15 cm above the head in
+// figure 5; now the highest rest node of the long presets is ~4 cm up, the
+// crown's layered volume.)
+TEST(Groom, CrownHairLiesOnTheHead) {
+  for (const char* preset : {"figure5", "straight-long", "curly-long", "wavy-medium"}) {
+    const HairModel m = test::MakePresetModel(preset);
+    const double top = m.body.head_center.y() + m.body.head_radii.y();
+    double highest = -1.0;
+    for (const Vec3& p : m.rest_position) highest = std::max(highest, p.y() - top);
+    EXPECT_LT(highest, 0.06) << preset;
+  }
 }
 
 }  // namespace
