@@ -7,6 +7,7 @@ add_library(hairsim_sim
   src/geometry.cc
   src/groom.cc
   src/hair_collision.cc
+  src/hair_grid.cc
   src/model.cc
   src/region.cc
   src/scenes.cc
@@ -20,4 +21,7 @@ add_library(hairsim_sim
 add_library(hairsim::sim ALIAS hairsim_sim)
 target_include_directories(hairsim_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairsim_sim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE hairsim_warnings)
-set_source_files_properties(src/hair_collision.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
+# The grid's pair tests are vector loops with selects and square roots: without
+# trapping math and errno the compiler may vectorise them. Neither option
+# changes a result (IEEE operations are the same; no fast-math).
+set_source_files_properties(src/hair_grid.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
