@@ -363,7 +363,9 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   const GLuint groups = static_cast<GLuint>((segments + 63) / 64);
 
   // --- 1. Shadows: body depth and hair opacity from the light ---
-  ClearUint(m.buf[3], static_cast<size_t>(ss) * ss * slices, 0u);
+  // The C++ opacity pass uploads the whole map below; otherwise it starts at zero.
+  const bool cpu_opacity = scene.shadows && segments > 0 && m.cpu;
+  if (!cpu_opacity) ClearUint(m.buf[3], static_cast<size_t>(ss) * ss * slices, 0u);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m.buf[3]);
   glBindFramebuffer(GL_FRAMEBUFFER, m.light_fbo);
   glViewport(0, 0, ss, ss);
@@ -377,7 +379,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     glBindVertexArray(m.vao);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT, nullptr);
   }
-  if (scene.shadows && segments > 0 && m.cpu) {
+  if (cpu_opacity) {
     StrandView light{light_vp,
                      light_view,
                      ss,
