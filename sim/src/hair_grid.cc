@@ -204,6 +204,24 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   grid->per_chunk.resize(chunks);
   for (auto& c : grid->per_chunk) c.clear();
 
+  // Per section, in single precision, for the reject before the exact test.
+  grid->segments.resize(model.NodeCount());
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      const Vec3& p0 = state.local[n - 1];
+      const Vec3 d = state.local[n] - p0;
+      SectionGrid::Segment& sg = grid->segments[n];
+      sg.x = static_cast<float>(p0.x()), sg.y = static_cast<float>(p0.y());
+      sg.z = static_cast<float>(p0.z());
+      sg.dx = static_cast<float>(d.x()), sg.dy = static_cast<float>(d.y());
+      sg.dz = static_cast<float>(d.z());
+      // Reach, plus what float rounding of these coordinates can move the
+      // closest points by (generous), plus 10 um for the rest.
+      sg.r = static_cast<float>(reach * 0.5 * (state.radius[n] + state.radius[n - 1]) + 1e-5 +
+                                4e-7 * (p0.cwiseAbs().sum() + d.cwiseAbs().sum()));
+    }
+
   // Per entry, in entry order: inflated bounds, wisp and flags (see Entry).
   // A pair is reported only in the first cell both boxes share: the cell
   // that is, on every axis, the first of at least one of the two boxes
@@ -214,7 +232,6 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     v->resize(ne);
   grid->wisp.resize(ne);
   grid->flags.resize(ne);
-  grid->segments.resize(ne);
   const int nnode = model.nnode;
   for (size_t k = 0; k < ne; ++k) {
     const int n = grid->entries[k].section;
@@ -223,17 +240,6 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     grid->max_x[k] = b.max.x(), grid->max_y[k] = b.max.y(), grid->max_z[k] = b.max.z();
     grid->wisp[k] = n / nnode;
     grid->flags[k] = grid->entries[k].flags;
-    const Vec3& p0 = state.local[n - 1];
-    const Vec3 d = state.local[n] - p0;
-    SectionGrid::Segment& sg = grid->segments[k];
-    sg.x = static_cast<float>(p0.x()), sg.y = static_cast<float>(p0.y());
-    sg.z = static_cast<float>(p0.z());
-    sg.dx = static_cast<float>(d.x()), sg.dy = static_cast<float>(d.y());
-    sg.dz = static_cast<float>(d.z());
-    // Reach, plus what float rounding of these coordinates can move the
-    // closest points by (generous), plus 10 um for the rest.
-    sg.r = static_cast<float>(reach * 0.5 * (state.radius[n] + state.radius[n - 1]) + 1e-5 +
-                              4e-7 * (p0.cwiseAbs().sum() + d.cwiseAbs().sum()));
   }
   grid->keep.resize(chunks);
   grid->batch.resize(chunks);
@@ -267,15 +273,16 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
         }
         // The survivors, eight flags at a time, into the batch.
         const int a = grid->entries[p].section;
-        const SectionGrid::Segment& sa = grid->segments[p];
+        const SectionGrid::Segment& sa = grid->segments[a];
         for (int q8 = p + 1; q8 < k1; q8 += 8) {
           uint64_t word;
           std::memcpy(&word, kq + q8, 8);
           if (k1 - q8 < 8) word &= (uint64_t{1} << (8 * (k1 - q8))) - 1;
           for (; word != 0; word &= word - 1) {
             const int q = q8 + (std::countr_zero(word) >> 3);
-            const SectionGrid::Segment& sb = grid->segments[q];
-            batch.a[nb] = a, batch.b[nb] = grid->entries[q].section;
+            const int b = grid->entries[q].section;
+            const SectionGrid::Segment& sb = grid->segments[b];
+            batch.a[nb] = a, batch.b[nb] = b;
             batch.ux[nb] = sa.dx, batch.uy[nb] = sa.dy, batch.uz[nb] = sa.dz;
             batch.vx[nb] = sb.dx, batch.vy[nb] = sb.dy, batch.vz[nb] = sb.dz;
             batch.rx[nb] = sa.x - sb.x, batch.ry[nb] = sa.y - sb.y, batch.rz[nb] = sa.z - sb.z;

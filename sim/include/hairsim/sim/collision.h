@@ -49,14 +49,14 @@ struct SectionGrid {
   // (m), its wisp, and its flags (see Entry).
   std::vector<float> min_x, min_y, min_z, max_x, max_y, max_z;
   std::vector<int> wisp, flags;
-  // Per entry, the section in single precision for the conservative
-  // reject before the exact test.
+  // Per node, the section ending there in single precision, for the
+  // conservative reject before the exact test.
   struct Segment {
     float x, y, z;     // near end, m
     float dx, dy, dz;  // far end minus near end, m
     float r;           // reach times the mean radius plus float rounding's share, m
   };
-  std::vector<Segment> segments;
+  std::vector<Segment> segments;                    // per node, like boxes
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
   std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread chunk
   // Box-overlapping pairs awaiting their tests (single precision, then
