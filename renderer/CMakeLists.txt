@@ -20,3 +20,7 @@ target_include_directories(hairsim_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(hairsim_renderer
   PUBLIC hairsim::sim hairsim_image
   PRIVATE OpenGL::OpenGL OpenGL::EGL hairsim_warnings)
+# The strand passes' per-strand loops (projection, radiance) have selects
+# and square roots: without trapping math and errno the compiler may
+# vectorise them. Neither option changes a result (no fast-math).
+set_source_files_properties(src/strand_raster.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
