@@ -28,6 +28,30 @@ endif()
 # instructions the compiler picks (determinism tests hash the state bitwise).
 add_compile_options(-ffp-contract=off)
 
+# x86-64-v3 (AVX2) without FMA: the same bits as the baseline x86-64 build
+# (golden hash and images), ~17% faster simulation and ~8% faster render
+# (docs/PERFORMANCE.md). -mno-fma because Eigen's packet code calls fused
+# multiply-adds itself when FMA is enabled, which changes the state's bits.
+# AUTO: on when the machine building it has x86-64-v3; a binary built so
+# stops with a clear message on a machine without it (see cpu_check.h).
+set(HAIRSIM_X86_64_V3 AUTO CACHE STRING "Compile for x86-64-v3 without FMA: ON, OFF or AUTO")
+if(HAIRSIM_X86_64_V3 STREQUAL "AUTO")
+  set(HAIRSIM_V3_ON OFF)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$" AND NOT CMAKE_CROSSCOMPILING)
+    try_run(hairsim_v3_run hairsim_v3_compiled ${CMAKE_BINARY_DIR}/x86_64_v3_check
+            ${CMAKE_SOURCE_DIR}/cmake/x86_64_v3_check.cc)
+    if(hairsim_v3_compiled AND hairsim_v3_run EQUAL 0)
+      set(HAIRSIM_V3_ON ON)
+    endif()
+  endif()
+else()
+  set(HAIRSIM_V3_ON ${HAIRSIM_X86_64_V3})
+endif()
+if(HAIRSIM_V3_ON)
+  add_compile_options(-march=x86-64-v3 -mno-fma)
+endif()
+message(STATUS "hairsim: x86-64-v3 without FMA: ${HAIRSIM_V3_ON}")
+
 if(HAIRSIM_SANITIZE)
   add_compile_options(-fsanitize=${HAIRSIM_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${HAIRSIM_SANITIZE})

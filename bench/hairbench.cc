@@ -17,6 +17,7 @@
 #include "hairsim/renderer/encode.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/renderer/scene_builder.h"
+#include "hairsim/sim/cpu_check.h"
 #include "hairsim/sim/geometry.h"
 #include "hairsim/sim/scenes.h"
 #include "hairsim/sim/substances.h"
@@ -88,6 +89,10 @@ int Fail(const std::string& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (const char* cpu = hairsim::CpuMismatch()) {
+    std::fprintf(stderr, "%s\n", cpu);
+    return 1;
+  }
   std::string scenario_name = "figure5";
   int frames = 60, threads = 1, width = 640, height = 480;
   bool render = true, rpc = true;

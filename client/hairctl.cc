@@ -17,6 +17,7 @@
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "hairsim/renderer/encode.h"
+#include "hairsim/sim/cpu_check.h"
 #include "hairsim/sim/scenes.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
 
@@ -274,6 +275,10 @@ const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (const char* cpu = hairsim::CpuMismatch()) {
+    std::fprintf(stderr, "%s\n", cpu);
+    return 1;
+  }
   Args a;
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];

@@ -13,8 +13,12 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
+# The image runs on machines other than the one building it: x86-64-v3
+# (AVX2, every x86 server CPU since 2013-2017) chosen explicitly, not by
+# the build machine; pass --build-arg X86_64_V3=OFF for older CPUs.
+ARG X86_64_V3=ON
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIRSIM_BUILD_TESTS=OFF \
-      -DHAIRSIM_BUILD_BENCH=OFF \
+      -DHAIRSIM_BUILD_BENCH=OFF -DHAIRSIM_X86_64_V3=${X86_64_V3} \
     && cmake --build /build --target hairsimd hairctl
 
 FROM debian:12 AS runtime
