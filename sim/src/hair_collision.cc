@@ -15,9 +15,21 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
   const int nn = model.NodeCount();
   std::vector<Vec3> dx(nn, Vec3::Zero());
   std::vector<int> count(nn, 0);
-  int contacts = 0;
+  // Whether a section's near node is its wisp's root (kinematic), per node
+  // (a table: a division per pair cost as much as the pair's square roots).
+  std::vector<uint8_t> root_near(nn, 0);
+  for (int w = 0; w < model.nwisp; ++w) root_near[model.Node(w, 1)] = 1;
   const auto& L = state->local;
   const auto& V = state->v;
+  // Unit tangent of each section (by its far node), once per section
+  // rather than once per pair it is in (~20).
+  std::vector<Vec3> tangent(nn, Vec3::Zero());
+  for (int w = 0; w < model.nwisp; ++w)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = model.Node(w, i);
+      tangent[n] = (L[n] - L[n - 1]).normalized();
+    }
+  int contacts = 0;
   for (const SectionPair& sp : pairs) {
     const int a = sp.a, b = sp.b;
     const double ra = 0.5 * (state->radius[a] + state->radius[a - 1]);
@@ -27,7 +39,7 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
     ++contacts;
     const Vec3 pa = L[a - 1] + sp.s * (L[a] - L[a - 1]);
     const Vec3 pb = L[b - 1] + sp.t * (L[b] - L[b - 1]);
-    const Vec3 ta = (L[a] - L[a - 1]).normalized(), tb = (L[b] - L[b - 1]).normalized();
+    const Vec3 &ta = tangent[a], &tb = tangent[b];
     Vec3 n = pa - pb;
     if (sp.distance > 1e-9) {
       n /= sp.distance;
@@ -55,9 +67,9 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
     // Roots are kinematic: a section's near node is a root when the section
     // is its wisp's first (a section's far node never is).
     const Vec3 da = push * n + dva;
-    if (a % model.nnode != 1) add(a - 1, 1.0 - sp.s, da);
+    if (!root_near[a]) add(a - 1, 1.0 - sp.s, da);
     add(a, sp.s, da);
-    if (b % model.nnode != 1) add(b - 1, 1.0 - sp.t, -da);
+    if (!root_near[b]) add(b - 1, 1.0 - sp.t, -da);
     add(b, sp.t, -da);
   }
   // Average the corrections of nodes in several contacts (Jacobi style), so
