@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   }
   std::string scenario_name = "figure5";
   int frames = 60, threads = 1, width = 640, height = 480;
+  int max_strand_stride = RenderScene{}.max_strand_stride;
   bool render = true, rpc = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -109,6 +110,8 @@ int main(int argc, char** argv) {
       width = std::atoi(next().c_str());
     else if (a == "--height")
       height = std::atoi(next().c_str());
+    else if (a == "--max-strand-stride")
+      max_strand_stride = std::atoi(next().c_str());
     else if (a == "--no-render")
       render = false;
     else if (a == "--no-rpc")
@@ -140,6 +143,7 @@ int main(int argc, char** argv) {
   // Rendering and encoding of the final state.
   std::vector<double> render_ms;
   double png_ms = 0, jpeg_ms = 0;
+  int strand_stride = 0;  // of the rendered frames (0: none)
   std::string renderer = "none";
   std::unique_ptr<RenderPool> pool;
   if (render) {
@@ -151,11 +155,13 @@ int main(int argc, char** argv) {
     scene.camera = Figure5Camera();
     scene.width = width;
     scene.height = height;
+    scene.max_strand_stride = max_strand_stride;
     Image img;
     for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
       RenderTimings rt;
       if (Status st = pool->Render(scene, &img, &rt); !st.ok()) return Fail(st.message());
       if (r > 0) render_ms.push_back(rt.total_ms);  // the first warms caches and buffers
+      strand_stride = rt.strand_stride;
     }
     std::vector<double> png, jpg;
     for (int r = 0; r < 10; ++r) {
@@ -175,6 +181,7 @@ int main(int argc, char** argv) {
   Stats rpc_stats;
   // Medians of the server's own timings within those round trips, ms.
   double rpc_step_ms = 0, rpc_geometry_ms = 0, rpc_render_ms = 0, rpc_encode_ms = 0;
+  int rpc_strand_stride = 0;
   if (render && rpc) {
     SessionLimits limits;
     limits.step_threads = threads;
@@ -212,6 +219,7 @@ int main(int argc, char** argv) {
       rr.mutable_options()->set_height(height);
       rr.mutable_options()->set_encoding(v1::JPEG);
       rr.mutable_options()->mutable_camera()->set_view("three-quarter");
+      rr.mutable_options()->set_max_strand_stride(max_strand_stride);
       v1::RenderFrameResponse rresp;
       grpc::ClientContext c2;
       if (!stub->RenderFrame(&c2, rr, &rresp).ok()) return Fail("rpc: render failed");
@@ -220,6 +228,7 @@ int main(int argc, char** argv) {
       step.push_back(sresp.profile().total_ms());
       geometry.push_back(rresp.timings().geometry_ms());
       renders.push_back(rresp.timings().render_ms());
+      rpc_strand_stride = rresp.timings().strand_stride();
       encode.push_back(rresp.timings().encode_ms());
     }
     rpc_stats = Summarise(trips);
@@ -236,6 +245,7 @@ int main(int argc, char** argv) {
       scenario_name.c_str(), m.nwisp, m.nwisp * m.nstrand, m.NodeCount(), threads, frames);
   std::printf("\"sim_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", sim.median, sim.p90);
   std::printf("\"render_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", ren.median, ren.p90);
+  std::printf("\"strand_stride\":%d,", strand_stride);
   std::printf("\"stages\":{");
   for (int k = 0; k < kStageCount; ++k)
     std::printf("%s\"%s\":%.3f", k ? "," : "", StageName(static_cast<Stage>(k)),
@@ -244,6 +254,7 @@ int main(int argc, char** argv) {
   std::printf("\"rpc_frame_ms\":{\"median\":%.3f,\"p90\":%.3f},", rpc_stats.median, rpc_stats.p90);
   std::printf("\"rpc_parts_ms\":{\"step\":%.3f,\"geometry\":%.3f,\"render\":%.3f,\"encode\":%.3f},",
               rpc_step_ms, rpc_geometry_ms, rpc_render_ms, rpc_encode_ms);
+  std::printf("\"rpc_strand_stride\":%d,", rpc_strand_stride);
   std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\"}\n", width, height,
               s.bonds.size(), renderer.c_str());
   return 0;

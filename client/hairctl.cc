@@ -237,6 +237,9 @@ void ReadRenderOptions(const Args& a, pb::RenderOptions* o) {
     Die("--encoding: png, jpeg or raw");
   if (a.Has("--quality")) o->set_quality(static_cast<int>(Num(a.Get("--quality"), "--quality")));
   if (a.Has("--no-shadows")) o->set_shadows(false);
+  if (a.Has("--max-strand-stride"))
+    o->set_max_strand_stride(
+        static_cast<int>(Num(a.Get("--max-strand-stride"), "--max-strand-stride")));
 }
 
 void WriteFile(const std::string& path, const std::string& bytes) {
@@ -265,7 +268,7 @@ const char* kUsage =
     "           [--dryer-dir X,Y,Z] [--dryer-temperature C]\n"
     "  step NAME (--frames N | --seconds S) [--dt DT]\n"
     "  render NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"
-    "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows]\n"
+    "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows] [--max-strand-stride K]\n"
     "  nodes NAME [--wisp-start N] [--wisp-count N]\n"
     "  stream NAME -o DIR --frames N [--fps F] [render options]\n"
     "  snapshot export NAME -o FILE | snapshot import FILE [--id ID]\n"

@@ -226,6 +226,7 @@ grpc::Status HairSimulationService::Render(SessionEntry* e, const v1::RenderOpti
   out->set_height(image.height);
   out->mutable_timings()->set_geometry_ms(geometry_ms);
   out->mutable_timings()->set_render_ms(rt.total_ms);
+  out->mutable_timings()->set_strand_stride(rt.strand_stride);
   out->mutable_timings()->set_encode_ms(MsSince(t1));
   return grpc::Status::OK;
 }

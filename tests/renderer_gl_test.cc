@@ -296,6 +296,63 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
 // The C++ strand passes (chosen on llvmpipe) and the compute shaders walk
 // the same pixels with the same sums: the images differ only by float
 // rounding, and the C++ image does not depend on its thread count.
+// The strand level of detail (RenderScene::max_strand_stride): groups of k
+// strands all drawn under 1/k of a pixel wide are drawn as one strand k
+// times as wide. The hair must cover as much and keep its tone, and a
+// close-up, where strands are wider, must be drawn strand for strand.
+TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
+  auto drawn_radius = [](std::vector<float> width, int max_stride, int* largest) {
+    std::vector<float> drawn;
+    *largest =
+        StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, max_stride, &drawn);
+    return drawn;
+  };
+  using V = std::vector<float>;
+  int k = 0;
+  EXPECT_EQ(drawn_radius(V(8, 0.35f), 4, &k), (V{2, 0, 2, 0, 2, 0, 2, 0}));
+  EXPECT_EQ(k, 2);
+  EXPECT_EQ(drawn_radius(V(8, 0.2f), 4, &k), (V{4, 0, 0, 0, 4, 0, 0, 0}));
+  EXPECT_EQ(k, 4);
+  EXPECT_EQ(drawn_radius(V(8, 0.6f), 4, &k), V(8, 1.0f));
+  EXPECT_EQ(k, 1);
+  EXPECT_EQ(drawn_radius(V(8, 0.1f), 1, &k), V(8, 1.0f));
+  // A wide strand keeps its pair apart; a group past the last strand splits.
+  EXPECT_EQ(drawn_radius(V{0.2f, 0.2f, 0.2f, 0.9f, 0.2f, 0.2f, 0.2f, 0.2f}, 4, &k),
+            (V{2, 0, 1, 1, 4, 0, 0, 0}));
+  EXPECT_EQ(drawn_radius(V(5, 0.1f), 4, &k), (V{4, 0, 0, 0, 1}));
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  RenderScene sc = SceneFor(s, &g, NamedView::kThreeQuarter, 320, 240);
+  RenderScene every = sc;
+  every.max_strand_stride = 1;
+  Image lod, all, bare;
+  RenderTimings t;
+  ASSERT_TRUE(pool_->Render(sc, &lod, &t).ok());
+  EXPECT_GE(t.strand_stride, 2);
+  ASSERT_TRUE(pool_->Render(every, &all, &t).ok());
+  EXPECT_EQ(t.strand_stride, 1);
+  bare = Render(SceneFor(s, nullptr, NamedView::kThreeQuarter, 320, 240));
+  const std::vector<char> m_lod = HairMask(lod, bare), m_all = HairMask(all, bare);
+  EXPECT_NEAR(Fraction(m_lod) / Fraction(m_all), 1.0, 0.05);
+  double luma_lod = 0, luma_all = 0;
+  size_t n = 0;
+  for (size_t p = 0; p < m_all.size(); ++p)
+    if (m_all[p] || m_lod[p]) luma_lod += Luma(lod, p), luma_all += Luma(all, p), ++n;
+  ASSERT_GT(n, 0u);
+  EXPECT_NEAR(luma_lod / n, luma_all / n, 3.0);  // 8-bit levels
+  // Close up the strands are wider than half a pixel: every one is drawn.
+  RenderScene near = SceneFor(s, &g, NamedView::kThreeQuarter, 640, 480);
+  near.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0, -0.05, 0), 0.2);
+  RenderScene near_every = near;
+  near_every.max_strand_stride = 1;
+  Image a, b;
+  ASSERT_TRUE(pool_->Render(near, &a, &t).ok());
+  EXPECT_EQ(t.strand_stride, 1);
+  ASSERT_TRUE(pool_->Render(near_every, &b, nullptr).ok());
+  EXPECT_EQ(a.rgba, b.rgba);
+}
+
 TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
   StrandGeometry g;
   const RenderScene whole = WetBackScene(&g, 240, 180);
@@ -354,6 +411,11 @@ TEST_F(RendererGLTest, BadScenesAndPlatformsAreReportedNotAborted) {
   sc.width = 64;
   sc.camera.fov_y = NAN;
   EXPECT_NE(pool_->Render(sc, &img, nullptr).message().find("fov"), std::string::npos);
+  sc.camera.fov_y = 0.8;
+  sc.max_strand_stride = 0;
+  s = pool_->Render(sc, &img, nullptr);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("max_strand_stride"), std::string::npos);
   std::unique_ptr<EglContext> ctx;
   EXPECT_EQ(EglContext::Create("vulkan", &ctx).code(), StatusCode::kInvalidArgument);
 }

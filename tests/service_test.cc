@@ -367,6 +367,7 @@ TEST_F(ServiceTest, RenderFrameEncodesAndValidates) {
       "camera.look_at.eye");
   bad([](auto* o) { o->set_encoding(pb::JPEG), o->set_quality(500); }, "quality");
   bad([](auto* o) { o->set_encoding(static_cast<pb::Encoding>(17)); }, "encoding");
+  bad([](auto* o) { o->set_max_strand_stride(0); }, "max_strand_stride");
 }
 
 TEST_F(ServiceTest, NodeStatesPageThroughTheGroom) {

@@ -114,6 +114,7 @@ struct GlRenderer::Impl {
   std::unique_ptr<StrandRaster> cpu;
   std::vector<uint32_t> cpu_opacity, cpu_accum;
   std::vector<float> cpu_light_depth, cpu_body_depth;
+  std::vector<float> width_px, draw_radius;  // per strand, level of detail
 
   ~Impl() {
     GLuint progs[] = {opacity_prog,   prefix_prog,     shade_prog,
@@ -290,12 +291,6 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   if (g != nullptr && segments > 0 && !m.cpu) {  // the C++ passes read the arrays directly
     Upload(m.buf[0], g->position.size() * 4, g->position.data());
     Upload(m.buf[1], g->wetness.size() * 4, g->wetness.data());
-    std::vector<float> per_strand(static_cast<size_t>(strands) * 4);
-    for (int s = 0; s < strands; ++s) {
-      for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[s * 3 + k];
-      per_strand[s * 4 + 3] = g->radius[s];
-    }
-    Upload(m.buf[2], per_strand.size() * 4, per_strand.data());
   }
   const BodyMesh& body = scene.body;
   Upload(m.body_vbo, body.position.size() * 4, body.position.data());
@@ -340,6 +335,42 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   const Mat4f vp = proj * view;
   const double px_per_m_eye = 0.5 * h / std::tan(0.5 * cam.fov_y);  // at unit view depth
   const HairShading& sh = scene.shading;
+
+  // Reference depth: the nearest hair vertex in front of the camera (the
+  // depth weights start there). The strand level of detail
+  // (RenderScene::max_strand_stride) from each strand's widest drawn width,
+  // at its nearest vertex.
+  double zref = cam.near_plane;
+  const std::vector<float>* draw_radius = g != nullptr ? &g->radius : nullptr;
+  if (segments > 0) {
+    const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
+    const Eigen::Vector3f eye = cam.eye.cast<float>();
+    const float near_plane = static_cast<float>(cam.near_plane);
+    float nearest = 1e30f;
+    m.width_px.resize(strands);
+    for (int s = 0; s < strands; ++s) {
+      float z_min = 1e30f;
+      for (int v = 0; v < vps; ++v) {
+        const float* p = &g->position[3 * (static_cast<size_t>(s) * vps + v)];
+        z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
+      }
+      if (z_min > near_plane) nearest = std::min(nearest, z_min);
+      m.width_px[s] = static_cast<float>(2.0 * g->radius[s] * sh.width_scale * px_per_m_eye) /
+                      std::max(z_min, near_plane);
+    }
+    if (nearest < 1e29f) zref = nearest;
+    t.strand_stride =
+        StrandLevelOfDetail(g->radius, m.width_px, scene.max_strand_stride, &m.draw_radius);
+    draw_radius = &m.draw_radius;
+    if (!m.cpu) {  // colour and drawn radius per strand for the compute shaders
+      std::vector<float> per_strand(static_cast<size_t>(strands) * 4);
+      for (int s = 0; s < strands; ++s) {
+        for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[s * 3 + k];
+        per_strand[s * 4 + 3] = m.draw_radius[s];
+      }
+      Upload(m.buf[2], per_strand.size() * 4, per_strand.data());
+    }
+  }
 
   auto strand_uniforms = [&](GLuint p, const Mat4f& pv, const Mat4f& v, int vw, int vh,
                              double px_per_m, bool ortho) {
@@ -386,7 +417,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
                      ss,
                      static_cast<float>(ss / (2.0 * radius)),
                      true,
-                     static_cast<float>(sh.width_scale)};
+                     static_cast<float>(sh.width_scale),
+                     draw_radius->data()};
     m.cpu->Opacity(*g, light, sh, slices, &m.cpu_opacity);
     Upload(m.buf[3], m.cpu_opacity.size() * 4, m.cpu_opacity.data());
     m.cpu_light_depth.resize(static_cast<size_t>(ss) * ss);
@@ -444,15 +476,6 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   if (!m.cpu || segments == 0) ClearUint(m.buf[4], npix * 5, 0u);  // else uploaded whole below
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
   if (segments > 0) {
-    // Reference depth: the nearest hair vertex in front of the camera.
-    double zref = 1e30;
-    const Vec3 fwd = (cam.target - cam.eye).normalized();
-    for (size_t i = 0; i + 2 < g->position.size(); i += 3 * 5) {
-      const double z =
-          (Vec3(g->position[i], g->position[i + 1], g->position[i + 2]) - cam.eye).dot(fwd);
-      if (z > cam.near_plane) zref = std::min(zref, z);
-    }
-    if (zref > 1e29) zref = cam.near_plane;
     if (m.cpu) {
       m.cpu_body_depth.resize(npix);
       glGetTextureImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
@@ -463,7 +486,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
                         h,
                         static_cast<float>(px_per_m_eye),
                         false,
-                        static_cast<float>(sh.width_scale)};
+                        static_cast<float>(sh.width_scale),
+                        draw_radius->data()};
       StrandShadeInputs in;
       in.body_depth = m.cpu_body_depth.data();
       in.eye = cam.eye;

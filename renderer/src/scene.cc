@@ -1,5 +1,7 @@
 #include "hairsim/renderer/scene.h"
 
+#include <algorithm>
+
 namespace hairsim {
 
 bool ParseNamedView(const std::string& name, NamedView* out) {
@@ -77,7 +79,36 @@ Status ValidateScene(const RenderScene& s) {
     return InvalidArgument("shadow_size: must be in [16, 4096]");
   if (s.shadow_slices < 1 || s.shadow_slices > 64)
     return InvalidArgument("shadow_slices: must be in [1, 64]");
+  if (s.max_strand_stride < 1 || s.max_strand_stride > 64)
+    return InvalidArgument("max_strand_stride: must be in [1, 64]");
   return Status::Ok();
+}
+
+int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
+                        int max_stride, std::vector<float>* draw_radius) {
+  const int n = static_cast<int>(radius.size());
+  int k = 1;
+  while (2 * k <= std::min(max_stride, n)) k *= 2;
+  *draw_radius = radius;
+  int largest = 1;
+  // The group of `size` strands from s0, or its halves.
+  auto assign = [&](auto&& self, int s0, int size) -> void {
+    if (size > 1) {
+      float widest = 0.0f;
+      for (int s = s0; s < std::min(s0 + size, n); ++s) widest = std::max(widest, width_px[s]);
+      // A group past the last strand, or too wide: its halves instead.
+      if (s0 + size > n || !(static_cast<float>(size) * widest <= 1.0f)) {
+        self(self, s0, size / 2);
+        self(self, s0 + size / 2, size / 2);
+        return;
+      }
+      for (int s = s0 + 1; s < s0 + size; ++s) (*draw_radius)[s] = 0.0f;
+      (*draw_radius)[s0] = radius[s0] * static_cast<float>(size);
+      largest = std::max(largest, size);
+    }
+  };
+  for (int s0 = 0; s0 < n; s0 += k) assign(assign, s0, k);
+  return largest;
 }
 
 }  // namespace hairsim

@@ -14,7 +14,7 @@ inline constexpr const char* kStrandCommon = R"(
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Positions { float pos[]; };   // 3 per vertex, m
 layout(std430, binding = 1) readonly buffer Wetness { float wet[]; };     // per vertex
-layout(std430, binding = 2) readonly buffer Strands { vec4 strand[]; };   // rgb albedo, radius
+layout(std430, binding = 2) readonly buffer Strands { vec4 strand[]; };   // rgb albedo, drawn radius (0: not drawn)
 uniform int u_verts_per_strand;
 uniform int u_segment_count;
 uniform mat4 u_view_proj;
@@ -51,6 +51,7 @@ void main() {
   g_w0 = wet[v0];
   g_w1 = wet[v0 + 1];
   g_strand = strand[s];
+  if (g_strand.w <= 0.0) return;  // left out by the level of detail
   vec4 c0 = u_view_proj * vec4(g_p0, 1.0), c1 = u_view_proj * vec4(g_p1, 1.0);
   if (c0.w <= 1e-4 || c1.w <= 1e-4) return;  // behind the eye
   vec3 n0 = c0.xyz / c0.w, n1 = c1.xyz / c1.w;

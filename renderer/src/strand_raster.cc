@@ -161,9 +161,10 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
   }
 }
 
-// Calls seg(strand, i, a, b, hw, cov_scale) for every segment i of strands
-// [s0, s1) that is in front of the eye and within reach of the view; per
-// strand the vertices are projected once. hw: half width in pixels (at
+// Calls seg(strand, i, a, b, hw, cov_scale) for every segment i of the
+// strands of [s0, s1) the view draws (radius > 0) that is in front of the
+// eye and within reach of the view; per strand the vertices are projected
+// once. hw: half width in pixels (at
 // least half a pixel), cov_scale: the opacity of strands thinner than that.
 template <class Segment>
 void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int s1,
@@ -171,9 +172,10 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
   const int vps = g.verts_per_strand;
   StrandInView vv;
   for (int s = s0; s < s1; ++s) {
+    const float radius = view.radius != nullptr ? view.radius[s] : g.radius[s];
+    if (!(radius > 0.0f)) continue;  // left out by the level of detail
     const size_t base = static_cast<size_t>(s) * vps;
     ProjectStrand(view, &g.position[3 * base], vps, &vv);
-    const float radius = g.radius[s];
     for (int i = 0; i + 1 < vps; ++i) {
       const ViewVertex a = vv.At(i), b = vv.At(i + 1);
       if (!a.ok || !b.ok) continue;

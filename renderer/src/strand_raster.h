@@ -29,6 +29,7 @@ struct StrandView {
   float px_per_m = 0;         // at unit view depth (perspective) or everywhere (ortho)
   bool ortho = false;
   float width_scale = 1;
+  const float* radius = nullptr;  // per strand as drawn, m (0: not drawn); null: the geometry's
 };
 
 // The opacity shadow map's inputs to hair shading.

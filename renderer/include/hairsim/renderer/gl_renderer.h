@@ -46,6 +46,7 @@ struct GlRendererOptions {
 struct RenderTimings {
   double upload_ms = 0, shadow_ms = 0, body_ms = 0, hair_ms = 0, composite_ms = 0, readback_ms = 0,
          total_ms = 0;
+  int strand_stride = 1;  // the frame drew every strand_stride-th strand (level of detail)
 };
 
 class GlRenderer {
