@@ -301,25 +301,28 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
 // times as wide. The hair must cover as much and keep its tone, and a
 // close-up, where strands are wider, must be drawn strand for strand.
 TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
-  auto drawn_radius = [](std::vector<float> width, int max_stride, int* largest) {
+  auto drawn_radius = [](std::vector<float> width, int per_wisp, int max_stride, int* largest) {
     std::vector<float> drawn;
-    *largest =
-        StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, max_stride, &drawn);
+    *largest = StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, per_wisp,
+                                   max_stride, &drawn);
     return drawn;
   };
   using V = std::vector<float>;
   int k = 0;
-  EXPECT_EQ(drawn_radius(V(8, 0.35f), 4, &k), (V{2, 0, 2, 0, 2, 0, 2, 0}));
+  EXPECT_EQ(drawn_radius(V(8, 0.35f), 8, 4, &k), (V{2, 0, 2, 0, 2, 0, 2, 0}));
   EXPECT_EQ(k, 2);
-  EXPECT_EQ(drawn_radius(V(8, 0.2f), 4, &k), (V{4, 0, 0, 0, 4, 0, 0, 0}));
+  EXPECT_EQ(drawn_radius(V(8, 0.2f), 8, 4, &k), (V{4, 0, 0, 0, 4, 0, 0, 0}));
   EXPECT_EQ(k, 4);
-  EXPECT_EQ(drawn_radius(V(8, 0.6f), 4, &k), V(8, 1.0f));
+  EXPECT_EQ(drawn_radius(V(8, 0.6f), 8, 4, &k), V(8, 1.0f));
   EXPECT_EQ(k, 1);
-  EXPECT_EQ(drawn_radius(V(8, 0.1f), 1, &k), V(8, 1.0f));
-  // A wide strand keeps its pair apart; a group past the last strand splits.
-  EXPECT_EQ(drawn_radius(V{0.2f, 0.2f, 0.2f, 0.9f, 0.2f, 0.2f, 0.2f, 0.2f}, 4, &k),
+  EXPECT_EQ(drawn_radius(V(8, 0.1f), 8, 1, &k), V(8, 1.0f));
+  // A wide strand keeps its pair apart; groups stay within a wisp (of 5
+  // here); wisps of one strand are drawn as they are.
+  EXPECT_EQ(drawn_radius(V{0.2f, 0.2f, 0.2f, 0.9f, 0.2f, 0.2f, 0.2f, 0.2f}, 8, 4, &k),
             (V{2, 0, 1, 1, 4, 0, 0, 0}));
-  EXPECT_EQ(drawn_radius(V(5, 0.1f), 4, &k), (V{4, 0, 0, 0, 1}));
+  EXPECT_EQ(drawn_radius(V(10, 0.1f), 5, 4, &k), (V{4, 0, 0, 0, 1, 4, 0, 0, 0, 1}));
+  EXPECT_EQ(drawn_radius(V(4, 0.1f), 1, 4, &k), V(4, 1.0f));
+  EXPECT_EQ(k, 1);
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
   BuildStrandGeometry(*model_, s, 3, nullptr, &g);

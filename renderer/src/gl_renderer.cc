@@ -359,8 +359,8 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
                       std::max(z_min, near_plane);
     }
     if (nearest < 1e29f) zref = nearest;
-    t.strand_stride =
-        StrandLevelOfDetail(g->radius, m.width_px, scene.max_strand_stride, &m.draw_radius);
+    t.strand_stride = StrandLevelOfDetail(g->radius, m.width_px, g->strands_per_wisp,
+                                          scene.max_strand_stride, &m.draw_radius);
     draw_radius = &m.draw_radius;
     if (!m.cpu) {  // colour and drawn radius per strand for the compute shaders
       std::vector<float> per_strand(static_cast<size_t>(strands) * 4);

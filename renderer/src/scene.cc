@@ -85,29 +85,33 @@ Status ValidateScene(const RenderScene& s) {
 }
 
 int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
-                        int max_stride, std::vector<float>* draw_radius) {
+                        int strands_per_wisp, int max_stride, std::vector<float>* draw_radius) {
   const int n = static_cast<int>(radius.size());
+  const int per_wisp = std::clamp(strands_per_wisp, 1, std::max(n, 1));
   int k = 1;
-  while (2 * k <= std::min(max_stride, n)) k *= 2;
+  while (2 * k <= std::min(max_stride, per_wisp)) k *= 2;
   *draw_radius = radius;
   int largest = 1;
-  // The group of `size` strands from s0, or its halves.
-  auto assign = [&](auto&& self, int s0, int size) -> void {
-    if (size > 1) {
-      float widest = 0.0f;
-      for (int s = s0; s < std::min(s0 + size, n); ++s) widest = std::max(widest, width_px[s]);
-      // A group past the last strand, or too wide: its halves instead.
-      if (s0 + size > n || !(static_cast<float>(size) * widest <= 1.0f)) {
-        self(self, s0, size / 2);
-        self(self, s0 + size / 2, size / 2);
-        return;
-      }
-      for (int s = s0 + 1; s < s0 + size; ++s) (*draw_radius)[s] = 0.0f;
-      (*draw_radius)[s0] = radius[s0] * static_cast<float>(size);
-      largest = std::max(largest, size);
+  // The group of `size` strands from s0 (within a wisp ending at `end`),
+  // or its halves.
+  auto assign = [&](auto&& self, int s0, int size, int end) -> void {
+    if (size == 1 || s0 >= end) return;
+    float widest = 0.0f;
+    for (int s = s0; s < std::min(s0 + size, end); ++s) widest = std::max(widest, width_px[s]);
+    // A group past the wisp's last strand, or too wide: its halves instead.
+    if (s0 + size > end || !(static_cast<float>(size) * widest <= 1.0f)) {
+      self(self, s0, size / 2, end);
+      self(self, s0 + size / 2, size / 2, end);
+      return;
     }
+    for (int s = s0 + 1; s < s0 + size; ++s) (*draw_radius)[s] = 0.0f;
+    (*draw_radius)[s0] = radius[s0] * static_cast<float>(size);
+    largest = std::max(largest, size);
   };
-  for (int s0 = 0; s0 < n; s0 += k) assign(assign, s0, k);
+  for (int w0 = 0; w0 < n; w0 += per_wisp) {
+    const int end = std::min(w0 + per_wisp, n);
+    for (int s0 = w0; s0 < end; s0 += k) assign(assign, s0, k, end);
+  }
   return largest;
 }
 

@@ -22,6 +22,7 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
   const int nn = model.nnode;
   const int vps = (nn - 1) * subdivisions + 1;
   out->strand_count = model.nwisp * model.nstrand;
+  out->strands_per_wisp = model.nstrand;
   out->verts_per_strand = vps;
   const size_t nv = static_cast<size_t>(out->strand_count) * vps;
   out->position.resize(nv * 3);

@@ -69,21 +69,23 @@ struct RenderScene {
   // llvmpipe.
   int shadow_size = 256;
   int shadow_slices = 16;  // opacity map layers along the light
-  // Strand level of detail. Strands are taken in aligned groups of k (a
-  // power of two, at most this): a group whose strands are all drawn under
-  // 1/k of a pixel wide is drawn as its first strand, k times as wide, and
-  // the others not at all: the same covered area from 1/k of the strands
-  // (figure 5 at 640x480: strands ~0.35 px wide, k = 2, the frame ~35%
-  // faster; docs/PERFORMANCE.md). Strands near the camera (close-ups) are
-  // all drawn. 1: every strand, always.
+  // Strand level of detail. A wisp's strands are taken in aligned groups of
+  // k (a power of two, at most this): a group whose strands are all drawn
+  // under 1/k of a pixel wide is drawn as its first strand, k times as
+  // wide, and the others not at all: the wisp covers the same area with 1/k
+  // of its strands (figure 5 at 640x480: strands ~0.35 px wide, k = 2, the
+  // frame ~35% faster; docs/PERFORMANCE.md). Strands near the camera
+  // (close-ups) are all drawn, and wisps of one strand always. 1: every
+  // strand, always.
   int max_strand_stride = 4;
 };
 
 // The radius each strand is drawn with under max_strand_stride (see
-// there), from each strand's radius and its widest drawn width in pixels;
-// 0: not drawn. Returns the largest group drawn as one strand (1: none).
+// there), from each strand's radius and its widest drawn width in pixels,
+// wisps of strands_per_wisp consecutive strands; 0: not drawn. Returns the
+// largest group drawn as one strand (1: none).
 int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
-                        int max_stride, std::vector<float>* draw_radius);
+                        int strands_per_wisp, int max_stride, std::vector<float>* draw_radius);
 
 // Checks sizes (1..4096), finite camera and light; the message names the field.
 Status ValidateScene(const RenderScene& scene);

@@ -13,6 +13,7 @@ class ThreadPool;
 
 struct StrandGeometry {
   int strand_count = 0;
+  int strands_per_wisp = 1;     // a wisp's strands are consecutive
   int verts_per_strand = 0;     // (nnode - 1) * subdivisions + 1
   std::vector<float> position;  // strand_count * verts_per_strand * 3, m
   std::vector<float> wetness;   // per vertex, [0, 1]
