@@ -112,8 +112,8 @@ struct GlRenderer::Impl {
   int shadow_size = 0, width = 0, height = 0;
   // The C++ strand passes (StrandPath::kCpu) and what they read back.
   std::unique_ptr<StrandRaster> cpu;
-  std::vector<uint32_t> cpu_opacity, cpu_accum;
-  std::vector<float> cpu_light_depth, cpu_body_depth;
+  std::vector<uint32_t> cpu_opacity;
+  std::vector<float> cpu_light_depth, cpu_body_depth, cpu_body_color;
   std::vector<float> width_px, draw_radius;  // per strand, level of detail
 
   ~Impl() {
@@ -473,7 +473,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
 
   // --- 3. Hair: shaded and accumulated ---
   const size_t npix = static_cast<size_t>(w) * h;
-  if (!m.cpu || segments == 0) ClearUint(m.buf[4], npix * 5, 0u);  // else uploaded whole below
+  if (!m.cpu || segments == 0) ClearUint(m.buf[4], npix * 5, 0u);  // else composited in C++
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
   if (segments > 0) {
     if (m.cpu) {
@@ -499,8 +499,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
       in.zref = zref;
       in.shadow = {scene.shadows,           light_vp, ss, slices, m.cpu_opacity.data(),
                    m.cpu_light_depth.data()};
-      m.cpu->Shade(*g, camera, in, &m.cpu_accum);
-      Upload(m.buf[4], m.cpu_accum.size() * 4, m.cpu_accum.data());
+      m.cpu->Shade(*g, camera, in, nullptr);  // composited in C++ below
     } else {
       glUseProgram(m.shade_prog);
       strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);
@@ -529,23 +528,33 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   t.hair_ms = Ms(t3, t4);
 
   // --- 4. Composite and read back ---
-  ClearUint(m.buf[5], npix, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
-  glUseProgram(m.composite_prog);
-  glProgramUniform2i(m.composite_prog, glGetUniformLocation(m.composite_prog, "u_size"), w, h);
-  SetVec3(m.composite_prog, "u_background", scene.background);
-  glDispatchCompute(static_cast<GLuint>((w + 7) / 8), static_cast<GLuint>((h + 7) / 8), 1);
-  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  const auto t5 = Clock::now();
-  t.composite_ms = Ms(t4, t5);
   out->width = w;
   out->height = h;
   out->rgba.resize(npix * 4);
-  glGetNamedBufferSubData(m.buf[5], 0, static_cast<GLsizeiptr>(npix * 4), out->rgba.data());
+  auto t5 = Clock::now();
+  if (m.cpu && segments > 0) {  // the C++ sums are still on this side
+    m.cpu_body_color.resize(npix * 4);
+    glGetTextureImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT,
+                      static_cast<GLsizei>(m.cpu_body_color.size() * 4), m.cpu_body_color.data());
+    t5 = Clock::now();
+    m.cpu->Composite(m.cpu_body_color.data(), scene.background, w, h, out->rgba.data());
+    t.composite_ms = Ms(t5, Clock::now());
+    t.readback_ms = Ms(t4, t5);
+  } else {
+    ClearUint(m.buf[5], npix, 0u);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
+    glUseProgram(m.composite_prog);
+    glProgramUniform2i(m.composite_prog, glGetUniformLocation(m.composite_prog, "u_size"), w, h);
+    SetVec3(m.composite_prog, "u_background", scene.background);
+    glDispatchCompute(static_cast<GLuint>((w + 7) / 8), static_cast<GLuint>((h + 7) / 8), 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    t5 = Clock::now();
+    t.composite_ms = Ms(t4, t5);
+    glGetNamedBufferSubData(m.buf[5], 0, static_cast<GLsizeiptr>(npix * 4), out->rgba.data());
+    t.readback_ms = Ms(t5, Clock::now());
+  }
   const GLenum err = glGetError();
-  const auto t6 = Clock::now();
-  t.readback_ms = Ms(t5, t6);
-  t.total_ms = Ms(t0, t6);
+  t.total_ms = Ms(t0, Clock::now());
   if (timings != nullptr) *timings = t;
   if (err != GL_NO_ERROR) {
     char b[64];

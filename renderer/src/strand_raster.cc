@@ -587,6 +587,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                });
         });
   });
+  if (accum == nullptr) return;  // Composite reads the chunks' sums
   // Sum the chunks into the compute pass's layout: r, g, b wrap like the
   // atomics; weight and optical depth go into one word of two 16-bit sums
   // and its carry word, exactly as AddPair leaves them.
@@ -605,6 +606,81 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
       o[3] = static_cast<uint32_t>(pair);
       o[4] = (low_carries & 0xFFFFu) | (wraps << 16);
     }
+  });
+}
+
+namespace {
+
+// kComposite's ToSrgb(c) * 255 + 0.5, truncated, for linear c: the code q
+// is the number of thresholds[1..255] at or below c (the formula is
+// monotone), found from a 4096-bin table of the code at each bin's start
+// and at most one step up (a bin spans less than one code: the steepest
+// part, 12.92 * 255 per unit, is 0.8 codes a bin).
+class SrgbEncoder {
+ public:
+  SrgbEncoder() {
+    auto code = [](float c) {
+      c = std::clamp(c, 0.0f, 1.0f);
+      const float e = c < 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+      return static_cast<int>(e * 255.0f + 0.5f);
+    };
+    threshold_[0] = -1e30f;
+    for (int q = 1; q < 256; ++q) {  // the least float with code(c) >= q
+      float lo = 0.0f, hi = 1.0f;
+      for (int i = 0; i < 40; ++i) {
+        const float mid = 0.5f * (lo + hi);
+        (code(mid) >= q ? hi : lo) = mid;
+      }
+      threshold_[q] = hi;
+    }
+    threshold_[256] = 1e30f;
+    for (int b = 0; b <= kBins; ++b) {
+      const float c = static_cast<float>(b) / kBins;
+      int q = 0;
+      while (q < 255 && threshold_[q + 1] <= c) ++q;
+      bin_code_[b] = static_cast<uint8_t>(q);
+    }
+  }
+  uint8_t operator()(float c) const {
+    if (!(c > 0.0f)) return 0;  // and NaN, as clamp leaves it to the GPU
+    if (c >= 1.0f) return 255;
+    int q = bin_code_[static_cast<int>(c * kBins)];
+    q += threshold_[q + 1] <= c;
+    return static_cast<uint8_t>(q);
+  }
+
+ private:
+  static constexpr int kBins = 4096;
+  float threshold_[257];
+  uint8_t bin_code_[kBins + 1];
+};
+
+}  // namespace
+
+void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int width, int height,
+                             uint8_t* out) {
+  static const SrgbEncoder encode;  // a constant table, built once
+  const int chunks = static_cast<int>(scratch_.size());
+  const Vec3f bg = background.cast<float>();
+  ParallelFor(pool_.get(), height, [&](int y0, int y1, int) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < width; ++x) {
+        const size_t p = static_cast<size_t>(y) * width + x;
+        uint32_t sum[5] = {};
+        for (int c = 0; c < chunks; ++c)
+          if (!scratch_[c].empty())
+            for (int k = 0; k < 5; ++k) sum[k] += scratch_[c][p * 5 + k];
+        const float* body = body_rgba + 4 * p;
+        const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
+        const float trans = std::exp(-od / 4096.0f);
+        uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
+        for (int k = 0; k < 3; ++k) {
+          const float hair = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
+          const float under = bg[k] * (1.0f - body[3]) + body[k] * body[3];
+          o[k] = encode(hair * (1.0f - trans) + under * trans);
+        }
+        o[3] = 255;
+      }
   });
 }
 

@@ -63,9 +63,18 @@ class StrandRaster {
                std::vector<uint32_t>* out);
 
   // Pass 3: shaded, weighted fragments summed per pixel, five words each in
-  // the compute pass's layout (r, g, b, weight | optical depth, carries).
+  // the compute pass's layout (r, g, b, weight | optical depth, carries);
+  // accum null: the sums stay here for Composite.
   void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in,
              std::vector<uint32_t>* accum);
+
+  // Pass 4 after Shade(accum null), as kComposite: the hair's sums over the
+  // body (body_rgba: linear RGB and coverage per pixel, rows bottom up) and
+  // the background, into out (sRGB RGBA8, width * height * 4, rows top
+  // down). Saves uploading the sums and a GL pass (~3 ms a frame on
+  // llvmpipe).
+  void Composite(const float* body_rgba, const Vec3& background, int width, int height,
+                 uint8_t* out);
 
  private:
   void ResetScratch();
