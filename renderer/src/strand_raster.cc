@@ -671,15 +671,19 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int
           if (!scratch_[c].empty())
             for (int k = 0; k < 5; ++k) sum[k] += scratch_[c][p * 5 + k];
         const float* body = body_rgba + 4 * p;
+        uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
+        o[3] = 255;
+        if ((sum[3] | sum[4]) == 0) {  // no hair here (most pixels): body and background
+          for (int k = 0; k < 3; ++k) o[k] = encode(bg[k] * (1.0f - body[3]) + body[k] * body[3]);
+          continue;
+        }
         const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
         const float trans = std::exp(-od / 4096.0f);
-        uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
         for (int k = 0; k < 3; ++k) {
           const float hair = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
           const float under = bg[k] * (1.0f - body[3]) + body[k] * body[3];
           o[k] = encode(hair * (1.0f - trans) + under * trans);
         }
-        o[3] = 255;
       }
   });
 }
