@@ -1,5 +1,6 @@
 // hairbench: runs a named scenario and prints one JSON object of timings.
 //   hairbench --scenario NAME --frames N [--threads T] [--width W --height H] [--json]
+//             [--no-render] [--no-rpc] [--max-strand-stride K]
 // Scenarios: figure5, figure5-wet, figure5-fixative, every-strand, and
 // figure5-wisps-N (figure 5 with N wisps, for scaling).
 // A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
