@@ -458,7 +458,15 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     SetFloat(m.body_prog, "u_ambient", scene.light.ambient);
     shadow_uniforms(m.body_prog);
     glBindVertexArray(m.vao);
+    // The body's meshes are closed and wind clockwise seen from outside:
+    // their far sides are culled, not shaded and then hidden (the shadow
+    // lookup per fragment made that ~40% of the body pass). The light's
+    // depth pass keeps both sides.
+    glEnable(GL_CULL_FACE);
+    glFrontFace(GL_CW);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT, nullptr);
+    glFrontFace(GL_CCW);
+    glDisable(GL_CULL_FACE);
   }
   glBlitNamedFramebuffer(m.msaa_fbo, m.resolve_fbo, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
                          GL_NEAREST);
