@@ -164,8 +164,8 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
 // Calls seg(strand, i, a, b, hw, cov_scale) for every segment i of the
 // strands of [s0, s1) the view draws (radius > 0) that is in front of the
 // eye and within reach of the view; per strand the vertices are projected
-// once. hw: half width in pixels (at
-// least half a pixel), cov_scale: the opacity of strands thinner than that.
+// once. hw: half width in pixels (at least half a pixel), cov_scale: the
+// opacity of strands thinner than that.
 template <class Segment>
 void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int s1,
                     Segment&& seg) {
@@ -270,7 +270,7 @@ float ShadowAt(const StrandShadow& sh, float nx, float ny, float nz, float bias)
 // vertex's neighbours (the ends: one-sided). Vector loops over the strand
 // (pow, skipped off the highlight, in a scalar loop of its own), doing the
 // arithmetic of the per-vertex Eigen code they replaced operation for
-// operation: the image is the same byte for byte, the hair pass ~15% faster.
+// operation (the same image byte for byte; the hair pass ~15% faster).
 class StrandLighting {
  public:
   void Compute(const StrandShadeInputs& in, const Vec3f& L, const StrandGeometry& g, int strand);
