@@ -5,16 +5,7 @@
 #include "hairsim/sim/thread_pool.h"
 
 namespace hairsim {
-namespace {
-
-// Uniform Catmull-Rom between p1 and p2 at t in [0, 1].
-inline Vec3 CatmullRom(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double t) {
-  const double t2 = t * t, t3 = t2 * t;
-  return 0.5 * ((2.0 * p1) + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
-                (3.0 * (p1 - p2) + p3 - p0) * t3);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
                          ThreadPool* pool, StrandGeometry* out) {
@@ -30,6 +21,15 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
   out->radius.assign(out->strand_count, static_cast<float>(model.material.strand_radius));
   out->color.resize(static_cast<size_t>(out->strand_count) * 3);
 
+  // The uniform Catmull-Rom weights of p0..p3 at t = j / subdivisions.
+  std::vector<double> basis(4 * (subdivisions + 1));
+  for (int j = 0; j <= subdivisions; ++j) {
+    const double t = static_cast<double>(j) / subdivisions, t2 = t * t, t3 = t2 * t;
+    basis[4 * j + 0] = 0.5 * (-t + 2.0 * t2 - t3);
+    basis[4 * j + 1] = 0.5 * (2.0 - 5.0 * t2 + 3.0 * t3);
+    basis[4 * j + 2] = 0.5 * (t + 4.0 * t2 - 3.0 * t3);
+    basis[4 * j + 3] = 0.5 * (-t2 + t3);
+  }
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2);
     for (int w = begin; w < end; ++w) {
@@ -57,9 +57,11 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
         size_t vi = sk * vps;
         for (int i = 0; i < nn - 1; ++i)
           for (int j = 0; j < subdivisions || (i == nn - 2 && j == subdivisions); ++j, ++vi) {
-            const double t = static_cast<double>(j) / subdivisions;
-            const Vec3 p = CatmullRom(ctrl[i], ctrl[i + 1], ctrl[i + 2], ctrl[i + 3], t);
+            const double* b = &basis[4 * j];
+            const Vec3 p =
+                b[0] * ctrl[i] + b[1] * ctrl[i + 1] + b[2] * ctrl[i + 2] + b[3] * ctrl[i + 3];
             for (int a = 0; a < 3; ++a) out->position[vi * 3 + a] = static_cast<float>(p[a]);
+            const double t = static_cast<double>(j) / subdivisions;
             out->wetness[vi] =
                 static_cast<float>(Lerp(state.wetness[base + i], state.wetness[base + i + 1], t));
           }
