@@ -51,7 +51,8 @@ struct HairShading {
 struct BodyMesh {
   std::vector<float> position;          // 3 per vertex, m
   std::vector<float> normal;            // 3 per vertex
-  std::vector<uint32_t> index;          // 3 per triangle
+  std::vector<uint32_t> index;          // 3 per triangle, clockwise seen from outside
+                                        // (the renderer culls the other side)
   Vec3 color = Vec3(0.78, 0.58, 0.48);  // skin albedo, linear RGB
 };
 
