@@ -341,7 +341,6 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   // (RenderScene::max_strand_stride) from each strand's widest drawn width,
   // at its nearest vertex.
   double zref = cam.near_plane;
-  const std::vector<float>* draw_radius = g != nullptr ? &g->radius : nullptr;
   if (segments > 0) {
     const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
     const Eigen::Vector3f eye = cam.eye.cast<float>();
@@ -361,7 +360,6 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     if (nearest < 1e29f) zref = nearest;
     t.strand_stride = StrandLevelOfDetail(g->radius, m.width_px, g->strands_per_wisp,
                                           scene.max_strand_stride, &m.draw_radius);
-    draw_radius = &m.draw_radius;
     if (!m.cpu) {  // colour and drawn radius per strand for the compute shaders
       std::vector<float> per_strand(static_cast<size_t>(strands) * 4);
       for (int s = 0; s < strands; ++s) {
@@ -418,7 +416,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
                      static_cast<float>(ss / (2.0 * radius)),
                      true,
                      static_cast<float>(sh.width_scale),
-                     draw_radius->data()};
+                     m.draw_radius.data()};
     m.cpu->Opacity(*g, light, sh, slices, &m.cpu_opacity);
     Upload(m.buf[3], m.cpu_opacity.size() * 4, m.cpu_opacity.data());
     m.cpu_light_depth.resize(static_cast<size_t>(ss) * ss);
@@ -495,7 +493,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
                         static_cast<float>(px_per_m_eye),
                         false,
                         static_cast<float>(sh.width_scale),
-                        draw_radius->data()};
+                        m.draw_radius.data()};
       StrandShadeInputs in;
       in.body_depth = m.cpu_body_depth.data();
       in.eye = cam.eye;
@@ -507,7 +505,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
       in.zref = zref;
       in.shadow = {scene.shadows,           light_vp, ss, slices, m.cpu_opacity.data(),
                    m.cpu_light_depth.data()};
-      m.cpu->Shade(*g, camera, in, nullptr);  // composited in C++ below
+      m.cpu->Shade(*g, camera, in);  // composited in C++ below
     } else {
       glUseProgram(m.shade_prog);
       strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);

@@ -26,6 +26,20 @@ inline float Dot3(float ax, float ay, float az, float bx, float by, float bz) {
   return ax * bx + (ay * by + az * bz);
 }
 
+// A 4x4 matrix as plain rows, applied to (p, 1) as Eigen's
+// m * p.homogeneous() does it (columns 0..2 in order, then column 3), for
+// the vector loops below.
+struct Rows4 {
+  float r[4][4];
+  explicit Rows4(const Eigen::Matrix4f& m) {
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) r[i][j] = m(i, j);
+  }
+  void Apply(float px, float py, float pz, float c[4]) const {
+    for (int i = 0; i < 4; ++i) c[i] = ((r[i][0] * px + r[i][1] * py) + r[i][2] * pz) + r[i][3];
+  }
+};
+
 // One strand's vertices in a view, an array per value so the projection is
 // a vector loop.
 struct StrandInView {
@@ -34,12 +48,11 @@ struct StrandInView {
   ViewVertex At(int i) const { return {x[i], y[i], ndc_z[i], zview[i], ok[i] != 0}; }
 };
 
-// Projects the n vertices p (3 floats each) into `out`, as
-// Eigen's view_proj * p.homogeneous() does it: columns 0..2, then column 3.
+// Projects the n vertices p (3 floats each) into `out`.
 void ProjectStrand(const StrandView& v, const float* __restrict p, int n, StrandInView* out) {
   for (auto* a : {&out->x, &out->y, &out->ndc_z, &out->zview}) a->resize(n);
   out->ok.resize(n);
-  const Eigen::Matrix4f& m = v.view_proj;
+  const Rows4 m(v.view_proj);
   const float fw = static_cast<float>(v.width), fh = static_cast<float>(v.height);
   const float v20 = v.view(2, 0), v21 = v.view(2, 1), v22 = v.view(2, 2), v23 = v.view(2, 3);
   float* __restrict x = out->x.data();
@@ -47,13 +60,10 @@ void ProjectStrand(const StrandView& v, const float* __restrict p, int n, Strand
   float* __restrict z = out->ndc_z.data();
   float* __restrict zv = out->zview.data();
   int32_t* __restrict ok = out->ok.data();
-  float r[4][4];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) r[i][j] = m(i, j);
   for (int i = 0; i < n; ++i) {
     const float px = p[3 * i], py = p[3 * i + 1], pz = p[3 * i + 2];
     float c[4];
-    for (int k = 0; k < 4; ++k) c[k] = ((r[k][0] * px + r[k][1] * py) + r[k][2] * pz) + r[k][3];
+    m.Apply(px, py, pz, c);
     constexpr float kMax = std::numeric_limits<float>::max();
     ok[i] = (c[3] > 1e-4f) & (std::abs(c[0]) <= kMax) & (std::abs(c[1]) <= kMax) &
             (std::abs(c[2]) <= kMax);  // & not &&: no branch in the vector loop
@@ -63,6 +73,10 @@ void ProjectStrand(const StrandView& v, const float* __restrict p, int n, Strand
     zv[i] = -(Dot3(v20, v21, v22, px, py, pz) + v23);
   }
 }
+
+// Per pixel and thread chunk, Shade's exact sums of r, g, b, weight and
+// optical depth.
+constexpr int kSums = 5;
 
 // Most splats of one segment into the opacity map (a degenerate projection
 // must not run away).
@@ -330,18 +344,16 @@ void RadianceTerms(const RadianceLoopIn& in, int n, float* __restrict base, floa
 }
 
 // The middles of the n segments of vertices (x, y, z) in the light's window
-// coordinates, as Eigen's light_view_proj * mid.homogeneous() gives them.
-void LightCoords(const Eigen::Matrix4f& m, int n, const float* __restrict x,
+// coordinates.
+void LightCoords(const Eigen::Matrix4f& light_view_proj, int n, const float* __restrict x,
                  const float* __restrict y, const float* __restrict z, float* __restrict nx,
                  float* __restrict ny, float* __restrict nz) {
-  float r[4][4];
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) r[i][j] = m(i, j);
+  const Rows4 m(light_view_proj);
   for (int k = 0; k < n; ++k) {
     const float px = 0.5f * (x[k] + x[k + 1]), py = 0.5f * (y[k] + y[k + 1]);
     const float pz = 0.5f * (z[k] + z[k + 1]);
     float c[4];
-    for (int i = 0; i < 4; ++i) c[i] = ((r[i][0] * px + r[i][1] * py) + r[i][2] * pz) + r[i][3];
+    m.Apply(px, py, pz, c);
     const float inv_w = 0.5f / c[3];
     nx[k] = c[0] * inv_w + 0.5f, ny[k] = c[1] * inv_w + 0.5f, nz[k] = c[2] * inv_w + 0.5f;
   }
@@ -532,9 +544,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
 }
 
 void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
-                         const StrandShadeInputs& in, std::vector<uint32_t>* accum) {
-  // Per pixel and chunk: exact sums of r, g, b, weight and optical depth.
-  constexpr int kSums = 5;
+                         const StrandShadeInputs& in) {
   const size_t npix = static_cast<size_t>(camera.width) * camera.height;
   ResetScratch();
   const HairShading& sh = in.shading;
@@ -586,26 +596,6 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                  p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
                });
         });
-  });
-  if (accum == nullptr) return;  // Composite reads the chunks' sums
-  // Sum the chunks into the compute pass's layout: r, g, b wrap like the
-  // atomics; weight and optical depth go into one word of two 16-bit sums
-  // and its carry word, exactly as AddPair leaves them.
-  accum->resize(npix * 5);
-  const int chunks = static_cast<int>(scratch_.size());
-  ParallelFor(pool_.get(), static_cast<int>(npix), [&](int p0, int p1, int) {
-    for (size_t p = p0; p < static_cast<size_t>(p1); ++p) {
-      uint32_t sum[kSums] = {};
-      for (int c = 0; c < chunks; ++c)
-        if (!scratch_[c].empty())
-          for (int k = 0; k < kSums; ++k) sum[k] += scratch_[c][p * kSums + k];
-      uint32_t* o = &(*accum)[p * 5];
-      o[0] = sum[0], o[1] = sum[1], o[2] = sum[2];
-      const uint64_t pair = uint64_t{sum[3]} + (uint64_t{sum[4]} << 16);
-      const uint32_t low_carries = sum[3] >> 16, wraps = static_cast<uint32_t>(pair >> 32);
-      o[3] = static_cast<uint32_t>(pair);
-      o[4] = (low_carries & 0xFFFFu) | (wraps << 16);
-    }
   });
 }
 
@@ -666,23 +656,24 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < width; ++x) {
         const size_t p = static_cast<size_t>(y) * width + x;
-        uint32_t sum[5] = {};
+        uint32_t sum[kSums] = {};
         for (int c = 0; c < chunks; ++c)
           if (!scratch_[c].empty())
-            for (int k = 0; k < 5; ++k) sum[k] += scratch_[c][p * 5 + k];
+            for (int k = 0; k < kSums; ++k) sum[k] += scratch_[c][p * kSums + k];
         const float* body = body_rgba + 4 * p;
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
         o[3] = 255;
+        float under[3];
+        for (int k = 0; k < 3; ++k) under[k] = bg[k] * (1.0f - body[3]) + body[k] * body[3];
         if ((sum[3] | sum[4]) == 0) {  // no hair here (most pixels): body and background
-          for (int k = 0; k < 3; ++k) o[k] = encode(bg[k] * (1.0f - body[3]) + body[k] * body[3]);
+          for (int k = 0; k < 3; ++k) o[k] = encode(under[k]);
           continue;
         }
         const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
         const float trans = std::exp(-od / 4096.0f);
         for (int k = 0; k < 3; ++k) {
           const float hair = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
-          const float under = bg[k] * (1.0f - body[3]) + body[k] * body[3];
-          o[k] = encode(hair * (1.0f - trans) + under * trans);
+          o[k] = encode(hair * (1.0f - trans) + under[k] * trans);
         }
       }
   });

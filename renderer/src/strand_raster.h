@@ -4,10 +4,10 @@
 // fragment), while here a thread adds into its own buffer; RENDER-NOTES.md
 // measured the plain C++ walk ~2x faster than the compute walk. The math
 // follows shaders.h step for step (same walk, same coverage, same integer
-// sums in the same layout), so both backends give nearly the same image.
+// sums, same composite), so both backends give nearly the same image.
 //
 // Threads split the strands; each sums into its own buffer and the buffers
-// are added at the end. Integer sums do not depend on order, so the result
+// are added as the frame is composited. Integer sums do not depend on order, so the result
 // is the same for any thread count.
 #pragma once
 
@@ -62,13 +62,11 @@ class StrandRaster {
   void Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh, int slices,
                std::vector<uint32_t>* out);
 
-  // Pass 3: shaded, weighted fragments summed per pixel, five words each in
-  // the compute pass's layout (r, g, b, weight | optical depth, carries);
-  // accum null: the sums stay here for Composite.
-  void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in,
-             std::vector<uint32_t>* accum);
+  // Pass 3: shaded, weighted fragments summed per pixel (r, g, b, weight,
+  // optical depth), kept here for Composite.
+  void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in);
 
-  // Pass 4 after Shade(accum null), as kComposite: the hair's sums over the
+  // Pass 4 after Shade, as kComposite: the hair's sums over the
   // body (body_rgba: linear RGB and coverage per pixel, rows bottom up) and
   // the background, into out (sRGB RGBA8, width * height * 4, rows top
   // down). Saves uploading the sums and a GL pass (~3 ms a frame on

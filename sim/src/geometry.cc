@@ -5,7 +5,6 @@
 #include "hairsim/sim/thread_pool.h"
 
 namespace hairsim {
-namespace {}  // namespace
 
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
                          ThreadPool* pool, StrandGeometry* out) {
