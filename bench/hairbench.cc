@@ -90,10 +90,7 @@ int Fail(const std::string& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* cpu = hairsim::CpuMismatch()) {
-    std::fprintf(stderr, "%s\n", cpu);
-    return 1;
-  }
+  if (!hairsim::CpuRunsThisBuild()) return 1;
   std::string scenario_name = "figure5";
   int frames = 60, threads = 1, width = 640, height = 480;
   int max_strand_stride = RenderScene{}.max_strand_stride;

@@ -278,10 +278,7 @@ const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* cpu = hairsim::CpuMismatch()) {
-    std::fprintf(stderr, "%s\n", cpu);
-    return 1;
-  }
+  if (!hairsim::CpuRunsThisBuild()) return 1;
   Args a;
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];

@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <csignal>
-#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <thread>
@@ -45,10 +44,7 @@ bool ParseInt(const char* s, int lo, int hi, int* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* cpu = hairsim::CpuMismatch()) {
-    std::fprintf(stderr, "%s\n", cpu);
-    return 1;
-  }
+  if (!hairsim::CpuRunsThisBuild()) return 1;
   Flags f;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

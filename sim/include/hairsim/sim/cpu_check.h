@@ -4,6 +4,8 @@
 // SIGILL and no word of why. The programs call this first and say so.
 #pragma once
 
+#include <cstdio>
+
 namespace hairsim {
 
 // nullptr when the CPU is fine, else a message for the user.
@@ -15,6 +17,14 @@ inline const char* CpuMismatch() {
            "-DHAIRSIM_X86_64_V3=OFF";
 #endif
   return nullptr;
+}
+
+// What the programs' main() calls first: false (after saying why on
+// stderr) when the CPU cannot run this build.
+inline bool CpuRunsThisBuild() {
+  const char* mismatch = CpuMismatch();
+  if (mismatch != nullptr) std::fprintf(stderr, "%s\n", mismatch);
+  return mismatch == nullptr;
 }
 
 }  // namespace hairsim
