@@ -82,8 +82,9 @@ void BM_HairContacts(benchmark::State& st) {
   std::vector<SectionPair> pairs;
   FindSectionPairs(f.model, f.state, 1.0, &grid, nullptr, &pairs);
   HairState s = f.state;
+  HairContactScratch scratch;
   for (auto _ : st) {
-    benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, &s));
+    benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, &scratch, &s));
     st.PauseTiming();
     s.x = f.state.x;  // the response moves only the positions
     st.ResumeTiming();

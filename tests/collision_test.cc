@@ -63,13 +63,14 @@ TEST(HairCollision, ResponseSeparatesOverlappingWisps) {
   const HairModel m = test::MakePresetModel("curly-medium");
   HairState s = MakeRestState(m);
   SectionGrid grid;
+  HairContactScratch scratch;
   double last = TotalOverlap(m, s);
   ASSERT_GT(last, 0.0);
   const double first = last;
   for (int k = 0; k < 10; ++k) {
     std::vector<SectionPair> pairs;
     FindSectionPairs(m, s, 1.0, &grid, nullptr, &pairs);
-    EXPECT_GT(ResolveHairContacts(m, pairs, 1.0 / 30, &s), 0);
+    EXPECT_GT(ResolveHairContacts(m, pairs, 1.0 / 30, &scratch, &s), 0);
     UpdateDerived(m, &s);
     const double now = TotalOverlap(m, s);
     EXPECT_LT(now, last) << "pass " << k;

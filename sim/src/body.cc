@@ -64,8 +64,21 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
       consider(c, s);
     }
   }
-  // Capsules: closest points between the two segments.
+  // Capsules: closest points between the two segments, unless the segments'
+  // bounding spheres keep them apart: no point of [a,b] comes nearer the
+  // capsule's axis than |mid - cap mid| - both half lengths, and a negative
+  // bound on the depth stands in (as for the head above).
+  const Vec3 mid = 0.5 * (a + b);
+  const double half = 0.5 * (b - a).norm();
   for (const Capsule* cap : {&body.neck, &body.shoulders}) {
+    const double apart = (mid - 0.5 * (cap->a + cap->b)).norm() - half -
+                         0.5 * (cap->b - cap->a).norm() - (cap->radius + r);
+    if (apart > 1e-9) {  // 1 nm against rounding
+      BodyContact c;
+      c.depth = -apart;
+      consider(c, 0.5);
+      continue;
+    }
     double s, t;
     ClosestSegmentParams(a, b, cap->a, cap->b, &s, &t);
     consider(SphereCapsule(*cap, a + s * (b - a), r), s);

@@ -22,15 +22,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   Frame* frame = &state->frame[base];
   int contacts = 0;
   // Frame and local node j from the (possibly moved) global nodes.
-  auto place = [&](int j) {
-    const int n = base + j;
-    const Vec3 seg = x[j] - x[j - 1];
-    const double len = seg.norm();
-    frame[j] = TransportFrame(frame[j - 1], len > 1e-12 ? Vec3(seg / len) : frame[j - 1].t);
-    const double d = LocalOffset(model.local_length[n], len);
-    const double psi = model.style_angle[n];
-    local[j] = local[j - 1] + seg + d * (std::cos(psi) * frame[j].u + std::sin(psi) * frame[j].v);
-  };
+  auto place = [&](int j) { PlaceNode(model, base + j, x + j, frame + j, local + j); };
   // Moves x[j] by `delta` keeping the length of segment j: pushes turn
   // segments rather than stretch them (a stretched segment straightens its
   // curl, which would move the capsule again).
@@ -48,7 +40,10 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
     for (int i = 1; i < model.nnode; ++i) {
       const double r = state->radius[base + i];
       for (int it = 0; it <= mat.body_iterations; ++it) {
-        if (i > 1) place(i - 1);
+        // Node i-1 was placed last while handling capsule i-1 (or i = 1,
+        // whose near node is the root); it moves, and is re-placed, only
+        // after a push.
+        if (i > 1 && it > 0) place(i - 1);
         place(i);
         if (it == mat.body_iterations) break;
         double s;

@@ -10,36 +10,41 @@
 namespace hairsim {
 
 int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
-                        HairState* state) {
+                        HairContactScratch* scratch, HairState* state) {
   const MaterialDef& mat = model.material;
   const int nn = model.NodeCount();
-  std::vector<Vec3> dx(nn, Vec3::Zero());
-  std::vector<int> count(nn, 0);
-  // Whether a section's near node is its wisp's root (kinematic), per node
-  // (a table: a division per pair cost as much as the pair's square roots).
-  std::vector<uint8_t> root_near(nn, 0);
-  for (int w = 0; w < model.nwisp; ++w) root_near[model.Node(w, 1)] = 1;
+  HairContactScratch& w = *scratch;
+  w.dx.assign(nn, Vec3::Zero());
+  w.count.assign(nn, 0);
+  // Per section (by its far node), once a step rather than once for each
+  // of the ~20 pairs it is in: unit tangent and mean radius. And per node,
+  // whether contacts may move it: not a root, which is kinematic (a table:
+  // a division per pair cost as much as the pair's square roots).
+  w.tangent.resize(nn);
+  w.radius.resize(nn);
+  w.movable.assign(nn, 1);
   const auto& L = state->local;
   const auto& V = state->v;
-  // Unit tangent of each section (by its far node), once per section
-  // rather than once per pair it is in (~20).
-  std::vector<Vec3> tangent(nn, Vec3::Zero());
-  for (int w = 0; w < model.nwisp; ++w)
+  for (int wi = 0; wi < model.nwisp; ++wi) {
+    w.movable[model.Node(wi, 0)] = 0;
     for (int i = 1; i < model.nnode; ++i) {
-      const int n = model.Node(w, i);
-      tangent[n] = (L[n] - L[n - 1]).normalized();
+      const int n = model.Node(wi, i);
+      w.tangent[n] = (L[n] - L[n - 1]).normalized();
+      w.radius[n] = 0.5 * (state->radius[n] + state->radius[n - 1]);
     }
+  }
+  Vec3* dx = w.dx.data();
+  int* count = w.count.data();
+  const uint8_t* movable = w.movable.data();
   int contacts = 0;
   for (const SectionPair& sp : pairs) {
     const int a = sp.a, b = sp.b;
-    const double ra = 0.5 * (state->radius[a] + state->radius[a - 1]);
-    const double rb = 0.5 * (state->radius[b] + state->radius[b - 1]);
-    const double overlap = ra + rb - sp.distance;
+    const double overlap = w.radius[a] + w.radius[b] - sp.distance;
     if (overlap <= 0.0) continue;
     ++contacts;
     const Vec3 pa = L[a - 1] + sp.s * (L[a] - L[a - 1]);
     const Vec3 pb = L[b - 1] + sp.t * (L[b] - L[b - 1]);
-    const Vec3 &ta = tangent[a], &tb = tangent[b];
+    const Vec3 &ta = w.tangent[a], &tb = w.tangent[b];
     Vec3 n = pa - pb;
     if (sp.distance > 1e-9) {
       n /= sp.distance;
@@ -59,17 +64,18 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
     if (vn < 0.0) dva -= 0.5 * vn * n;  // stop approaching
     // Velocity changes enter as displacements over the step.
     dva *= dt;
+    // Each node gets its weight's share and counts the contact if that
+    // weight is positive and the node may move. Without branches: s and t
+    // sit on 0 or 1 for many pairs, which no predictor guesses, and a zero
+    // weight adds only a zero (a section's far node is never a root).
     auto add = [&](int node, double weight, const Vec3& d) {
-      if (weight <= 0.0) return;
       dx[node] += weight * d;
-      ++count[node];
+      count[node] += (weight > 0.0) & movable[node];
     };
-    // Roots are kinematic: a section's near node is a root when the section
-    // is its wisp's first (a section's far node never is).
     const Vec3 da = push * n + dva;
-    if (!root_near[a]) add(a - 1, 1.0 - sp.s, da);
+    add(a - 1, 1.0 - sp.s, da);
     add(a, sp.s, da);
-    if (!root_near[b]) add(b - 1, 1.0 - sp.t, -da);
+    add(b - 1, 1.0 - sp.t, -da);
     add(b, sp.t, -da);
   }
   // Average the corrections of nodes in several contacts (Jacobi style), so

@@ -145,7 +145,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   m.rest_position.resize(nn);
   m.rest_global_length.assign(nn, 0.0);
   m.local_length.assign(nn, 0.0);
-  m.style_angle.assign(nn, 0.0);
+  m.style_dir.assign(nn, Eigen::Vector2d(1.0, 0.0));
   m.rest_bend_dir.assign(nn, Vec3::UnitX());
   m.dry_mass.assign(nn, 0.0);
   m.bend_stiffness.assign(nn, 0.0);
@@ -212,7 +212,8 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       const double d = chord.norm();
       m.rest_global_length[n] = dg;
       m.local_length[n] = std::sqrt(dg * dg + d * d);
-      m.style_angle[n] = d > 0.0 ? std::atan2(chord.y(), chord.x()) : 0.0;
+      const double psi = d > 0.0 ? std::atan2(chord.y(), chord.x()) : 0.0;
+      m.style_dir[n] = Eigen::Vector2d(std::cos(psi), std::sin(psi));
       const Frame& parent = frames[i - 1];
       const Vec3 t = frames[i].t;
       m.rest_bend_dir[n] = Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v));

@@ -1,36 +1,59 @@
 #include "hairsim/sim/skeleton.h"
 
+#include "hairsim/sim/body.h"
 #include "hairsim/sim/model.h"
 
 namespace hairsim {
+namespace {
+
+Frame PosedRootFrame(const HairModel& model, const HeadPose& pose, int w) {
+  const Frame& r = model.root_frame[w];
+  Frame f;
+  f.t = pose.rotation * r.t;
+  f.u = pose.rotation * r.u;
+  f.v = pose.rotation * r.v;
+  return f;
+}
+
+// Unit tangent of a segment; a collapsed segment keeps its parent's.
+Vec3 SegmentTangent(const Vec3& seg, double len, const Frame& parent) {
+  return len > 1e-12 ? Vec3(seg / len) : parent.t;
+}
+
+}  // namespace
 
 void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                        Frame* frames) {
-  const Frame& r = model.root_frame[w];
-  frames[0].t = pose.rotation * r.t;
-  frames[0].u = pose.rotation * r.u;
-  frames[0].v = pose.rotation * r.v;
+  frames[0] = PosedRootFrame(model, pose, w);
   const int base = model.Node(w, 0);
   for (int i = 1; i < model.nnode; ++i) {
     const Vec3 d = x[base + i] - x[base + i - 1];
-    const double len = d.norm();
-    // A collapsed segment keeps its parent's direction.
-    const Vec3 t = len > 1e-12 ? Vec3(d / len) : frames[i - 1].t;
-    frames[i] = TransportFrame(frames[i - 1], t);
+    frames[i] = TransportFrame(frames[i - 1], SegmentTangent(d, d.norm(), frames[i - 1]));
   }
 }
 
-void ComputeLocalSkeleton(const HairModel& model, int w, const Vec3* x, const Frame* frames,
-                          Vec3* local) {
+// PlaceNode's body, inlined in ComputeSkeletons's loop.
+inline void PlaceNodeInline(const HairModel& model, int n, const Vec3* x, Frame* frame,
+                            Vec3* local) {
+  const Vec3 seg = x[0] - x[-1];
+  const double len = seg.norm();
+  frame[0] = TransportFrame(frame[-1], SegmentTangent(seg, len, frame[-1]));
+  const double d = LocalOffset(model.local_length[n], len);
+  const Eigen::Vector2d& w_dir = model.style_dir[n];
+  local[0] = local[-1] + seg + d * (w_dir.x() * frame[0].u + w_dir.y() * frame[0].v);
+}
+
+void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local) {
+  PlaceNodeInline(model, n, x, frame, local);
+}
+
+void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
+                      Frame* frames, Vec3* local) {
   const int base = model.Node(w, 0);
+  frames[0] = PosedRootFrame(model, pose, w);
   local[0] = x[base];
-  for (int i = 1; i < model.nnode; ++i) {
-    const int n = base + i;
-    const Vec3 seg = x[n] - x[n - 1];
-    const double d = LocalOffset(model.local_length[n], seg.norm());
-    const double psi = model.style_angle[n];
-    local[i] = local[i - 1] + seg + d * (std::cos(psi) * frames[i].u + std::sin(psi) * frames[i].v);
-  }
+  for (int i = 1; i < model.nnode; ++i)
+    PlaceNodeInline(model, base + i, x + base + i, frames + i, local + i);
 }
 
 int LimitGlobalLengths(const HairModel& model, int w, Vec3* x) {

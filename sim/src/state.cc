@@ -25,8 +25,7 @@ void UpdateDerived(const HairModel& model, HairState* s) {
   s->frame.resize(nn);
   for (int w = 0; w < model.nwisp; ++w) {
     const int base = model.Node(w, 0);
-    ComputeWispFrames(model, s->head_pose, w, s->x.data(), &s->frame[base]);
-    ComputeLocalSkeleton(model, w, s->x.data(), &s->frame[base], &s->local[base]);
+    ComputeSkeletons(model, s->head_pose, w, s->x.data(), &s->frame[base], &s->local[base]);
   }
   UpdateSubstanceDerived(model, s);
 }

@@ -262,8 +262,7 @@ void RecomputeSkeletons(const HairModel& model, ThreadPool* pool, HairState* s) 
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);
-      ComputeWispFrames(model, s->head_pose, w, s->x.data(), &s->frame[base]);
-      ComputeLocalSkeleton(model, w, s->x.data(), &s->frame[base], &s->local[base]);
+      ComputeSkeletons(model, s->head_pose, w, s->x.data(), &s->frame[base], &s->local[base]);
     }
   });
 }
@@ -331,7 +330,7 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   if (options.hair_collisions) {
     StageTimer t(prof, Stage::kHairCollision);
     FindSectionPairs(model, *state, 1.0, workspace->grid(), pool, &ws->pairs);
-    prof->hair_contacts = ResolveHairContacts(model, ws->pairs, h, state);
+    prof->hair_contacts = ResolveHairContacts(model, ws->pairs, h, workspace->contacts(), state);
     ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
       for (int w = begin; w < end; ++w) LimitGlobalLengths(model, w, state->x.data());
     });

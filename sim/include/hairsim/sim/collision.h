@@ -76,12 +76,22 @@ struct SectionGrid {
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
                       SectionGrid* grid, ThreadPool* pool, std::vector<SectionPair>* pairs);
 
+// Per-node scratch of the hair-hair response, kept between steps (fresh
+// pages for these ~1 MB cost more than filling them).
+struct HairContactScratch {
+  std::vector<Vec3> dx;          // summed corrections, m
+  std::vector<int> count;        // contacts that move the node
+  std::vector<Vec3> tangent;     // unit tangent of the section ending at the node
+  std::vector<double> radius;    // mean radius of that section, m
+  std::vector<uint8_t> movable;  // 0 for roots (kinematic)
+};
+
 // Hair-hair response (orientation dependent): crossing sections are pushed
 // apart, near-parallel sections mostly lose relative velocity. Moves
 // state->x (the step turns displacements into velocities). Returns the
 // number of contacts.
 int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
-                        HairState* state);
+                        HairContactScratch* scratch, HairState* state);
 
 // Body response for wisp w, root to tip: each local capsule that penetrates
 // the body is moved out by moving the global node at its far end, and the

@@ -39,7 +39,9 @@ struct HairModel {
   std::vector<Vec3> rest_position;         // global skeleton at rest, head frame, m
   std::vector<double> rest_global_length;  // dg0_i of segment i (node i-1 -> i), m
   std::vector<double> local_length;        // dl_i, fixed forever, m
-  std::vector<double> style_angle;         // psi_i: angle of the local offset around segment i, rad
+  // (cos psi_i, sin psi_i): direction of the local offset around segment i
+  // in its frame's (u, v) plane, psi_i the style angle (once, not per step).
+  std::vector<Eigen::Vector2d> style_dir;
   // Rest direction of segment i in the frame of segment i-1 (t, u, v coefficients).
   std::vector<Vec3> rest_bend_dir;
   std::vector<double> dry_mass;           // kg

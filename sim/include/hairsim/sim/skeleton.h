@@ -21,12 +21,20 @@ inline double LocalOffset(double dl, double dg) {
 void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                        Frame* frames);
 
-// Local skeleton of wisp w: local_i = local_(i-1) + (x_i - x_(i-1)) + d_i w_i,
-// with w_i the unit vector at the style angle in the plane perpendicular to
-// segment i, and d_i = LocalOffset(dl_i, |x_i - x_(i-1)|). So every local
-// segment has length dl_i exactly while dg_i <= dl_i.
-void ComputeLocalSkeleton(const HairModel& model, int w, const Vec3* x, const Frame* frames,
-                          Vec3* local);
+// Frame i and local node i of a wisp from global nodes i-1 and i, frame i-1
+// and local node i-1. The frame is frame i-1 transported to segment i; the
+// local node is local_i = local_(i-1) + (x_i - x_(i-1)) + d_i w_i, with w_i
+// the unit vector at the style angle in the plane perpendicular to segment
+// i, and d_i = LocalOffset(dl_i, |x_i - x_(i-1)|), so every local segment has
+// length dl_i exactly while dg_i <= dl_i. `n` is node i's index; the
+// pointers point at node i (the body pass re-places the nodes it moves).
+void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local);
+
+// Frames and local skeleton of wisp w (nnode entries from `frames` and
+// `local`) from the global nodes `x` (all wisps): the posed root frame, the
+// root, then PlaceNode root to tip.
+void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
+                      Frame* frames, Vec3* local);
 
 // Keeps each global segment of wisp w no longer than its local length
 // (MODEL.md 1: the global segment may never exceed dl_i), walking from the

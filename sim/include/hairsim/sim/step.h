@@ -53,6 +53,7 @@ class StepWorkspace {
   ~StepWorkspace();
   ThreadPool* pool() { return pool_.get(); }
   SectionGrid* grid() { return &grid_; }
+  HairContactScratch* contacts() { return &contacts_; }
 
   // Per-node scratch of the solver (resized by Step).
   struct NodeScratch;
@@ -61,6 +62,7 @@ class StepWorkspace {
  private:
   std::unique_ptr<ThreadPool> pool_;
   SectionGrid grid_;
+  HairContactScratch contacts_;
 };
 
 Status ValidateStepOptions(const StepOptions& options);
