@@ -528,16 +528,25 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
   });
   // Sum the chunks and run the prefix along each texel's slices, from the
   // chunks' slice-major layout (the four texels of a splat share one or two
-  // cache lines) into the shaders' texel-major one.
+  // cache lines) into the shaders' texel-major one. A block of 16 texels at
+  // a time: each slice of a block is one cache line of every chunk, read in
+  // order (texel by texel, the reads strode 256 KB from slice to slice).
   out->resize(words);
-  const int chunks = static_cast<int>(scratch_.size());
-  ParallelFor(pool_.get(), static_cast<int>(texels), [&](int t0, int t1, int) {
-    for (size_t t = t0; t < static_cast<size_t>(t1); ++t) {
-      uint32_t sum = 0;
+  constexpr int kBlock = 16;
+  std::vector<const uint32_t*> chunks;
+  for (const auto& c : scratch_)
+    if (!c.empty()) chunks.push_back(c.data());
+  const int blocks = static_cast<int>((texels + kBlock - 1) / kBlock);
+  ParallelFor(pool_.get(), blocks, [&](int b0, int b1, int) {
+    for (int blk = b0; blk < b1; ++blk) {
+      const size_t t0 = static_cast<size_t>(blk) * kBlock;
+      const int nt = static_cast<int>(std::min<size_t>(kBlock, texels - t0));
+      uint32_t sum[kBlock] = {};
       for (int k = 0; k < slices; ++k) {
-        for (int c = 0; c < chunks; ++c)
-          if (!scratch_[c].empty()) sum += scratch_[c][k * texels + t];
-        (*out)[t * slices + k] = sum;
+        const size_t row = static_cast<size_t>(k) * texels + t0;
+        for (const uint32_t* c : chunks)
+          for (int j = 0; j < nt; ++j) sum[j] += c[row + j];
+        for (int j = 0; j < nt; ++j) (*out)[(t0 + j) * slices + k] = sum[j];
       }
     }
   });
