@@ -102,8 +102,8 @@ void BinSections(const HairModel& model, const HairState& state, double reach, d
 // arithmetic operation for operation, with selects for its branches (the
 // same bits; degenerate sections, under a nanometre long, call it).
 // Appends the pairs closer than reach * (r_a + r_b) to `out`.
-void TestPairBatch(const HairState& state, double reach, int nb, SectionGrid::PairBatch* batch,
-                   std::vector<SectionPair>* out) {
+void TestPairBatch(const HairState& state, const double* section_radius, double reach, int nb,
+                   SectionGrid::PairBatch* batch, std::vector<SectionPair>* out) {
   SectionGrid::PairBatch& B = *batch;
   for (int j = 0; j < nb; ++j) {
     const float ux = B.ux[j], uy = B.uy[j], uz = B.uz[j], vx = B.vx[j], vy = B.vy[j], vz = B.vz[j];
@@ -158,19 +158,18 @@ void TestPairBatch(const HairState& state, double reach, int nb, SectionGrid::Pa
     const double ez = (B.p0[2][k] + s * d1z) - (B.q0[2][k] + t * d2z);
     B.s[k] = s, B.t[k] = t;
     B.dist[k] = std::sqrt(ex * ex + ey * ey + ez * ez);
+    B.degenerate[k] = (aa <= 1e-18) | (e <= 1e-18);
   }
   for (int k = 0; k < ns; ++k) {
     SectionPair sp;
     const int a = sp.a = B.a[B.pick[k]], b = sp.b = B.b[B.pick[k]];
     sp.s = B.s[k], sp.t = B.t[k], sp.distance = B.dist[k];
-    if ((L[a] - L[a - 1]).squaredNorm() <= 1e-18 || (L[b] - L[b - 1]).squaredNorm() <= 1e-18) {
+    if (B.degenerate[k]) {  // a section under a nanometre long
       ClosestSegmentParams(L[a - 1], L[a], L[b - 1], L[b], &sp.s, &sp.t);
       sp.distance =
           ((L[a - 1] + sp.s * (L[a] - L[a - 1])) - (L[b - 1] + sp.t * (L[b] - L[b - 1]))).norm();
     }
-    const double ra = 0.5 * (state.radius[a] + state.radius[a - 1]);
-    const double rb = 0.5 * (state.radius[b] + state.radius[b - 1]);
-    if (sp.distance < reach * (ra + rb)) out->push_back(sp);
+    if (sp.distance < reach * (section_radius[a] + section_radius[b])) out->push_back(sp);
   }
 }
 
@@ -204,8 +203,10 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   grid->per_chunk.resize(chunks);
   for (auto& c : grid->per_chunk) c.clear();
 
-  // Per section, in single precision, for the reject before the exact test.
+  // Per section, in single precision, for the reject before the exact test,
+  // and its mean radius for the exact one.
   grid->segments.resize(model.NodeCount());
+  grid->section_radius.resize(model.NodeCount());
   for (int w = 0; w < model.nwisp; ++w)
     for (int i = 1; i < model.nnode; ++i) {
       const int n = model.Node(w, i);
@@ -218,8 +219,9 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
       sg.dz = static_cast<float>(d.z());
       // Reach, plus what float rounding of these coordinates can move the
       // closest points by (generous), plus 10 um for the rest.
-      sg.r = static_cast<float>(reach * 0.5 * (state.radius[n] + state.radius[n - 1]) + 1e-5 +
-                                4e-7 * (p0.cwiseAbs().sum() + d.cwiseAbs().sum()));
+      const double r = grid->section_radius[n] = 0.5 * (state.radius[n] + state.radius[n - 1]);
+      sg.r =
+          static_cast<float>(reach * r + 1e-5 + 4e-7 * (p0.cwiseAbs().sum() + d.cwiseAbs().sum()));
     }
 
   // Per entry, in entry order: inflated bounds, wisp and flags (see Entry).
@@ -252,7 +254,7 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     const int *wisp = grid->wisp.data(), *flags = grid->flags.data();
     int nb = 0;
     auto flush = [&] {
-      TestPairBatch(state, reach, nb, &batch, &out);
+      TestPairBatch(state, grid->section_radius.data(), reach, nb, &batch, &out);
       nb = 0;
     };
     for (int run = begin; run < end; ++run) {

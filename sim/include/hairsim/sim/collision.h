@@ -57,6 +57,7 @@ struct SectionGrid {
     float r;           // reach times the mean radius plus float rounding's share, m
   };
   std::vector<Segment> segments;                    // per node, like boxes
+  std::vector<double> section_radius;               // per node: the section's mean radius, m
   std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
   std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread chunk
   // Box-overlapping pairs awaiting their tests (single precision, then
@@ -69,6 +70,7 @@ struct SectionGrid {
     int pick[kSize];
     double p0[3][kSize], d1[3][kSize], q0[3][kSize], d2[3][kSize];
     double s[kSize], t[kSize], dist[kSize];
+    uint8_t degenerate[kSize];  // a section under a nanometre long
   };
   std::vector<PairBatch> batch;  // one per thread chunk
 };
