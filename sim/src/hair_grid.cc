@@ -188,14 +188,10 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
       cell = std::max(cell, (state.local[n] - state.local[n - 1]).cwiseAbs().maxCoeff() + 2 * r);
     }
   if (!std::isfinite(cell)) return;
+  // One binning for all hair: finer cells for dense thin hair (every-strand,
+  // ~1,800 boxes a cell) cost more in entries than they save in box tests
+  // now that the box pass is a vector loop (docs/PERFORMANCE.md).
   BinSections(model, state, reach, cell, grid);
-  // Dense hair of thin sections (thousands of wisps of a strand or two)
-  // crowds thousands of boxes into each cell, and the candidates grow with
-  // the square: there, cells a third of the size cut them more than the
-  // extra entries cost (every-strand on one thread: 1.9 -> 1.6 s a frame).
-  // Figure 5 (50-90 a cell) keeps the first binning.
-  if (grid->entries.size() > 500 * (grid->run_start.size() - 1))
-    BinSections(model, state, reach, cell / 3.0, grid);
   const std::vector<int>& run_start = grid->run_start;
   const std::vector<SectionGrid::Box>& boxes = grid->boxes;
   const int nruns = static_cast<int>(run_start.size()) - 1;
