@@ -47,6 +47,40 @@ TEST(BodyCollision, SphereContactDepthIsExact) {
             0);
 }
 
+// The neck and shoulder capsules are skipped when bounding spheres keep a
+// capsule clear of them; near them the depth must still be the exact one.
+TEST(BodyCollision, NeckAndShoulderDepthIsExactWheneverACapsuleTouches) {
+  BodyDef body;
+  body.head_center = Vec3(0, 50, 0);  // out of the way: only neck and shoulders count
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int touching = 0, clear = 0;
+  for (int k = 0; k < 20000; ++k) {
+    // Segments up to 6 cm long around the neck and shoulders, radius 0.5-10 mm.
+    const Vec3 a(0.25 * u(rng), -0.16 + 0.14 * u(rng), 0.12 * u(rng));
+    const Vec3 b = a + 0.03 * Vec3(u(rng), u(rng), u(rng));
+    const double r = 0.00525 + 0.00475 * u(rng);
+    double expected = -1e30;
+    for (const Capsule* cap : {&body.neck, &body.shoulders}) {
+      double s, t;
+      ClosestSegmentParams(a, b, cap->a, cap->b, &s, &t);
+      const double d = ((a + s * (b - a)) - (cap->a + t * (cap->b - cap->a))).norm();
+      expected = std::max(expected, r + cap->radius - d);
+    }
+    double s;
+    const double depth = CapsuleBodyContact(body, HeadPose{}, a, b, r, &s).depth;
+    if (expected > 0.0) {
+      ++touching;
+      ASSERT_NEAR(depth, expected, 1e-12) << "capsule " << k;
+    } else {
+      ++clear;
+      ASSERT_LE(depth, 0.0) << "capsule " << k;
+    }
+  }
+  EXPECT_GT(touching, 2000);  // both cases well sampled
+  EXPECT_GT(clear, 2000);
+}
+
 // Sum over touching section pairs of how far their capsules overlap, m.
 double TotalOverlap(const HairModel& m, const HairState& s) {
   SectionGrid grid;
