@@ -32,9 +32,7 @@ void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, cons
   }
 }
 
-// PlaceNode's body, inlined in ComputeSkeletons's loop.
-inline void PlaceNodeInline(const HairModel& model, int n, const Vec3* x, Frame* frame,
-                            Vec3* local) {
+void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local) {
   const Vec3 seg = x[0] - x[-1];
   const double len = seg.norm();
   frame[0] = TransportFrame(frame[-1], SegmentTangent(seg, len, frame[-1]));
@@ -43,17 +41,13 @@ inline void PlaceNodeInline(const HairModel& model, int n, const Vec3* x, Frame*
   local[0] = local[-1] + seg + d * (w_dir.x() * frame[0].u + w_dir.y() * frame[0].v);
 }
 
-void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local) {
-  PlaceNodeInline(model, n, x, frame, local);
-}
-
 void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                       Frame* frames, Vec3* local) {
   const int base = model.Node(w, 0);
   frames[0] = PosedRootFrame(model, pose, w);
   local[0] = x[base];
   for (int i = 1; i < model.nnode; ++i)
-    PlaceNodeInline(model, base + i, x + base + i, frames + i, local + i);
+    PlaceNode(model, base + i, x + base + i, frames + i, local + i);
 }
 
 int LimitGlobalLengths(const HairModel& model, int w, Vec3* x) {

@@ -78,8 +78,9 @@ struct SectionGrid {
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
                       SectionGrid* grid, ThreadPool* pool, std::vector<SectionPair>* pairs);
 
-// Per-node scratch of the hair-hair response, kept between steps (fresh
-// pages for these ~1 MB cost more than filling them).
+// Per-node scratch of the hair-hair response, kept between steps (~60
+// bytes a node, 0.5 MB for figure 5: fresh pages every step cost more than
+// filling them).
 struct HairContactScratch {
   std::vector<Vec3> dx;          // summed corrections, m
   std::vector<int> count;        // contacts that move the node
