@@ -5,6 +5,9 @@
 // figure5-wisps-N (figure 5 with N wisps, for scaling).
 // A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
 // one RenderFrame (JPEG) round trip through a real gRPC server on loopback TCP.
+// host_parallelism: how many cores' worth of work the host ran at once when
+// asked for all of them just before the run (shared VMs sometimes give
+// less than they show: two-thread figures mean little when it is near 1).
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -13,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hairsim/renderer/encode.h"
@@ -82,6 +86,32 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   return Status::Ok();
 }
 
+// The same fixed chain of integer work (~4 ms) on one thread, then on every
+// hardware thread at once: n * t(one) / t(all), the median of five tries.
+double HostParallelism() {
+  auto work = [] {
+    uint64_t x = 1;
+    for (int i = 0; i < 3000000; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
+    return x;
+  };
+  const int n = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  std::vector<uint64_t> sink(n);
+  std::vector<double> tries;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    auto t0 = Clock::now();
+    sink[0] = work();
+    const double one = Ms(t0, Clock::now());
+    t0 = Clock::now();
+    std::vector<std::thread> threads;
+    for (int k = 0; k < n; ++k) threads.emplace_back([&, k] { sink[k] = work(); });
+    for (auto& t : threads) t.join();
+    tries.push_back(std::min(n * one / Ms(t0, Clock::now()), static_cast<double>(n)));
+  }
+  volatile uint64_t keep = sink[0];  // the work is not optimised away
+  (void)keep;
+  return Summarise(tries).median;
+}
+
 int Fail(const std::string& m) {
   std::fprintf(stderr, "hairbench: %s\n", m.c_str());
   return 1;
@@ -122,6 +152,7 @@ int main(int argc, char** argv) {
   if (!ParseScenario(scenario_name, &sc)) return Fail("unknown scenario " + scenario_name);
   if (frames < 1 || threads < 1) return Fail("--frames and --threads must be at least 1");
 
+  const double host_parallelism = HostParallelism();
   StepWorkspace ws(threads);
   HairModel m;
   HairState s;
@@ -253,7 +284,8 @@ int main(int argc, char** argv) {
   std::printf("\"rpc_parts_ms\":{\"step\":%.3f,\"geometry\":%.3f,\"render\":%.3f,\"encode\":%.3f},",
               rpc_step_ms, rpc_geometry_ms, rpc_render_ms, rpc_encode_ms);
   std::printf("\"rpc_strand_stride\":%d,", rpc_strand_stride);
-  std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\"}\n", width, height,
+  std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\",", width, height,
               s.bonds.size(), renderer.c_str());
+  std::printf("\"host_parallelism\":%.2f}\n", host_parallelism);
   return 0;
 }
