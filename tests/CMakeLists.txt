@@ -32,6 +32,11 @@ set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)
+if(TARGET hairbench)
+  add_test(NAME bench.hairbench_json COMMAND /usr/bin/python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/hairbench_test.py $<TARGET_FILE:hairbench>)
+  set_tests_properties(bench.hairbench_json PROPERTIES LABELS service TIMEOUT 300)
+endif()
 add_test(NAME deploy.manifests COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/manifests_test.py
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(deploy.manifests PROPERTIES LABELS unit TIMEOUT 120)
