@@ -188,11 +188,7 @@ Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
   if (in.width() < 0) return InvalidArgument("options.width: must be positive");
   if (in.height() < 0) return InvalidArgument("options.height: must be positive");
   if (in.has_shadows()) sc.shadows = in.shadows();
-  if (in.has_max_strand_stride()) {
-    if (in.max_strand_stride() < 1 || in.max_strand_stride() > 64)
-      return InvalidArgument("options.max_strand_stride: must be in [1, 64]");
-    sc.max_strand_stride = in.max_strand_stride();
-  }
+  if (in.has_max_strand_stride()) sc.max_strand_stride = in.max_strand_stride();
   const pb::Camera& c = in.camera();
   const double distance = c.distance() == 0 ? 1.2 : c.distance();
   if (!std::isfinite(distance) || distance < 0.1 || distance > 20)
