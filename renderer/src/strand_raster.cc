@@ -186,7 +186,7 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
   const int vps = g.verts_per_strand;
   StrandInView vv;
   for (int s = s0; s < s1; ++s) {
-    const float radius = view.radius != nullptr ? view.radius[s] : g.radius[s];
+    const float radius = view.radius[s];
     if (!(radius > 0.0f)) continue;  // left out by the level of detail
     const size_t base = static_cast<size_t>(s) * vps;
     ProjectStrand(view, &g.position[3 * base], vps, &vv);
@@ -471,6 +471,13 @@ void StrandRaster::ResetScratch() {
   for (auto& s : scratch_) s.clear();
 }
 
+std::vector<const uint32_t*> StrandRaster::FilledScratch() const {
+  std::vector<const uint32_t*> filled;
+  for (const auto& s : scratch_)
+    if (!s.empty()) filled.push_back(s.data());
+  return filled;
+}
+
 void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh,
                            int slices, std::vector<uint32_t>* out) {
   const size_t texels = static_cast<size_t>(light.width) * light.height;
@@ -533,9 +540,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
   // order (texel by texel, the reads strode 256 KB from slice to slice).
   out->resize(words);
   constexpr int kBlock = 16;
-  std::vector<const uint32_t*> chunks;
-  for (const auto& c : scratch_)
-    if (!c.empty()) chunks.push_back(c.data());
+  const std::vector<const uint32_t*> chunks = FilledScratch();
   const int blocks = static_cast<int>((texels + kBlock - 1) / kBlock);
   ParallelFor(pool_.get(), blocks, [&](int b0, int b1, int) {
     for (int blk = b0; blk < b1; ++blk) {
@@ -659,16 +664,15 @@ class SrgbEncoder {
 void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int width, int height,
                              uint8_t* out) {
   static const SrgbEncoder encode;  // a constant table, built once
-  const int chunks = static_cast<int>(scratch_.size());
+  const std::vector<const uint32_t*> chunks = FilledScratch();
   const Vec3f bg = background.cast<float>();
   ParallelFor(pool_.get(), height, [&](int y0, int y1, int) {
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < width; ++x) {
         const size_t p = static_cast<size_t>(y) * width + x;
         uint32_t sum[kSums] = {};
-        for (int c = 0; c < chunks; ++c)
-          if (!scratch_[c].empty())
-            for (int k = 0; k < kSums; ++k) sum[k] += scratch_[c][p * kSums + k];
+        for (const uint32_t* c : chunks)
+          for (int k = 0; k < kSums; ++k) sum[k] += c[p * kSums + k];
         const float* body = body_rgba + 4 * p;
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
         o[3] = 255;

@@ -29,7 +29,7 @@ struct StrandView {
   float px_per_m = 0;         // at unit view depth (perspective) or everywhere (ortho)
   bool ortho = false;
   float width_scale = 1;
-  const float* radius = nullptr;  // per strand as drawn, m (0: not drawn); null: the geometry's
+  const float* radius = nullptr;  // per strand as drawn (level of detail), m; 0: not drawn
 };
 
 // The opacity shadow map's inputs to hair shading.
@@ -76,6 +76,8 @@ class StrandRaster {
 
  private:
   void ResetScratch();
+  // The sum buffers of the chunks that got strands (the others are empty).
+  std::vector<const uint32_t*> FilledScratch() const;
   std::unique_ptr<ThreadPool> pool_;
   std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread chunk
   std::vector<float> body_tiles_;               // farthest body depth per 8x8 tile (Shade)
