@@ -8,23 +8,19 @@
 
 namespace hairsim {
 
-// nullptr when the CPU is fine, else a message for the user.
-inline const char* CpuMismatch() {
-#if defined(__AVX2__) && (defined(__x86_64__) || defined(__i386__))
-  __builtin_cpu_init();
-  if (!__builtin_cpu_supports("x86-64-v3"))
-    return "this build of hairsim needs an x86-64-v3 CPU (AVX2); rebuild it with "
-           "-DHAIRSIM_X86_64_V3=OFF";
-#endif
-  return nullptr;
-}
-
 // What the programs' main() calls first: false (after saying why on
 // stderr) when the CPU cannot run this build.
 inline bool CpuRunsThisBuild() {
-  const char* mismatch = CpuMismatch();
-  if (mismatch != nullptr) std::fprintf(stderr, "%s\n", mismatch);
-  return mismatch == nullptr;
+#if defined(__AVX2__) && (defined(__x86_64__) || defined(__i386__))
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("x86-64-v3")) {
+    std::fprintf(stderr,
+                 "this build of hairsim needs an x86-64-v3 CPU (AVX2); rebuild it with "
+                 "-DHAIRSIM_X86_64_V3=OFF\n");
+    return false;
+  }
+#endif
+  return true;
 }
 
 }  // namespace hairsim
