@@ -293,9 +293,6 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
   return img;
 }
 
-// The C++ strand passes (chosen on llvmpipe) and the compute shaders walk
-// the same pixels with the same sums: the images differ only by float
-// rounding, and the C++ image does not depend on its thread count.
 // The strand level of detail (RenderScene::max_strand_stride): groups of k
 // strands all drawn under 1/k of a pixel wide are drawn as one strand k
 // times as wide. The hair must cover as much and keep its tone, and a
@@ -356,6 +353,9 @@ TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
   EXPECT_EQ(a.rgba, b.rgba);
 }
 
+// The C++ strand passes (chosen on llvmpipe) and the compute shaders walk
+// the same pixels with the same sums: the images differ only by float
+// rounding, and the C++ image does not depend on its thread count.
 TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
   StrandGeometry g;
   const RenderScene whole = WetBackScene(&g, 240, 180);
