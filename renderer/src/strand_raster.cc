@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -464,11 +465,19 @@ class BodyOccluder {
 StrandRaster::StrandRaster(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
 StrandRaster::~StrandRaster() = default;
 
-// Chunks that get no strands (fewer strands than threads) stay empty and
-// add nothing.
-void StrandRaster::ResetScratch() {
+template <typename Fn>
+void StrandRaster::ForEachStrandBlock(int strands, size_t words, Fn&& fn) {
+  constexpr int kBlock = 64;  // strands; ~150 blocks for figure 5
   scratch_.resize(pool_->threads());
-  for (auto& s : scratch_) s.clear();
+  for (auto& s : scratch_) s.clear();  // a thread that takes no block adds nothing
+  std::atomic<int> next{0};
+  ParallelFor(pool_.get(), pool_->threads(), [&](int, int, int thread) {
+    std::vector<uint32_t>& sums = scratch_[thread];
+    for (int s0 = next.fetch_add(kBlock); s0 < strands; s0 = next.fetch_add(kBlock)) {
+      if (sums.empty()) sums.assign(words, 0u);
+      fn(s0, std::min(s0 + kBlock, strands), thread, sums.data());
+    }
+  });
 }
 
 std::vector<const uint32_t*> StrandRaster::FilledScratch() const {
@@ -482,14 +491,11 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
                            int slices, std::vector<uint32_t>* out) {
   const size_t texels = static_cast<size_t>(light.width) * light.height;
   const size_t words = texels * slices;
-  ResetScratch();
   const float alpha_dry = static_cast<float>(sh.alpha_dry);
   const float alpha_wet = static_cast<float>(sh.alpha_wet);
   const float fslices = static_cast<float>(slices);
   const float fw = static_cast<float>(light.width), fh = static_cast<float>(light.height);
-  ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
-    std::vector<uint32_t>& op = scratch_[chunk];
-    op.assign(words, 0u);
+  ForEachStrandBlock(g.strand_count, words, [&](int s0, int s1, int, uint32_t* o) {
     ForEachSegment(
         g, light, s0, s1,
         [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
@@ -519,7 +525,6 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
             const ptrdiff_t at = static_cast<ptrdiff_t>(k) * static_cast<ptrdiff_t>(texels) +
                                  static_cast<ptrdiff_t>(iy) * light.width + ix;
             const ptrdiff_t offset[4] = {at, at + 1, at + light.width, at + light.width + 1};
-            uint32_t* o = op.data();
             if (ix >= 0 && iy >= 0 && ix + 1 < light.width && iy + 1 < light.height) {
               for (int c = 0; c < 4; ++c)
                 o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
@@ -560,7 +565,6 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
 void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                          const StrandShadeInputs& in) {
   const size_t npix = static_cast<size_t>(camera.width) * camera.height;
-  ResetScratch();
   const HairShading& sh = in.shading;
   const float alpha_dry = static_cast<float>(sh.alpha_dry);
   const float alpha_wet = static_cast<float>(sh.alpha_wet);
@@ -569,10 +573,9 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const FragmentTables& tables = Tables();
   const int vps = g.verts_per_strand;
   const BodyOccluder occluder(in.body_depth, camera.width, camera.height, &body_tiles_);
-  ParallelFor(pool_.get(), g.strand_count, [&](int s0, int s1, int chunk) {
-    std::vector<uint32_t>& acc = scratch_[chunk];
-    acc.assign(npix * kSums, 0u);
-    StrandLighting rad;
+  std::vector<StrandLighting> lighting(pool_->threads());
+  ForEachStrandBlock(g.strand_count, npix * kSums, [&](int s0, int s1, int thread, uint32_t* acc) {
+    StrandLighting& rad = lighting[thread];
     int radiance_strand = -1;
     ForEachSegment(
         g, camera, s0, s1,
@@ -604,7 +607,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                  const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
                                        w * (io0.y() + (io1.y() - io0.y()) * t),
                                        w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
-                 uint32_t* p = &acc[idx * kSums];
+                 uint32_t* p = acc + idx * kSums;
                  for (int k = 0; k < 4; ++k)
                    p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
                  p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));

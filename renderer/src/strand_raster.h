@@ -75,11 +75,18 @@ class StrandRaster {
                  uint8_t* out);
 
  private:
-  void ResetScratch();
-  // The sum buffers of the chunks that got strands (the others are empty).
+  // Calls fn(s0, s1, thread, sums) for blocks of strands, each thread taking
+  // the next free block and adding into its own buffer `sums` (`words` words,
+  // zeroed before the thread's first block). Which thread takes which block
+  // varies from run to run; the sums do not (integer additions), so neither
+  // does the frame. Contiguous halves left a thread idle for a third of
+  // the hair pass when one side of the head held most of the drawn hair.
+  template <typename Fn>
+  void ForEachStrandBlock(int strands, size_t words, Fn&& fn);
+  // The sum buffers of the threads that took strands (the others are empty).
   std::vector<const uint32_t*> FilledScratch() const;
   std::unique_ptr<ThreadPool> pool_;
-  std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread chunk
+  std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread
   std::vector<float> body_tiles_;               // farthest body depth per 8x8 tile (Shade)
 };
 
