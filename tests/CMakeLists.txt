@@ -16,6 +16,7 @@ hairsim_test(sim_unit_test LABEL unit LIBS hairsim::sim SOURCES
   substances_test.cc
   state_test.cc
   geometry_test.cc
+  thread_pool_test.cc
 )
 hairsim_test(sim_dynamics_test LABEL slow LIBS hairsim::sim SOURCES
   dynamics_test.cc

@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "hairsim/sim/thread_pool.h"
 #include "shaders.h"
 #include "strand_raster.h"
 
@@ -345,19 +346,23 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
     const Eigen::Vector3f eye = cam.eye.cast<float>();
     const float near_plane = static_cast<float>(cam.near_plane);
-    float nearest = 1e30f;
     m.width_px.resize(strands);
-    for (int s = 0; s < strands; ++s) {
-      float z_min = 1e30f;
-      for (int v = 0; v < vps; ++v) {
-        const float* p = &g->position[3 * (static_cast<size_t>(s) * vps + v)];
-        z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
+    ThreadPool* pool = m.cpu ? m.cpu->pool() : nullptr;             // the C++ passes' threads
+    std::vector<float> nearest(pool ? pool->threads() : 1, 1e30f);  // per chunk
+    ParallelFor(pool, strands, [&](int s0, int s1, int chunk) {
+      for (int s = s0; s < s1; ++s) {
+        float z_min = 1e30f;
+        for (int v = 0; v < vps; ++v) {
+          const float* p = &g->position[3 * (static_cast<size_t>(s) * vps + v)];
+          z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
+        }
+        if (z_min > near_plane) nearest[chunk] = std::min(nearest[chunk], z_min);
+        m.width_px[s] = static_cast<float>(2.0 * g->radius[s] * sh.width_scale * px_per_m_eye) /
+                        std::max(z_min, near_plane);
       }
-      if (z_min > near_plane) nearest = std::min(nearest, z_min);
-      m.width_px[s] = static_cast<float>(2.0 * g->radius[s] * sh.width_scale * px_per_m_eye) /
-                      std::max(z_min, near_plane);
-    }
-    if (nearest < 1e29f) zref = nearest;
+    });
+    const float z_near = *std::min_element(nearest.begin(), nearest.end());
+    if (z_near < 1e29f) zref = z_near;
     t.strand_stride = StrandLevelOfDetail(g->radius, m.width_px, g->strands_per_wisp,
                                           scene.max_strand_stride, &m.draw_radius);
     if (!m.cpu) {  // colour and drawn radius per strand for the compute shaders

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -467,16 +466,13 @@ StrandRaster::~StrandRaster() = default;
 
 template <typename Fn>
 void StrandRaster::ForEachStrandBlock(int strands, size_t words, Fn&& fn) {
-  constexpr int kBlock = 64;  // strands; ~150 blocks for figure 5
   scratch_.resize(pool_->threads());
   for (auto& s : scratch_) s.clear();  // a thread that takes no block adds nothing
-  std::atomic<int> next{0};
-  ParallelFor(pool_.get(), pool_->threads(), [&](int, int, int thread) {
+  // Blocks of 64 strands: ~150 for figure 5.
+  ParallelForBlocks(pool_.get(), strands, 64, [&](int s0, int s1, int thread) {
     std::vector<uint32_t>& sums = scratch_[thread];
-    for (int s0 = next.fetch_add(kBlock); s0 < strands; s0 = next.fetch_add(kBlock)) {
-      if (sums.empty()) sums.assign(words, 0u);
-      fn(s0, std::min(s0 + kBlock, strands), thread, sums.data());
-    }
+    if (sums.empty()) sums.assign(words, 0u);
+    fn(s0, s1, thread, sums.data());
   });
 }
 
@@ -669,7 +665,8 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int
   static const SrgbEncoder encode;  // a constant table, built once
   const std::vector<const uint32_t*> chunks = FilledScratch();
   const Vec3f bg = background.cast<float>();
-  ParallelFor(pool_.get(), height, [&](int y0, int y1, int) {
+  // Rows in blocks of 16 (hair pixels cost more than bare ones).
+  ParallelForBlocks(pool_.get(), height, 16, [&](int y0, int y1, int) {
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < width; ++x) {
         const size_t p = static_cast<size_t>(y) * width + x;

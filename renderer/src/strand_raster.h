@@ -74,6 +74,8 @@ class StrandRaster {
   void Composite(const float* body_rgba, const Vec3& background, int width, int height,
                  uint8_t* out);
 
+  ThreadPool* pool() { return pool_.get(); }
+
  private:
   // Calls fn(s0, s1, thread, sums) for blocks of strands, each thread taking
   // the next free block and adding into its own buffer `sums` (`words` words,

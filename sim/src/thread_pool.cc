@@ -1,5 +1,8 @@
 #include "hairsim/sim/thread_pool.h"
 
+#include <algorithm>
+#include <atomic>
+
 namespace hairsim {
 
 ThreadPool::ThreadPool(int threads) {
@@ -60,6 +63,21 @@ void ThreadPool::WorkerLoop(int index) {
       if (--pending_ == 0) done_cv_.notify_one();
     }
   }
+}
+
+void ParallelForBlocks(ThreadPool* pool, int n, int block,
+                       const std::function<void(int, int, int)>& fn) {
+  block = std::max(1, block);
+  const int threads = pool != nullptr ? pool->threads() : 1;
+  if (threads <= 1 || n <= block) {
+    for (int b = 0; b < n; b += block) fn(b, std::min(b + block, n), 0);
+    return;
+  }
+  std::atomic<int> next{0};
+  pool->ParallelFor(threads, [&](int, int, int thread) {
+    for (int b = next.fetch_add(block); b < n; b = next.fetch_add(block))
+      fn(b, std::min(b + block, n), thread);
+  });
 }
 
 }  // namespace hairsim

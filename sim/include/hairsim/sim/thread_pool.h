@@ -1,6 +1,7 @@
 // A small fixed pool of worker threads owned by whoever steps a session (no
 // global pool). ParallelFor splits [0, n) into contiguous chunks; callers
 // write only to per-item outputs, so results do not depend on thread count.
+// ParallelForBlocks hands out blocks as threads free up.
 #pragma once
 
 #include <condition_variable>
@@ -47,5 +48,13 @@ inline void ParallelFor(ThreadPool* pool, int n, const std::function<void(int, i
     fn(0, n, 0);
   }
 }
+
+// Calls fn(begin, end, thread) for [0, n) in blocks of `block` items, each
+// thread taking the next free block, for work whose cost varies along the
+// range (a thread no longer waits on another's heavier half). Which thread
+// gets which block varies from run to run, so only for work whose results
+// do not depend on it: per-item outputs, or integer sums per thread.
+void ParallelForBlocks(ThreadPool* pool, int n, int block,
+                       const std::function<void(int, int, int)>& fn);
 
 }  // namespace hairsim
