@@ -195,9 +195,7 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   const std::vector<int>& run_start = grid->run_start;
   const std::vector<SectionGrid::Box>& boxes = grid->boxes;
   const int nruns = static_cast<int>(run_start.size()) - 1;
-  const int chunks = pool != nullptr ? pool->threads() : 1;
-  grid->per_chunk.resize(chunks);
-  for (auto& c : grid->per_chunk) c.clear();
+  const int threads = pool != nullptr ? pool->threads() : 1;
 
   // Per section, in single precision, for the reject before the exact test,
   // and its mean radius for the exact one.
@@ -239,12 +237,21 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
     grid->wisp[k] = n / nnode;
     grid->flags[k] = grid->entries[k].flags;
   }
-  grid->keep.resize(chunks);
-  grid->batch.resize(chunks);
-  ParallelFor(pool, nruns, [&](int begin, int end, int chunk) {
-    std::vector<SectionPair>& out = grid->per_chunk[chunk];
-    std::vector<uint8_t>& keep = grid->keep[chunk];
-    SectionGrid::PairBatch& batch = grid->batch[chunk];
+  // Cells in blocks handed out as threads free up (a few dense cells cost
+  // most of the pass: halves of every-strand's cells took 400 and 200 ms),
+  // each block's pairs in a list of its own, joined in block order: the
+  // same pairs in the same order as on one thread.
+  constexpr int kBlocks = 32;
+  const int block = std::max(1, (nruns + kBlocks - 1) / kBlocks);
+  const size_t nblocks = static_cast<size_t>(std::max(0, (nruns + block - 1) / block));
+  if (grid->per_block.size() < nblocks) grid->per_block.resize(nblocks);  // kept between steps
+  grid->keep.resize(threads);
+  grid->batch.resize(threads);
+  ParallelForBlocks(pool, nruns, block, [&](int begin, int end, int thread) {
+    std::vector<SectionPair>& out = grid->per_block[begin / block];
+    out.clear();
+    std::vector<uint8_t>& keep = grid->keep[thread];
+    SectionGrid::PairBatch& batch = grid->batch[thread];
     const float *x0 = grid->min_x.data(), *y0 = grid->min_y.data(), *z0 = grid->min_z.data();
     const float *x1 = grid->max_x.data(), *y1 = grid->max_y.data(), *z1 = grid->max_z.data();
     const int *wisp = grid->wisp.data(), *flags = grid->flags.data();
@@ -296,9 +303,10 @@ void FindSectionPairs(const HairModel& model, const HairState& state, double rea
   // count that creeps up would reallocate every step (fresh pages for ~3 MB
   // cost ~4 ms a step on these VMs).
   size_t total = 0;
-  for (const auto& c : grid->per_chunk) total += c.size();
+  for (size_t k = 0; k < nblocks; ++k) total += grid->per_block[k].size();
   if (pairs->capacity() < total) pairs->reserve(total + total / 2);
-  for (const auto& c : grid->per_chunk) pairs->insert(pairs->end(), c.begin(), c.end());
+  for (size_t k = 0; k < nblocks; ++k)
+    pairs->insert(pairs->end(), grid->per_block[k].begin(), grid->per_block[k].end());
 }
 
 }  // namespace hairsim

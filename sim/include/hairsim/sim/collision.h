@@ -58,8 +58,8 @@ struct SectionGrid {
   };
   std::vector<Segment> segments;                    // per node, like boxes
   std::vector<double> section_radius;               // per node: the section's mean radius, m
-  std::vector<std::vector<SectionPair>> per_chunk;  // scratch, one per thread chunk
-  std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread chunk
+  std::vector<std::vector<SectionPair>> per_block;  // scratch, one per block of cells
+  std::vector<std::vector<uint8_t>> keep;           // scratch, one per thread
   // Box-overlapping pairs awaiting their tests (single precision, then
   // exact), one array per field so both tests vectorise; ~45 KB.
   struct PairBatch {
@@ -72,7 +72,7 @@ struct SectionGrid {
     double s[kSize], t[kSize], dist[kSize];
     uint8_t degenerate[kSize];  // a section under a nanometre long
   };
-  std::vector<PairBatch> batch;  // one per thread chunk
+  std::vector<PairBatch> batch;  // one per thread
 };
 
 void FindSectionPairs(const HairModel& model, const HairState& state, double reach,
