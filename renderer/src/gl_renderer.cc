@@ -3,6 +3,7 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 
+#include <array>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -55,6 +56,30 @@ Mat4f Ortho(double r, double n, double f) {
   m(2, 2) = static_cast<float>(-2.0 / (f - n));
   m(2, 3) = static_cast<float>(-(f + n) / (f - n));
   return m;
+}
+
+// Window rectangle (x, y, width, height; pixels, origin bottom left) that
+// holds every pixel the mesh `position` (3 floats a vertex) covers in the
+// view `vp`, with a pixel to spare: the whole view when a vertex is not in
+// front of the eye (clipping could then reach outside the vertices' hull).
+std::array<int, 4> ScreenBounds(const std::vector<float>& position, const Mat4f& vp, int w, int h) {
+  float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+  for (size_t i = 0; i + 2 < position.size(); i += 3) {
+    const Eigen::Vector4f c =
+        vp * Eigen::Vector4f(position[i], position[i + 1], position[i + 2], 1);
+    if (!(c.w() > 1e-6f)) return {0, 0, w, h};
+    const float x = (c.x() / c.w() * 0.5f + 0.5f) * w, y = (c.y() / c.w() * 0.5f + 0.5f) * h;
+    lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
+    lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+  }
+  if (!(lo[0] <= hi[0] && lo[1] <= hi[1])) return {0, 0, 0, 0};  // no vertices
+  const int size[2] = {w, h};
+  int a[2], b[2];
+  for (int k = 0; k < 2; ++k) {
+    a[k] = static_cast<int>(std::clamp(lo[k] - 1.0f, 0.0f, static_cast<float>(size[k])));
+    b[k] = static_cast<int>(std::clamp(hi[k] + 2.0f, 0.0f, static_cast<float>(size[k])));
+  }
+  return {a[0], a[1], b[0] - a[0], b[1] - a[1]};
 }
 
 Status CompileProgram(const std::vector<std::pair<GLenum, std::string>>& stages, GLuint* out) {
@@ -447,9 +472,17 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   t.shadow_ms = Ms(t1, t2);
 
   // --- 2. Body from the camera (4x MSAA, resolved) ---
+  // Cleared, drawn and resolved only within the body's rectangle on screen
+  // (on llvmpipe the MSAA clear and resolve cost ~5 ms a frame over the
+  // whole view); the rest of the resolved view is cleared plainly.
+  const float clear[4] = {0, 0, 0, 0}, far_depth = 1.0f;
+  glClearTexImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT, clear);
+  glClearTexImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, &far_depth);
+  const auto [bx, by, bw, bh] = ScreenBounds(body.position, vp, w, h);
   glBindFramebuffer(GL_FRAMEBUFFER, m.msaa_fbo);
   glViewport(0, 0, w, h);
-  const float clear[4] = {0, 0, 0, 0};
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(bx, by, bw, bh);
   glClearBufferfv(GL_COLOR, 0, clear);
   glClear(GL_DEPTH_BUFFER_BIT);
   if (!body.index.empty()) {
@@ -471,10 +504,11 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     glFrontFace(GL_CCW);
     glDisable(GL_CULL_FACE);
   }
-  glBlitNamedFramebuffer(m.msaa_fbo, m.resolve_fbo, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
-                         GL_NEAREST);
-  glBlitNamedFramebuffer(m.msaa_fbo, m.resolve_fbo, 0, 0, w, h, 0, 0, w, h, GL_DEPTH_BUFFER_BIT,
-                         GL_NEAREST);
+  glDisable(GL_SCISSOR_TEST);
+  if (bw > 0 && bh > 0)
+    for (GLbitfield mask : {GL_COLOR_BUFFER_BIT, GL_DEPTH_BUFFER_BIT})
+      glBlitNamedFramebuffer(m.msaa_fbo, m.resolve_fbo, bx, by, bx + bw, by + bh, bx, by, bx + bw,
+                             by + bh, mask, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glBindTextureUnit(0, m.resolve_depth);
   glBindTextureUnit(2, m.resolve_color);
