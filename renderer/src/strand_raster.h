@@ -74,6 +74,7 @@ class StrandRaster {
   void Composite(const float* body_rgba, const Vec3& background, int width, int height,
                  uint8_t* out);
 
+  // The passes' threads, lent to the renderer's own per-strand loops.
   ThreadPool* pool() { return pool_.get(); }
 
  private:
