@@ -148,6 +148,64 @@ TEST_F(RendererGLTest, NothingIsDrawnWhenTheCameraLooksAway) {
     ASSERT_NEAR(img.rgba[p * 4], bg, 1) << "pixel " << p;
 }
 
+// The body's anti-aliased silhouette over the background. The resolved
+// body colour is premultiplied by its coverage a (the mean of the samples,
+// the uncovered ones zero), so over a black and a white background a pixel
+// reads P and (1 - a) + P: the body's own colour there is P / a, as on the
+// covered pixel next to it. Weighting P by a once more darkened every
+// silhouette (P / a came out ~a times the body's colour). Both composites:
+// the GL one (no strands) and the C++ one (a strand out of the view).
+TEST_F(RendererGLTest, BodySilhouettesBlendByCoverageOnce) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry away;
+  away.strand_count = 1;
+  away.verts_per_strand = 2;
+  away.radius = {1e-3f};
+  away.color = {0.4f, 0.2f, 0.1f};
+  away.position = {0.0f, 0.0f, 50.0f, 0.0f, 0.1f, 50.0f};  // behind the camera
+  away.wetness = {0.0f, 0.0f};
+  auto linear = [](uint8_t v) {
+    const double c = v / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  const StrandGeometry* none = nullptr;
+  for (const StrandGeometry* strands : {none, static_cast<const StrandGeometry*>(&away)}) {
+    RenderScene sc = SceneFor(s, strands, NamedView::kFront, 320, 240);
+    sc.shadows = false;
+    sc.background = Vec3::Zero();
+    const Image black = Render(sc);
+    sc.background = Vec3::Ones();
+    const Image white = Render(sc);
+    const int w = sc.width, h = sc.height;
+    auto coverage = [&](int p) {  // 1 - (white - black), averaged over r, g, b
+      double d = 0;
+      for (int c = 0; c < 3; ++c)
+        d += linear(white.rgba[p * 4 + c]) - linear(black.rgba[p * 4 + c]);
+      return 1.0 - d / 3.0;
+    };
+    double ratio_sum = 0;
+    int edges = 0;
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        const int p = y * w + x;
+        const double a = coverage(p);
+        if (a < 0.3 || a > 0.7) continue;  // partly covered pixels only
+        for (int q : {p - 1, p + 1, p - w, p + w}) {
+          if (coverage(q) < 0.99) continue;  // a covered neighbour
+          const double own = linear(black.rgba[p * 4 + 1]) / a;
+          const double next = linear(black.rgba[q * 4 + 1]);
+          if (next < 0.05) continue;
+          ratio_sum += own / next;
+          ++edges;
+          break;
+        }
+      }
+    ASSERT_GT(edges, 20) << (strands ? "C++ composite" : "GL composite");
+    // Measured: ~1.0 blended once, ~0.5 blended twice.
+    EXPECT_NEAR(ratio_sum / edges, 1.0, 0.15) << (strands ? "C++ composite" : "GL composite");
+  }
+}
+
 TEST_F(RendererGLTest, WetHairIsDarkerWithANarrowerBrighterHighlight) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry dry;

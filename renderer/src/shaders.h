@@ -285,7 +285,7 @@ inline constexpr const char* kComposite = R"(
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 4) readonly buffer AccumR { uint accum[]; };
 layout(std430, binding = 5) writeonly buffer Out { uint out_rgba[]; };
-layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB, alpha = body coverage
+layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB premultiplied by alpha = body coverage
 uniform ivec2 u_size;
 uniform vec3 u_background;
 vec3 ToSrgb(vec3 c) {
@@ -297,7 +297,7 @@ void main() {
   if (p.x >= u_size.x || p.y >= u_size.y) return;
   int idx = p.y * u_size.x + p.x;
   vec4 body = texelFetch(u_body_color, p, 0);
-  vec3 under = mix(u_background, body.rgb, body.a);
+  vec3 under = u_background * (1.0 - body.a) + body.rgb;  // premultiplied: the MSAA mean
   // The pair: low = (word & 0xFFFF) + 2^16 low carries, high =
   // (word >> 16) + 2^16 word wraps - low carries.
   uint word = accum[idx * 5 + 3], carries = accum[idx * 5 + 4];

@@ -677,7 +677,7 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
         o[3] = 255;
         float under[3];
-        for (int k = 0; k < 3; ++k) under[k] = bg[k] * (1.0f - body[3]) + body[k] * body[3];
+        for (int k = 0; k < 3; ++k) under[k] = bg[k] * (1.0f - body[3]) + body[k];  // premultiplied
         if ((sum[3] | sum[4]) == 0) {  // no hair here (most pixels): body and background
           for (int k = 0; k < 3; ++k) o[k] = encode(under[k]);
           continue;

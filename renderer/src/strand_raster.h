@@ -66,11 +66,11 @@ class StrandRaster {
   // optical depth), kept here for Composite.
   void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in);
 
-  // Pass 4 after Shade, as kComposite: the hair's sums over the
-  // body (body_rgba: linear RGB and coverage per pixel, rows bottom up) and
-  // the background, into out (sRGB RGBA8, width * height * 4, rows top
-  // down). Saves uploading the sums and a GL pass (~3 ms a frame on
-  // llvmpipe).
+  // Pass 4 after Shade, as kComposite: the hair's sums over the body
+  // (body_rgba per pixel, rows bottom up: linear RGB premultiplied by the
+  // coverage, then the coverage) and the background, into out (sRGB RGBA8,
+  // width * height * 4, rows top down). Saves uploading the sums and a GL
+  // pass (~3 ms a frame on llvmpipe).
   void Composite(const float* body_rgba, const Vec3& background, int width, int height,
                  uint8_t* out);
 
