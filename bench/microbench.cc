@@ -84,7 +84,7 @@ void BM_HairContacts(benchmark::State& st) {
   HairState s = f.state;
   HairContactScratch scratch;
   for (auto _ : st) {
-    benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, &scratch, &s));
+    benchmark::DoNotOptimize(ResolveHairContacts(f.model, pairs, 1.0 / 30, nullptr, &scratch, &s));
     st.PauseTiming();
     s.x = f.state.x;  // the response moves only the positions
     st.ResumeTiming();

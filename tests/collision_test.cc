@@ -104,7 +104,7 @@ TEST(HairCollision, ResponseSeparatesOverlappingWisps) {
   for (int k = 0; k < 10; ++k) {
     std::vector<SectionPair> pairs;
     FindSectionPairs(m, s, 1.0, &grid, nullptr, &pairs);
-    EXPECT_GT(ResolveHairContacts(m, pairs, 1.0 / 30, &scratch, &s), 0);
+    EXPECT_GT(ResolveHairContacts(m, pairs, 1.0 / 30, nullptr, &scratch, &s), 0);
     UpdateDerived(m, &s);
     const double now = TotalOverlap(m, s);
     EXPECT_LT(now, last) << "pass " << k;

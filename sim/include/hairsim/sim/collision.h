@@ -87,14 +87,17 @@ struct HairContactScratch {
   std::vector<Vec3> tangent;     // unit tangent of the section ending at the node
   std::vector<double> radius;    // mean radius of that section, m
   std::vector<uint8_t> movable;  // 0 for roots (kinematic)
+  // On several threads, per pair: its correction and whether it touches.
+  std::vector<Vec3> pair_da;
+  std::vector<uint8_t> pair_touch;
 };
 
 // Hair-hair response (orientation dependent): crossing sections are pushed
 // apart, near-parallel sections mostly lose relative velocity. Moves
 // state->x (the step turns displacements into velocities). Returns the
-// number of contacts.
+// number of contacts. The same bits with or without `pool`.
 int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
-                        HairContactScratch* scratch, HairState* state);
+                        ThreadPool* pool, HairContactScratch* scratch, HairState* state);
 
 // Body response for wisp w, root to tip: each local capsule that penetrates
 // the body is moved out by moving the global node at its far end, and the
