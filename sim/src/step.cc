@@ -330,7 +330,8 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
   if (options.hair_collisions) {
     StageTimer t(prof, Stage::kHairCollision);
     FindSectionPairs(model, *state, 1.0, workspace->grid(), pool, &ws->pairs);
-    prof->hair_contacts = ResolveHairContacts(model, ws->pairs, h, pool, workspace->contacts(), state);
+    prof->hair_contacts =
+        ResolveHairContacts(model, ws->pairs, h, pool, workspace->contacts(), state);
     ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
       for (int w = begin; w < end; ++w) LimitGlobalLengths(model, w, state->x.data());
     });
