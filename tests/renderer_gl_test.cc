@@ -206,6 +206,57 @@ TEST_F(RendererGLTest, BodySilhouettesBlendByCoverageOnce) {
   }
 }
 
+// Where the head's anti-aliased silhouette lies over hair, its pixels blend
+// the body with the hair, not with the background: hiding the hair behind a
+// partly covered pixel let the background through as a light rim. Behind
+// the head an opaque sheet of strands; over a black and over a white
+// background every pixel where the sheet alone is opaque must read the same.
+TEST_F(RendererGLTest, HairBehindTheBodysSilhouetteHidesTheBackground) {
+  StrandGeometry sheet;
+  sheet.verts_per_strand = 9;
+  for (int layer = 0; layer < 3; ++layer)
+    for (int k = 0; k < 240; ++k) {  // along x, 0.5 mm apart, from y = 0.02 to 0.14 m
+      ++sheet.strand_count;
+      sheet.radius.push_back(1e-3f);
+      sheet.color.insert(sheet.color.end(), {0.3f, 0.15f, 0.08f});
+      for (int v = 0; v < sheet.verts_per_strand; ++v) {
+        sheet.position.insert(sheet.position.end(),
+                              {-0.14f + 0.035f * v, 0.02f + 0.0005f * k, -0.15f - 0.01f * layer});
+        sheet.wetness.push_back(0.0f);
+      }
+    }
+  const HairState s = MakeRestState(*model_);
+  RenderScene sc = SceneFor(s, &sheet, NamedView::kFront, 320, 240);
+  sc.shadows = false;
+  auto render = [&](const Vec3& background, bool body) {
+    RenderScene r = sc;
+    r.background = background;
+    if (!body) r.body = BodyMesh{};
+    return Render(r);
+  };
+  const Image sheet_black = render(Vec3::Zero(), false), sheet_white = render(Vec3::Ones(), false);
+  const Image black = render(Vec3::Zero(), true), white = render(Vec3::Ones(), true);
+  const int w = sc.width, h = sc.height;
+  auto differ = [&](const Image& a, const Image& b, int p) {
+    int d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a.rgba[p * 4 + c] - b.rgba[p * 4 + c]));
+    return d;
+  };
+  int checked = 0, worst = 0;
+  for (int y = 2; y + 2 < h; ++y)
+    for (int x = 2; x + 2 < w; ++x) {
+      bool opaque = true;  // the sheet alone hides the background here and around
+      for (int dy = -2; dy <= 2 && opaque; ++dy)
+        for (int dx = -2; dx <= 2 && opaque; ++dx)
+          opaque = differ(sheet_black, sheet_white, (y + dy) * w + x + dx) <= 2;
+      if (!opaque) continue;
+      ++checked;
+      worst = std::max(worst, differ(black, white, y * w + x));
+    }
+  ASSERT_GT(checked, 2000);  // the sheet is there, and the head's edge crosses it
+  EXPECT_LE(worst, 8);       // measured before the fix: ~150 on the silhouette
+}
+
 TEST_F(RendererGLTest, WetHairIsDarkerWithANarrowerBrighterHighlight) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry dry;

@@ -525,6 +525,13 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
       m.cpu_body_depth.resize(npix);
       glGetTextureImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
                         static_cast<GLsizei>(npix * 4), m.cpu_body_depth.data());
+      m.cpu_body_color.resize(npix * 4);
+      glGetTextureImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT,
+                        static_cast<GLsizei>(m.cpu_body_color.size() * 4), m.cpu_body_color.data());
+      // As kHairShade: the body hides hair only where it covers the whole
+      // pixel (see there).
+      for (size_t p = 0; p < npix; ++p)
+        if (m.cpu_body_color[4 * p + 3] < 1.0f) m.cpu_body_depth[p] = 1.0f;
       StrandView camera{vp,
                         view,
                         w,
@@ -577,10 +584,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   out->height = h;
   out->rgba.resize(npix * 4);
   auto t5 = Clock::now();
-  if (m.cpu && segments > 0) {  // the C++ sums are still on this side
-    m.cpu_body_color.resize(npix * 4);
-    glGetTextureImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT,
-                      static_cast<GLsizei>(m.cpu_body_color.size() * 4), m.cpu_body_color.data());
+  if (m.cpu && segments > 0) {  // the C++ sums (and the body's colour) are on this side
     t5 = Clock::now();
     m.cpu->Composite(m.cpu_body_color.data(), scene.background, w, h, out->rgba.data());
     t.composite_ms = Ms(t5, Clock::now());

@@ -206,6 +206,7 @@ inline constexpr const char* kHairShade = R"(
 // 16-bit sums, optical depth | weight; and that word's carry counts (AddPair).
 layout(std430, binding = 4) buffer Accum { uint accum[]; };
 layout(binding = 0) uniform sampler2D u_body_depth;
+layout(binding = 2) uniform sampler2D u_body_color;  // alpha: the body's coverage
 uniform vec3 u_eye;
 uniform vec3 u_light_dir;
 uniform vec3 u_light_color;
@@ -262,7 +263,12 @@ void ShadeSegment(float za, float zb) {
   g_io1 = Radiance(g_p1, g_t1, g_w1, shadow);
 }
 void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
-  if (depth01 > texelFetch(u_body_depth, pix, 0).r) return;
+  // The body hides hair only where it covers the whole pixel: on its
+  // anti-aliased silhouette the hair behind is drawn (over the body's
+  // share, a pixel's error), not hidden (which let the background show
+  // through as a light rim against dark hair).
+  if (depth01 > texelFetch(u_body_depth, pix, 0).r && texelFetch(u_body_color, pix, 0).a >= 1.0)
+    return;
   int idx = pix.y * int(u_viewport.x) + pix.x;
   float f = mix(g_w0, g_w1, t);
   float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
