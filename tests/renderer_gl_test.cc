@@ -257,6 +257,38 @@ TEST_F(RendererGLTest, HairBehindTheBodysSilhouetteHidesTheBackground) {
   EXPECT_LE(worst, 8);       // measured before the fix: ~150 on the silhouette
 }
 
+// The body's shadow from its own depth map, seen from the light, must not
+// speckle the surfaces that face the light (shadow acne). The head alone
+// (convex: it cannot shadow itself where it faces the light) and a strand
+// far off to one side that stretches the light's view, so its texels are
+// coarse (~5 mm): a fixed 2 mm offset along the normal left dark dashes
+// where the light grazes (281 of ~16,700 head pixels); the offset follows
+// the texel size (none).
+TEST_F(RendererGLTest, TheBodyDoesNotShadowItselfInSpecks) {
+  StrandGeometry far_off = StackedStrands(1);
+  for (size_t k = 0; k < far_off.position.size(); k += 3) far_off.position[k + 2] -= 0.9f;
+  const HairState s = MakeRestState(*model_);
+  BodyDef head_only = model_->body;
+  head_only.neck = head_only.shoulders = Capsule{Vec3(0, -5, 0), Vec3(0, -5.01, 0), 0.001};
+  RenderScene sc = SceneFor(s, &far_off, NamedView::kFront, 320, 240);
+  sc.body = MakeBodyMesh(head_only, s.head_pose);
+  sc.camera = NamedCamera(NamedView::kFront, Vec3::Zero(), 0.5);
+  const Image lit = Render(sc);
+  sc.shadows = false;
+  const Image unshadowed = Render(sc);
+  int differing = 0, head = 0;
+  for (size_t p = 0; p < lit.rgba.size() / 4; ++p) {
+    if (lit.rgba[p * 4 + 2] > 230) continue;  // the background
+    ++head;
+    int d = 0;
+    for (int c = 0; c < 3; ++c)
+      d = std::max(d, std::abs(lit.rgba[p * 4 + c] - unshadowed.rgba[p * 4 + c]));
+    differing += d > 8;
+  }
+  ASSERT_GT(head, 10000);
+  EXPECT_LT(differing, head / 500) << differing << " of " << head << " head pixels";
+}
+
 TEST_F(RendererGLTest, WetHairIsDarkerWithANarrowerBrighterHighlight) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry dry;

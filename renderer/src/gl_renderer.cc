@@ -493,6 +493,7 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
     SetVec3(m.body_prog, "u_light_color", scene.light.color);
     SetFloat(m.body_prog, "u_ambient", scene.light.ambient);
     shadow_uniforms(m.body_prog);
+    SetFloat(m.body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * radius / ss));
     glBindVertexArray(m.vao);
     // The body's meshes are closed and wind clockwise seen from outside:
     // their far sides are culled, not shaded and then hidden (the shadow

@@ -182,21 +182,34 @@ float OpacityAt(ivec2 tx, float z) {
   float before = k > 0 ? float(opacity_r[base + k - 1]) : 0.0;
   return mix(before, float(opacity_r[base + k]), s - float(k)) / 1024.0;
 }
-float Shadow(vec3 p, float bias) {
-  if (u_shadows == 0) return 1.0;
+// Point p in the light's window coordinates, [0, 1]^3 inside its view.
+vec3 LightCoords(vec3 p) {
   vec4 c = u_light_view_proj * vec4(p, 1.0);
-  vec3 n = c.xyz / c.w * 0.5 + 0.5;
-  if (any(lessThan(n.xy, vec2(0.0))) || any(greaterThan(n.xy, vec2(1.0)))) return 1.0;
+  return c.xyz / c.w * 0.5 + 0.5;
+}
+bool OutsideLight(vec3 n) {
+  return any(lessThan(n.xy, vec2(0.0))) || any(greaterThan(n.xy, vec2(1.0)));
+}
+// 0 where the body's depth map puts p behind the body (by more than bias), else 1.
+float BodyLit(vec3 p, float bias) {
+  vec3 n = LightCoords(p);
+  if (u_shadows == 0 || OutsideLight(n)) return 1.0;
+  float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(u_shadow_size)), ivec2(0), ivec2(u_shadow_size - 1)), 0).r;
+  return n.z - bias > body ? 0.0 : 1.0;
+}
+// Transmittance of the hair in front of p along the light.
+float HairTransmittance(vec3 p) {
+  vec3 n = LightCoords(p);
+  if (u_shadows == 0 || OutsideLight(n)) return 1.0;
   vec2 st = n.xy * float(u_shadow_size) - 0.5;
   ivec2 t0 = ivec2(floor(st));
   vec2 fr = st - vec2(t0);
-  float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(u_shadow_size)), ivec2(0), ivec2(u_shadow_size - 1)), 0).r;
-  float lit = n.z - bias > body ? 0.0 : 1.0;
   // Bilinear between texels, so strands crossing texels are not blocky.
   float sum = mix(mix(OpacityAt(t0, n.z), OpacityAt(t0 + ivec2(1, 0), n.z), fr.x),
                   mix(OpacityAt(t0 + ivec2(0, 1), n.z), OpacityAt(t0 + ivec2(1, 1), n.z), fr.x), fr.y);
-  return lit * exp(-u_kappa * sum);
+  return exp(-u_kappa * sum);
 }
+float Shadow(vec3 p, float bias) { return BodyLit(p, bias) * HairTransmittance(p); }
 )";
 
 // Pass 3: Kajiya-Kay shading of every strand fragment, accumulated with
@@ -342,11 +355,18 @@ uniform vec3 u_color;
 uniform vec3 u_light_dir;
 uniform vec3 u_light_color;
 uniform float u_ambient;
+// The body's own shadow is looked up this far out along the normal, m: 1.5
+// texels of the light's depth map, so a surface does not shadow itself in
+// specks where the texels are coarse (shadow acne). The hair's shadow on
+// it is looked up 2 mm out, so hair lying on the skin still darkens it.
+uniform float u_normal_offset;
 void main() {
   vec3 n = normalize(v_normal);
   vec3 l = normalize(u_light_dir);
   float lambert = max(0.0, dot(n, l));
-  float shadow = lambert > 0.0 ? Shadow(v_pos + n * 0.002, 0.003) : 0.0;
+  float shadow = lambert > 0.0 ? BodyLit(v_pos + n * u_normal_offset, 0.003) *
+                                     HairTransmittance(v_pos + n * 0.002)
+                               : 0.0;
   vec3 c = u_color * (u_ambient * (0.6 + 0.4 * max(0.0, n.y * 0.5 + 0.5)) + lambert * shadow * u_light_color);
   o_color = vec4(c, 1.0);
 }
