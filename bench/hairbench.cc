@@ -6,8 +6,11 @@
 // A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
 // one RenderFrame (JPEG) round trip through a real gRPC server on loopback TCP.
 // host_parallelism: how many cores' worth of work the host ran at once when
-// asked for all of them just before the run (shared VMs sometimes give
-// less than they show: two-thread figures mean little when it is near 1).
+// asked for all of them, probed before the simulation and again after it,
+// the larger of the two (shared VMs sometimes give less than they show:
+// two-thread figures mean little when it is near 1). Probed once at the
+// start it could read ~1 with both cores free while a process started
+// beside it, as a pipe's reader does (`hairbench ... | python3`).
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
@@ -86,18 +89,20 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   return Status::Ok();
 }
 
-// The same fixed chain of integer work (~4 ms) on one thread, then on every
-// hardware thread at once: n * t(one) / t(all), the median of five tries.
+// The same fixed chain of integer work (~25 ms) on one thread, then on every
+// hardware thread at once: n * t(one) / t(all), the median of three tries.
+// Shorter work (~4 ms) often ended before the kernel spread the threads
+// over the cores and read ~1 with both free.
 double HostParallelism() {
   auto work = [] {
     uint64_t x = 1;
-    for (int i = 0; i < 3000000; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
+    for (int i = 0; i < 20000000; ++i) x = x * 6364136223846793005ull + 1442695040888963407ull;
     return x;
   };
   const int n = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
   std::vector<uint64_t> sink(n);
   std::vector<double> tries;
-  for (int attempt = 0; attempt < 5; ++attempt) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
     auto t0 = Clock::now();
     sink[0] = work();
     const double one = Ms(t0, Clock::now());
@@ -152,7 +157,7 @@ int main(int argc, char** argv) {
   if (!ParseScenario(scenario_name, &sc)) return Fail("unknown scenario " + scenario_name);
   if (frames < 1 || threads < 1) return Fail("--frames and --threads must be at least 1");
 
-  const double host_parallelism = HostParallelism();
+  double host_parallelism = HostParallelism();
   StepWorkspace ws(threads);
   HairModel m;
   HairState s;
@@ -168,6 +173,8 @@ int main(int argc, char** argv) {
     sim_ms.push_back(Ms(t0, Clock::now()));
     for (int k = 0; k < kStageCount; ++k) stage_ms[k].push_back(p.stage_ms[k]);
   }
+
+  host_parallelism = std::max(host_parallelism, HostParallelism());
 
   // Rendering and encoding of the final state.
   std::vector<double> render_ms;
