@@ -85,7 +85,7 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   s->env.wind = Figure5Wind();
   if (sc.variant == Figure5Variant::kWet) return ApplyWater(*m, Region::All(), 1.0, s, nullptr);
   if (sc.variant == Figure5Variant::kFixative)
-    return ApplyFixative(*m, Region::All(), 1.0, 1.0, s, ws->grid(), ws->pool(), nullptr);
+    return ApplyFixative(*m, Region::All(), 1.0, 1.0, s, ws, nullptr);
   return Status::Ok();
 }
 

@@ -5,11 +5,12 @@
 #include "hairsim/renderer/encode.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/renderer/scene_builder.h"
-#include "hairsim/sim/collision.h"
 #include "hairsim/sim/geometry.h"
 #include "hairsim/sim/scenes.h"
-#include "hairsim/sim/skeleton.h"
 #include "hairsim/sim/substances.h"
+#include "sim/src/collision.h"
+#include "sim/src/skeleton.h"
+#include "sim/src/solve.h"
 
 namespace hairsim {
 namespace {
@@ -47,7 +48,8 @@ BENCHMARK(BM_Step)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_Forces(benchmark::State& st) {
   Fixture& f = Shared();
-  for (auto _ : st) StepForces(f.model, StepOptions{}, &f.ws, f.state);
+  SolverScratch scratch;
+  for (auto _ : st) AssembleForces(f.model, f.state, true, f.ws.pool(), &scratch);
 }
 BENCHMARK(BM_Forces)->Unit(benchmark::kMillisecond);
 
@@ -55,10 +57,11 @@ BENCHMARK(BM_Forces)->Unit(benchmark::kMillisecond);
 // velocities (restored outside the timing).
 void BM_Solve(benchmark::State& st) {
   Fixture& f = Shared();
-  StepForces(f.model, StepOptions{}, &f.ws, f.state);
+  SolverScratch scratch;
+  AssembleForces(f.model, f.state, true, f.ws.pool(), &scratch);
   HairState s = f.state;
   for (auto _ : st) {
-    StepSolve(f.model, 1.0 / 30, &f.ws, &s);
+    SolveImplicit(f.model, 1.0 / 30, f.ws.pool(), &scratch, &s);
     st.PauseTiming();
     s.x = f.state.x;
     s.v = f.state.v;

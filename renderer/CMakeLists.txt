@@ -3,8 +3,9 @@
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(PNG REQUIRED)
 find_library(TURBOJPEG_LIB turbojpeg REQUIRED)
-# hairsim_image: PNG and JPEG codecs alone (no GL), for clients.
-add_library(hairsim_image src/encode.cc src/scene.cc)
+# hairsim_image: the scene struct, its builder from a state, and the PNG and
+# JPEG codecs: no GL (clients and GL-free tests link this alone).
+add_library(hairsim_image src/encode.cc src/scene.cc src/scene_builder.cc)
 target_include_directories(hairsim_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairsim_image PUBLIC hairsim::sim PRIVATE PNG::PNG ${TURBOJPEG_LIB} hairsim_warnings)
 
@@ -12,7 +13,6 @@ add_library(hairsim_renderer
   src/egl_context.cc
   src/gl_renderer.cc
   src/render_pool.cc
-  src/scene_builder.cc
   src/strand_raster.cc
 )
 add_library(hairsim::renderer ALIAS hairsim_renderer)

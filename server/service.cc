@@ -90,7 +90,7 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx*, const v1::ApplySubstanc
       break;
     case v1::FIXATIVE:
       s = ApplyFixative(e->model, region, req->amount(), req->strength(), &e->state,
-                        e->workspace->grid(), e->workspace->pool(), &r, limits_.max_hair_pairs);
+                        e->workspace.get(), &r, limits_.max_hair_pairs);
       break;
     default:
       return Invalid("substance: must be WATER or FIXATIVE");

@@ -13,6 +13,7 @@ add_library(hairsim_sim
   src/region.cc
   src/scenes.cc
   src/skeleton.cc
+  src/solve.cc
   src/snapshot.cc
   src/state.cc
   src/step.cc
@@ -22,6 +23,13 @@ add_library(hairsim_sim
 add_library(hairsim::sim ALIAS hairsim_sim)
 target_include_directories(hairsim_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairsim_sim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE hairsim_warnings)
+# hairsim::sim_internals: the core's own headers (sim/src/*.h, included as
+# "sim/src/collision.h"), for the tests and benchmarks that exercise a stage
+# on its own. Nothing else links it.
+add_library(hairsim_sim_internals INTERFACE)
+add_library(hairsim::sim_internals ALIAS hairsim_sim_internals)
+target_include_directories(hairsim_sim_internals INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(hairsim_sim_internals INTERFACE hairsim_sim)
 # The grid's pair tests are vector loops with selects and square roots: without
 # trapping math and errno the compiler may vectorise them. Neither option
 # changes a result (IEEE operations are the same; no fast-math).

@@ -8,22 +8,15 @@ function(hairsim_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-hairsim_test(sim_unit_test LABEL unit LIBS hairsim::sim SOURCES
-  forces_test.cc
-  model_test.cc
-  skeleton_test.cc
-  region_test.cc
-  substances_test.cc
-  state_test.cc
-  geometry_test.cc
-  thread_pool_test.cc
-)
-hairsim_test(sim_dynamics_test LABEL slow LIBS hairsim::sim SOURCES
-  dynamics_test.cc
-  collision_test.cc
-  figure5_test.cc
-  determinism_test.cc
-)
+# The core, one binary per concept; the stage tests reach into sim/src.
+foreach(t forces model skeleton region substances state geometry thread_pool)
+  hairsim_test(${t}_test LABEL unit LIBS hairsim::sim_internals SOURCES ${t}_test.cc)
+endforeach()
+foreach(t dynamics collision figure5 determinism)
+  hairsim_test(${t}_test LABEL slow LIBS hairsim::sim_internals SOURCES ${t}_test.cc)
+endforeach()
+hairsim_test(body_mesh_test LABEL unit LIBS hairsim_image SOURCES body_mesh_test.cc)
+hairsim_test(encode_test LABEL unit LIBS hairsim_image SOURCES encode_test.cc)
 hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)
 target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)

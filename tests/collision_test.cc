@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "hairsim/sim/collision.h"
+#include "sim/src/collision.h"
 #include "sim_fixture.h"
 
 namespace hairsim {
@@ -168,11 +168,10 @@ TEST(HairCollision, MorePairsThanTheLimitFailTheSameOnAnyThreadCount) {
   for (int threads : {1, 2, 3}) {
     StepWorkspace ws(threads);
     std::vector<SectionPair> pairs;
-    EXPECT_FALSE(FindSectionPairs(m, s, 1.0, ws.grid(), ws.pool(), &pairs, all.size() - 1))
-        << threads;
+    EXPECT_FALSE(FindSectionPairs(m, s, 1.0, &grid, ws.pool(), &pairs, all.size() - 1)) << threads;
     EXPECT_TRUE(pairs.empty());
-    EXPECT_FALSE(FindSectionPairs(m, s, 1.0, ws.grid(), ws.pool(), &pairs, 10)) << threads;
-    ASSERT_TRUE(FindSectionPairs(m, s, 1.0, ws.grid(), ws.pool(), &pairs, all.size())) << threads;
+    EXPECT_FALSE(FindSectionPairs(m, s, 1.0, &grid, ws.pool(), &pairs, 10)) << threads;
+    ASSERT_TRUE(FindSectionPairs(m, s, 1.0, &grid, ws.pool(), &pairs, all.size())) << threads;
     EXPECT_EQ(pairs.size(), all.size());
   }
 }

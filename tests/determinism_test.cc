@@ -13,9 +13,8 @@ uint64_t RunScene(int threads) {
   StepWorkspace ws(threads);
   s.env.wind = test::GustyWind(5.0);
   EXPECT_TRUE(ApplyWater(m, Region::Section(ScalpSection::kBack), 0.8, &s, nullptr).ok());
-  EXPECT_TRUE(ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 0.7, &s, ws.grid(),
-                            ws.pool(), nullptr)
-                  .ok());
+  EXPECT_TRUE(
+      ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 0.7, &s, &ws, nullptr).ok());
   test::StepN(m, &s, 40, &ws);
   return StateHash(s);
 }

@@ -50,7 +50,7 @@ TEST(Dynamics, StableForSixtySecondsWithFixativeRaisingKlenTenfold) {
   ASSERT_DOUBLE_EQ(m.material.fixative_klen_factor, 10.0);
   HairState s = MakeRestState(m);
   StepWorkspace ws(1);
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &s, ws.grid(), nullptr, nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &s, &ws, nullptr).ok());
   s.env.wind = test::GustyWind(8.0);
   for (int k = 0; k < 60; ++k) {
     test::StepN(m, &s, 30, &ws);
@@ -105,7 +105,7 @@ TEST(Dynamics, WaterAndFixativeStiffenTheGlobalSegmentsAgainstTheirWeight) {
   StepWorkspace ws(1);
   HairState dry = MakeRestState(m), wet = dry, fixed = dry;
   ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, ws.grid(), nullptr, nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, &ws, nullptr).ok());
   fixed.bonds.clear();  // k_len alone
   StepOptions o;
   o.hair_collisions = false;
@@ -180,7 +180,7 @@ TEST(Dynamics, ADivergedStepLeavesTheStateAsItWas) {
   HairState s = MakeRestState(m);
   StepWorkspace ws(1);
   ASSERT_TRUE(ApplyWater(m, Region::All(), 0.3, &s, nullptr).ok());
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &s, ws.grid(), nullptr, nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &s, &ws, nullptr).ok());
   ASSERT_FALSE(s.bonds.empty());
   test::StepN(m, &s, 3, &ws);
   s.env.gravity.y() = std::nan("");

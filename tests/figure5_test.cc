@@ -3,8 +3,8 @@
 // in bundles.
 #include <gtest/gtest.h>
 
-#include "hairsim/sim/skeleton.h"
 #include "hairsim/sim/substances.h"
+#include "sim/src/skeleton.h"
 #include "sim_fixture.h"
 
 namespace hairsim {
@@ -64,8 +64,7 @@ TEST(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
   const HairModel m = test::MakePresetModel("figure5");
   StepWorkspace ws(2);
   HairState dry = MakeRestState(m), fixed = dry;
-  ASSERT_TRUE(
-      ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, ws.grid(), ws.pool(), nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, &ws, nullptr).ok());
   const std::vector<Bond> formed = fixed.bonds;
   ASSERT_GT(formed.size(), 0u);
   dry.env.wind = fixed.env.wind = test::GustyWind(7.0, Vec3(1, 0, -0.3));

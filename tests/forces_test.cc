@@ -1,10 +1,10 @@
-#include "hairsim/sim/forces.h"
+#include "sim/src/forces.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 
-#include "hairsim/sim/rng.h"
+#include "sim/src/rng.h"
 
 namespace hairsim {
 namespace {

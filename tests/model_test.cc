@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <set>
 
-#include "hairsim/sim/collision.h"
-#include "hairsim/sim/skeleton.h"
 #include "hairsim/sim/state.h"
+#include "sim/src/collision.h"
+#include "sim/src/skeleton.h"
 #include "sim_fixture.h"
 
 namespace hairsim {

@@ -605,54 +605,5 @@ TEST_F(RendererGLTest, BadScenesAndPlatformsAreReportedNotAborted) {
   EXPECT_EQ(EglContext::Create("vulkan", &ctx).code(), StatusCode::kInvalidArgument);
 }
 
-// The body pass culls back faces, so every body triangle must wind
-// clockwise seen from outside (against its vertices' outward normals),
-// whatever the head's pose.
-TEST(BodyMeshTest, TrianglesWindClockwiseSeenFromOutside) {
-  HeadPose pose;
-  pose.position = Vec3(0.01, -0.02, 0.03);
-  pose.rotation = Quat(Eigen::AngleAxisd(0.7, Vec3(0.3, 1.0, -0.2).normalized()));
-  for (const HeadPose& p : {HeadPose{}, pose}) {
-    const BodyMesh m = MakeBodyMesh(DefaultBodyDef(), p);
-    ASSERT_GT(m.index.size(), 0u);
-    int wrong = 0, degenerate = 0;
-    auto at = [&](const std::vector<float>& v, uint32_t i) {
-      return Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-    };
-    for (size_t t = 0; t + 2 < m.index.size(); t += 3) {
-      const uint32_t a = m.index[t], b = m.index[t + 1], c = m.index[t + 2];
-      const Vec3 face =
-          (at(m.position, b) - at(m.position, a)).cross(at(m.position, c) - at(m.position, a));
-      if (face.norm() < 1e-12) {
-        ++degenerate;  // the poles' collapsed triangles
-        continue;
-      }
-      const Vec3 n = at(m.normal, a) + at(m.normal, b) + at(m.normal, c);
-      wrong += face.dot(n) > 0.0;
-    }
-    EXPECT_EQ(wrong, 0);
-    EXPECT_LT(degenerate, static_cast<int>(m.index.size() / 3 / 5));
-  }
-}
-
-TEST(EncodeTest, PngRoundTripsAndJpegIsSmall) {
-  Image img;
-  img.width = 64;
-  img.height = 32;
-  img.rgba.resize(64 * 32 * 4);
-  for (size_t i = 0; i < img.rgba.size(); ++i) img.rgba[i] = static_cast<uint8_t>(i * 7 % 251);
-  for (size_t p = 0; p < img.rgba.size() / 4; ++p) img.rgba[p * 4 + 3] = 255;
-  std::string png, jpg;
-  ASSERT_TRUE(EncodePng(img, 1, &png).ok());
-  Image back;
-  ASSERT_TRUE(DecodePng(png, &back).ok());
-  EXPECT_EQ(back.rgba, img.rgba);
-  ASSERT_TRUE(EncodeJpeg(img, 80, &jpg).ok());
-  EXPECT_EQ(static_cast<unsigned char>(jpg[0]), 0xFF);
-  EXPECT_EQ(static_cast<unsigned char>(jpg[1]), 0xD8);
-  EXPECT_NE(EncodePng(img, 12, &png).message().find("level"), std::string::npos);
-  EXPECT_NE(EncodeJpeg(img, 0, &jpg).message().find("quality"), std::string::npos);
-}
-
 }  // namespace
 }  // namespace hairsim

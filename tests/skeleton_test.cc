@@ -1,9 +1,9 @@
-#include "hairsim/sim/skeleton.h"
+#include "sim/src/skeleton.h"
 
 #include <gtest/gtest.h>
 
-#include "hairsim/sim/rng.h"
 #include "hairsim/sim/state.h"
+#include "sim/src/rng.h"
 #include "sim_fixture.h"
 
 namespace hairsim {

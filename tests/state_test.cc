@@ -19,7 +19,7 @@ TEST(State, SerialisesAndRestoresBitForBit) {
   s.env.wind = test::GustyWind(3.0);
   s.env.dryer.on = true;
   ASSERT_TRUE(ApplyWater(m, Region::Section(ScalpSection::kCrown), 0.7, &s, nullptr).ok());
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 0.9, 0.6, &s, ws.grid(), nullptr, nullptr).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 0.9, 0.6, &s, &ws, nullptr).ok());
   test::StepN(m, &s, 10, &ws);
   const std::string bytes = SerializeState(s);
   HairState r;

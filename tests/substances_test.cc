@@ -4,9 +4,9 @@
 
 #include <algorithm>
 
-#include "hairsim/sim/collision.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
+#include "sim/src/collision.h"
 #include "sim_fixture.h"
 
 namespace hairsim {
@@ -112,9 +112,9 @@ TEST(Drying, HumidAirSlowsItAndABlowDryerSpeedsItUpWhereItPoints) {
 TEST(Fixative, FormsBondsBetweenTouchingTreatedSections) {
   const HairModel m = test::MakePresetModel("figure5");
   HairState s = MakeRestState(m);
-  SectionGrid grid;
+  StepWorkspace ws(1);
   ApplyResult res;
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 0.8, &s, &grid, nullptr, &res).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 0.8, &s, &ws, &res).ok());
   EXPECT_GT(res.bonds_formed, 100);
   EXPECT_EQ(static_cast<int>(s.bonds.size()), res.bonds_formed);
   for (const Bond& b : s.bonds) {
@@ -123,16 +123,16 @@ TEST(Fixative, FormsBondsBetweenTouchingTreatedSections) {
     EXPECT_NEAR(b.stiffness, m.material.bond_stiffness * 0.8, 1e-12);
   }
   // Applying again does not duplicate bonds.
-  ASSERT_TRUE(ApplyFixative(m, Region::All(), 0.2, 0.8, &s, &grid, nullptr, &res).ok());
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 0.2, 0.8, &s, &ws, &res).ok());
   EXPECT_EQ(res.bonds_formed, 0);
 }
 
 TEST(Fixative, MoreTouchingPairsThanTheLimitApplyNothing) {
   const HairModel m = test::MakePresetModel("figure5");
   HairState s = MakeRestState(m);
-  SectionGrid grid;
+  StepWorkspace ws(1);
   ApplyResult res;
-  const Status st = ApplyFixative(m, Region::All(), 1.0, 0.8, &s, &grid, nullptr, &res, 100);
+  const Status st = ApplyFixative(m, Region::All(), 1.0, 0.8, &s, &ws, &res, 100);
   EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(st.message().find("fixative"), std::string::npos) << st.message();
   EXPECT_TRUE(s.bonds.empty());
@@ -143,16 +143,15 @@ TEST(Fixative, MoreTouchingPairsThanTheLimitApplyNothing) {
 TEST(Fixative, UntreatedHairGetsNoBondsAndStrengthIsValidated) {
   const HairModel m = test::MakePresetModel("figure5");
   HairState s = MakeRestState(m);
-  SectionGrid grid;
+  StepWorkspace ws(1);
   ApplyResult res;
   ASSERT_TRUE(
-      ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 1.0, &s, &grid, nullptr, &res)
-          .ok());
+      ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 1.0, &s, &ws, &res).ok());
   for (const Bond& b : s.bonds) {
     EXPECT_GE(s.fixative[b.a], m.material.bond_min_fixative);
     EXPECT_GE(s.fixative[b.b], m.material.bond_min_fixative);
   }
-  const Status bad = ApplyFixative(m, Region::All(), 1.0, -0.1, &s, &grid, nullptr, &res);
+  const Status bad = ApplyFixative(m, Region::All(), 1.0, -0.1, &s, &ws, &res);
   EXPECT_NE(bad.message().find("strength"), std::string::npos);
 }
 

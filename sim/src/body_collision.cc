@@ -2,10 +2,10 @@
 // shoulders; the global skeleton is moved so the capsule is outside
 // (MODEL.md 4). A global skeleton touching the body while its capsules do
 // not is left alone.
-#include "hairsim/sim/collision.h"
+#include "collision.h"
 #include "hairsim/sim/model.h"
-#include "hairsim/sim/skeleton.h"
 #include "hairsim/sim/state.h"
+#include "skeleton.h"
 
 namespace hairsim {
 

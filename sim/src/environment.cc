@@ -1,6 +1,6 @@
 #include "hairsim/sim/environment.h"
 
-#include "hairsim/sim/rng.h"
+#include "rng.h"
 
 namespace hairsim {
 

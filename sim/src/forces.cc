@@ -1,4 +1,4 @@
-#include "hairsim/sim/forces.h"
+#include "forces.h"
 
 namespace hairsim {
 

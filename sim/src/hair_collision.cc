@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "hairsim/sim/collision.h"
+#include "collision.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/thread_pool.h"

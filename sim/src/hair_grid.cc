@@ -7,7 +7,7 @@
 #include <cstring>
 #include <limits>
 
-#include "hairsim/sim/collision.h"
+#include "collision.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/thread_pool.h"

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "hairsim/sim/rng.h"
-#include "hairsim/sim/skeleton.h"
+#include "rng.h"
+#include "skeleton.h"
 
 namespace hairsim {
 namespace {

@@ -40,8 +40,7 @@ Status MakeFigure5Scene(Figure5Variant variant, uint64_t seed, StepWorkspace* wo
     case Figure5Variant::kWet:
       return ApplyWater(*model, Region::All(), 1.0, state, nullptr);
     case Figure5Variant::kFixative:
-      return ApplyFixative(*model, Region::All(), 1.0, 1.0, state, workspace->grid(),
-                           workspace->pool(), nullptr);
+      return ApplyFixative(*model, Region::All(), 1.0, 1.0, state, workspace, nullptr);
   }
   return Status::Ok();
 }

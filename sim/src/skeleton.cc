@@ -1,4 +1,4 @@
-#include "hairsim/sim/skeleton.h"
+#include "skeleton.h"
 
 #include "hairsim/sim/body.h"
 #include "hairsim/sim/model.h"

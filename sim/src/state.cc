@@ -6,7 +6,7 @@
 
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/model.h"
-#include "hairsim/sim/skeleton.h"
+#include "skeleton.h"
 
 namespace hairsim {
 

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <unordered_set>
 
-#include "hairsim/sim/collision.h"
+#include "collision.h"
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
+#include "workspace.h"
 
 namespace hairsim {
 namespace {
@@ -57,7 +58,7 @@ Status ApplyWater(const HairModel& model, const Region& region, double amount, H
 }
 
 Status ApplyFixative(const HairModel& model, const Region& region, double amount, double strength,
-                     HairState* state, SectionGrid* grid, ThreadPool* pool, ApplyResult* result,
+                     HairState* state, StepWorkspace* workspace, ApplyResult* result,
                      size_t max_pairs) {
   if (Status s = ValidateAmount(amount, "amount"); !s.ok()) return s;
   if (Status s = ValidateAmount(strength, "strength"); !s.ok()) return s;
@@ -67,7 +68,8 @@ Status ApplyFixative(const HairModel& model, const Region& region, double amount
   // which fixative does not change, and a groom with too many is refused
   // before anything is applied.
   std::vector<SectionPair> pairs;
-  if (!FindSectionPairs(model, *state, mat.bond_reach, grid, pool, &pairs, max_pairs))
+  if (!FindSectionPairs(model, *state, mat.bond_reach, &workspace->scratch()->grid,
+                        workspace->pool(), &pairs, max_pairs))
     return {StatusCode::kResourceExhausted,
             "fixative: more than " + std::to_string(max_pairs) +
                 " section pairs touch, too many to bond (too dense a groom)"};

@@ -4,9 +4,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <memory>
 
-#include "hairsim/sim/collision.h"
 #include "hairsim/sim/status.h"
 
 namespace hairsim {
@@ -39,6 +39,13 @@ struct StepProfile {
   void Accumulate(const StepProfile& other);
 };
 
+// The most touching section pairs a pass holds by default: ~110 bytes each
+// at the peak (the blocks' lists, the joined list and the response's
+// slots), ~440 MB. Figure 5 has ~80k, every-strand ~2.1M; a groom of
+// thousands of thick, long wisps can have hundreds of millions, which
+// would exhaust memory.
+inline constexpr size_t kMaxSectionPairs = 4'000'000;
+
 struct StepOptions {
   double dt = 1.0 / 30.0;  // s
   bool hair_collisions = true;
@@ -48,35 +55,27 @@ struct StepOptions {
   size_t max_hair_pairs = kMaxSectionPairs;
 };
 
-// Scratch memory and threads for stepping one session. Owned by the caller;
-// holds nothing that affects results.
+// Threads and scratch memory for stepping one session. Owned by the caller;
+// holds nothing that affects results. ApplyFixative borrows it too.
 class StepWorkspace {
  public:
   explicit StepWorkspace(int threads);
   ~StepWorkspace();
+  StepWorkspace(const StepWorkspace&) = delete;
+  StepWorkspace& operator=(const StepWorkspace&) = delete;
   ThreadPool* pool() { return pool_.get(); }
-  SectionGrid* grid() { return &grid_; }
-  HairContactScratch* contacts() { return &contacts_; }
 
-  // Per-node scratch of the solver (resized by Step).
-  struct NodeScratch;
-  std::unique_ptr<NodeScratch> scratch;
+  // The stages' scratch, kept between steps; defined inside the core
+  // (sim/src/workspace.h).
+  struct Scratch;
+  Scratch* scratch() { return scratch_.get(); }
 
  private:
   std::unique_ptr<ThreadPool> pool_;
-  SectionGrid grid_;
-  HairContactScratch contacts_;
+  std::unique_ptr<Scratch> scratch_;
 };
 
 Status ValidateStepOptions(const StepOptions& options);
-
-// Two of Step's stages on their own, as Step runs them (for benchmarks;
-// the other stages have their own headers). StepForces: every node's force
-// and Jacobian blocks at the state's start, into the workspace. StepSolve:
-// the linearised backward-Euler solve over h (s) from those, moving x and v.
-void StepForces(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,
-                const HairState& state);
-void StepSolve(const HairModel& model, double h, StepWorkspace* workspace, HairState* state);
 
 // Advances `state` by options.dt. The model is only read.
 Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* workspace,

@@ -2,15 +2,14 @@
 // out, and the bonds fixative forms (MODEL.md 3 and 5).
 #pragma once
 
-#include "hairsim/sim/collision.h"
 #include "hairsim/sim/region.h"
 #include "hairsim/sim/status.h"
+#include "hairsim/sim/step.h"
 
 namespace hairsim {
 
 struct HairModel;
 struct HairState;
-class ThreadPool;
 
 struct ApplyResult {
   int nodes_touched = 0;  // nodes with non-zero weight in the region
@@ -23,10 +22,11 @@ Status ApplyWater(const HairModel& model, const Region& region, double amount, H
 
 // Adds fixative of product `strength` in [0, 1]; then bonds every pair of
 // touching sections that both carry fixative (k_bond from amount and
-// strength, rest length the current distance). kResourceExhausted, with
-// nothing applied, when more than max_pairs sections touch.
+// strength, rest length the current distance), finding them with the
+// workspace's grid and threads. kResourceExhausted, with nothing applied,
+// when more than max_pairs sections touch.
 Status ApplyFixative(const HairModel& model, const Region& region, double amount, double strength,
-                     HairState* state, SectionGrid* grid, ThreadPool* pool, ApplyResult* result,
+                     HairState* state, StepWorkspace* workspace, ApplyResult* result,
                      size_t max_pairs = kMaxSectionPairs);
 
 // Per-second wetness loss of a node at position p (evaporation set by

@@ -1,11 +1,13 @@
 // Collisions of the local skeleton's capsules with the body and with each
-// other (MODEL.md 4), and the broad phase they share with bond formation.
+// other (docs/MODEL.md 4), and the broad phase they share with bond formation.
+// Internal to the core: Step runs these as its collision stages.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "hairsim/sim/math.h"
+#include "hairsim/sim/step.h"  // kMaxSectionPairs
 
 namespace hairsim {
 
@@ -74,13 +76,6 @@ struct SectionGrid {
   };
   std::vector<PairBatch> batch;  // one per thread
 };
-
-// The most touching section pairs a pass holds by default: ~110 bytes each
-// at the peak (the blocks' lists, the joined list and the response's
-// slots), ~440 MB. Figure 5 has ~80k, every-strand ~2.1M; a groom of
-// thousands of thick, long wisps can have hundreds of millions, which
-// would exhaust memory.
-inline constexpr size_t kMaxSectionPairs = 4'000'000;
 
 // Fills `pairs` (see SectionGrid). False, with `pairs` empty, when more than
 // max_pairs touch: the pass then stops early, and whether it does is the

@@ -1,0 +1,186 @@
+// The implicit solve (see solve.h): force assembly, then block Thomas
+// elimination per wisp.
+#include "solve.h"
+
+#include "forces.h"
+#include "hairsim/sim/body.h"
+#include "hairsim/sim/environment.h"
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/thread_pool.h"
+#include "skeleton.h"
+
+namespace hairsim {
+
+void SolverScratch::Resize(int nn) {
+  force.resize(nn);
+  k_diag.resize(nn);
+  k_lower.resize(nn);
+  d_diag.resize(nn);
+  d_lower.resize(nn);
+  bond_force.resize(nn);
+  bond_k.resize(nn);
+  c_inv.resize(nn);
+  y.resize(nn);
+}
+
+namespace {
+
+// Stiffness multipliers of a segment from the substances on its two nodes.
+struct SegmentFactors {
+  double klen = 1.0, bend = 1.0;
+};
+SegmentFactors Factors(const MaterialDef& mat, const HairState& s, int n) {
+  const double f = 0.5 * (s.wetness[n] + s.wetness[n - 1]);
+  const double g =
+      0.5 * (s.fixative[n] * s.fix_strength[n] + s.fixative[n - 1] * s.fix_strength[n - 1]);
+  SegmentFactors out;
+  out.klen = (1.0 + (mat.wet_klen_factor - 1.0) * f) * (1.0 + (mat.fixative_klen_factor - 1.0) * g);
+  out.bend = (1.0 + (mat.wet_bend_factor - 1.0) * f) * (1.0 + (mat.fixative_bend_factor - 1.0) * g);
+  return out;
+}
+
+// Bond springs, serially in bond order: force and self-stiffness per node.
+void BondForces(const HairState& s, SolverScratch* w) {
+  std::fill(w->bond_force.begin(), w->bond_force.end(), Vec3::Zero());
+  std::fill(w->bond_k.begin(), w->bond_k.end(), Mat3::Zero());
+  for (const Bond& b : s.bonds) {
+    const SegmentForce f = StretchSpring(s.x[b.a] - s.x[b.b], b.rest_length, b.stiffness, true);
+    w->bond_force[b.a] += f.force;
+    w->bond_force[b.b] -= f.force;
+    w->bond_k[b.a] += f.jacobian;
+    w->bond_k[b.b] += f.jacobian;
+  }
+}
+
+// Forces and Jacobians of wisp w at the step's start.
+void WispForces(const HairModel& model, const HairState& s, const AirField& air, int w, bool body,
+                SolverScratch* ws) {
+  const MaterialDef& mat = model.material;
+  const int base = model.Node(w, 0);
+  const double wet_drag = 1.0 / std::sqrt(static_cast<double>(model.nstrand));
+  for (int i = 0; i < model.nnode; ++i) {
+    const int n = base + i;
+    // Air drag goes with the width the wind sees: n separate strands dry,
+    // one clump sqrt(n) strands wide when wet (decision, after MODEL.md 3).
+    const double drag = model.drag[n] * (1.0 - s.wetness[n] * (1.0 - wet_drag));
+    ws->force[n] =
+        s.mass[n] * s.env.gravity + drag * (air.Sample(s.x[n]) - s.v[n]) + ws->bond_force[n];
+    ws->k_diag[n] = ws->bond_k[n];
+    ws->k_lower[n].setZero();
+    ws->d_diag[n] = drag;
+    ws->d_lower[n] = 0.0;
+  }
+  for (int i = 1; i < model.nnode; ++i) {
+    const int n = base + i;
+    const Vec3 d = s.x[n] - s.x[n - 1];
+    const SegmentFactors k = Factors(mat, s, n);
+    const Frame ref = BendReferenceFrame(s.frame[n - 1], model.rest_bend_dir[n]);
+    const SegmentForce st =
+        StretchSpring(d, model.rest_global_length[n], model.stretch_stiffness[n] * k.klen, true);
+    const SegmentForce be = BendSpring(d, ref, model.bend_stiffness[n] * k.bend, true);
+    const Vec3 f = st.force + be.force;
+    const Mat3 h = st.jacobian + be.jacobian;
+    ws->force[n] += f;
+    ws->force[n - 1] -= f;
+    ws->k_diag[n] += h;
+    ws->k_diag[n - 1] += h;
+    ws->k_lower[n] = -h;
+    // Damping of the relative velocity along the segment's two nodes.
+    const double c = mat.segment_damping * model.nstrand;
+    ws->d_diag[n] += c;
+    ws->d_diag[n - 1] += c;
+    ws->d_lower[n] = c;
+  }
+  if (!body) return;
+  // Body contacts in the solve: a stiff one-sided spring along the contact
+  // normal on the far node of each local capsule touching the body.
+  const double kc = mat.body_contact_stiffness * model.nstrand;
+  for (int i = 1; i < model.nnode; ++i) {
+    const int n = base + i;
+    double sp;
+    const BodyContact c = CapsuleBodyContact(model.body, s.head_pose, s.local[n - 1], s.local[n],
+                                             s.radius[n] + mat.body_contact_margin, &sp);
+    if (c.depth <= 0.0) continue;
+    const double pen = std::max(0.0, c.depth - mat.body_contact_margin);
+    ws->force[n] += kc * pen * c.normal;
+    ws->k_diag[n] -= kc * (c.normal * c.normal.transpose());
+    ws->d_diag[n] += mat.body_contact_damping * model.nstrand;
+  }
+}
+
+// Linearised backward Euler for wisp w (Baraff-Witkin):
+// (M - h D - h^2 K) dv = h (f + h K v), solved by block Thomas elimination.
+// The root is kinematic: it moves to its posed position with velocity v0.
+void WispSolve(const HairModel& model, const Vec3& root_new, double h, SolverScratch* ws,
+               HairState* s, int w) {
+  const int base = model.Node(w, 0);
+  const int nn = model.nnode;
+  const Vec3 v0 = (root_new - s->x[base]) / h;
+  const Vec3 dv0 = v0 - s->v[base];  // the root's velocity change, prescribed
+  s->v[base] = v0;
+  auto kv = [&](int i) {  // (K v)_i over the free nodes and the moving root
+    const int n = base + i;
+    Vec3 r = ws->k_diag[n] * s->v[n];
+    r += ws->k_lower[n] * s->v[n - 1];
+    if (i + 1 < nn) r += ws->k_lower[n + 1] * s->v[n + 1];
+    return r;
+  };
+  // Forward elimination.
+  for (int i = 1; i < nn; ++i) {
+    const int n = base + i;
+    Mat3 a = s->mass[n] * Mat3::Identity() + h * ws->d_diag[n] * Mat3::Identity() -
+             h * h * ws->k_diag[n];
+    Vec3 b = h * (ws->force[n] + h * kv(i));
+    if (i == 1) b += h * ws->d_lower[n] * dv0;  // damping towards the moving root
+    if (i > 1) {
+      // Off-diagonal block A_(i,i-1) = -h D_lower - h^2 K_lower (symmetric).
+      const Mat3 l = -h * ws->d_lower[n] * Mat3::Identity() - h * h * ws->k_lower[n];
+      const Mat3 wm = l * ws->c_inv[n - 1];
+      a -= wm * l;
+      b -= wm * ws->y[n - 1];
+    }
+    ws->c_inv[n] = a.inverse();
+    ws->y[n] = b;
+  }
+  // Back substitution, then the position update.
+  Vec3 next_dv = Vec3::Zero();
+  for (int i = nn - 1; i >= 1; --i) {
+    const int n = base + i;
+    Vec3 rhs = ws->y[n];
+    if (i + 1 < nn) {
+      const Mat3 l = -h * ws->d_lower[n + 1] * Mat3::Identity() - h * h * ws->k_lower[n + 1];
+      rhs -= l * next_dv;
+    }
+    next_dv = ws->c_inv[n] * rhs;
+    s->v[n] += next_dv;
+  }
+  s->x[base] = root_new;
+  for (int i = 1; i < nn; ++i) s->x[base + i] += h * s->v[base + i];
+  // Global segments never exceed the local length.
+  LimitGlobalLengths(model, w, s->x.data());
+}
+
+}  // namespace
+
+void AssembleForces(const HairModel& model, const HairState& state, bool body, ThreadPool* pool,
+                    SolverScratch* scratch) {
+  scratch->Resize(model.NodeCount());
+  BondForces(state, scratch);
+  const AirField air = MakeAirField(state.env, state.time);
+  ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
+    for (int w = begin; w < end; ++w) WispForces(model, state, air, w, body, scratch);
+  });
+}
+
+void SolveImplicit(const HairModel& model, double h, ThreadPool* pool, SolverScratch* scratch,
+                   HairState* state) {
+  const HeadPose target = state->head_target;
+  ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
+    for (int w = begin; w < end; ++w)
+      WispSolve(model, target.Apply(model.root_position[w]), h, scratch, state, w);
+  });
+  state->head_pose = target;
+}
+
+}  // namespace hairsim
