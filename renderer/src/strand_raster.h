@@ -1,7 +1,7 @@
 // The strand passes of the GL backend (opacity map and hair shading, see
 // gl_renderer.h) in plain C++ for software OpenGL. On llvmpipe a compute
 // shader does each scattered atomic lane by lane (~8 ns each, four per
-// fragment), while here a thread adds into its own buffer; RENDER-NOTES.md
+// fragment), while here a thread adds into its own buffer; docs/PERFORMANCE.md
 // measured the plain C++ walk ~2x faster than the compute walk. The math
 // follows shaders.h step for step (same walk, same coverage, same integer
 // sums, same composite), so both backends give nearly the same image.

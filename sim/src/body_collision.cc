@@ -1,6 +1,6 @@
 // Body collisions: capsules of the local skeleton against head, neck and
 // shoulders; the global skeleton is moved so the capsule is outside
-// (MODEL.md 4). A global skeleton touching the body while its capsules do
+// (docs/MODEL.md 4). A global skeleton touching the body while its capsules do
 // not is left alone.
 #include "collision.h"
 #include "hairsim/sim/model.h"

@@ -14,7 +14,7 @@ struct SegmentForce {
   double energy = 0.0;           // J
 };
 
-// Soft length spring F = -k (|d| - rest) d/|d| (MODEL.md 2).
+// Soft length spring F = -k (|d| - rest) d/|d| (docs/MODEL.md 2).
 // definite = true drops the transverse term when compressed, so the Jacobian
 // is negative semi-definite and the implicit system stays positive definite.
 SegmentForce StretchSpring(const Vec3& d, double rest, double k, bool definite);

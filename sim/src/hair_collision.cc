@@ -1,4 +1,4 @@
-// Hair-hair collisions, the response (MODEL.md 4): orientation dependent,
+// Hair-hair collisions, the response (docs/MODEL.md 4): orientation dependent,
 // to the pairs the grid (hair_grid.cc) found.
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// Hair-hair collisions, the broad phase (MODEL.md 4): a uniform grid over
+// Hair-hair collisions, the broad phase (docs/MODEL.md 4): a uniform grid over
 // local-skeleton sections, box tests per cell, then the overlapping pairs'
 // segment tests in batches. The response is in hair_collision.cc.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Bounds on the material parameters. The defaults come from MODEL.md; a
+// Bounds on the material parameters. The defaults come from docs/MODEL.md; a
 // snapshot carries its own, so they are checked like any other input: each
 // must be finite and within a range wide enough for any plausible hair, and
 // body_iterations bounds a loop of the body pass.

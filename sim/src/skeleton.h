@@ -1,5 +1,5 @@
 // The dual skeleton of a wisp: transported frames along the global skeleton
-// and the local skeleton placed from them (MODEL.md 1).
+// and the local skeleton placed from them (docs/MODEL.md 1).
 #pragma once
 
 #include "hairsim/sim/math.h"
@@ -37,7 +37,7 @@ void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const
                       Frame* frames, Vec3* local);
 
 // Keeps each global segment of wisp w no longer than its local length
-// (MODEL.md 1: the global segment may never exceed dl_i), walking from the
+// (docs/MODEL.md 1: the global segment may never exceed dl_i), walking from the
 // root. Returns how many segments were shortened.
 int LimitGlobalLengths(const HairModel& model, int w, Vec3* x);
 

@@ -62,7 +62,7 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
   for (int i = 0; i < model.nnode; ++i) {
     const int n = base + i;
     // Air drag goes with the width the wind sees: n separate strands dry,
-    // one clump sqrt(n) strands wide when wet (decision, after MODEL.md 3).
+    // one clump sqrt(n) strands wide when wet (decision, after docs/MODEL.md 3).
     const double drag = model.drag[n] * (1.0 - s.wetness[n] * (1.0 - wet_drag));
     ws->force[n] =
         s.mass[n] * s.env.gravity + drag * (air.Sample(s.x[n]) - s.v[n]) + ws->bond_force[n];

@@ -40,7 +40,7 @@ void UpdateSubstanceDerived(const HairModel& model, HairState* s) {
   const MaterialDef& mat = model.material;
   for (int n = 0; n < nn; ++n) {
     const double f = s->wetness[n], g = s->fixative[n];
-    // MODEL.md 3: CR = DR - (DR - WR) f, m = m_dry (1 + 0.45 f) (+ fixative).
+    // docs/MODEL.md 3: CR = DR - (DR - WR) f, m = m_dry (1 + 0.45 f) (+ fixative).
     s->radius[n] = model.dry_radius[n] - (model.dry_radius[n] - model.wet_radius) * f;
     s->mass[n] = model.dry_mass[n] * (1.0 + mat.wet_mass_gain * f + mat.fixative_mass_gain * g);
   }

@@ -1,7 +1,7 @@
 // The GL backend: draws a RenderScene into an RGBA8 image.
 //
 // Hair is drawn by compute-shader strand rasterization (as in Frostbite's
-// strand hair), which RENDER-NOTES.md measured ~4x faster than triangle
+// strand hair), which is ~4x faster than triangle
 // ribbons on llvmpipe and which is the fast path on GPUs too:
 //   1. opacity shadow map: strands splatted from the key light into K depth
 //      slices (bilinear splats a texel apart, integer atomics), then a

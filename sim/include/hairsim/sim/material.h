@@ -1,5 +1,6 @@
 // Material parameters of hair and of the substances on it. Every factor the
-// solver uses is a named field here, never a literal in the solver.
+// solver uses is a named field here, never a literal in the solver;
+// docs/MODEL.md 8 gives each one's source and valid range.
 #pragma once
 
 #include "hairsim/sim/status.h"
@@ -7,19 +8,21 @@
 namespace hairsim {
 
 struct MaterialDef {
-  // --- Fibres (MODEL.md section 8) ---
+  // --- Fibres ---
   double strand_radius = 40e-6;    // radius of one rendered strand, m
   double strand_density = 1300.0;  // keratin density, kg/m^3
   // Node mass is heavier near the root, where more strand length is carried
   // (decision): linear from root_mass_factor at the root to 1 at the tip.
   double root_mass_factor = 2.0;
 
-  // --- Springs, per strand of the wisp (a wisp of n strands is n times stiffer) ---
+  // --- Springs, per strand of the wisp (a wisp of n strands is n times stiffer;
+  // air drag is per wisp) ---
   double bend_stiffness = 2.5e-5;   // k_theta = k_phi at the tip, N m / rad
   double root_bend_factor = 3.0;    // bending stiffness at the root / at the tip
   double stretch_stiffness = 0.06;  // k_len of a global segment, N / m
   double segment_damping = 2.0e-6;  // damping of relative node velocity, N s / m
-  // Air drag per metre of global skeleton, N s / m^2: F = c L (v_air - v).
+  // Air drag per metre of global skeleton, per wisp, N s / m^2:
+  // F = c L (v_air - v).
   double air_drag = 2.0e-3;
 
   // --- Water (paper 3.1, 5.1) ---
@@ -45,7 +48,7 @@ struct MaterialDef {
   double fixative_wash_rate = 0.1;  // 1 / s
 
   // --- Collisions (paper 4.4) ---
-  double body_friction = 0.3;
+  double body_friction = 0.3;  // fraction of tangential velocity removed on contact
   // Stiffness of the one-sided spring that holds a node out of the body
   // inside the implicit solve, per strand, N / m. It keeps the solve from
   // driving hair deep into the body that the push-out then has to undo.
@@ -53,10 +56,10 @@ struct MaterialDef {
   double body_contact_margin = 0.004;  // contacts enter the solve this far out, m
   // Damping of a node touching the body (friction with skin and cloth), per
   // strand, N s / m: a resting wisp comes to rest instead of chattering.
-  double body_contact_damping = 2e-5;   // fraction of tangential velocity removed on contact
+  double body_contact_damping = 2e-5;
   double hair_parallel_damping = 0.25;  // relative velocity removed for parallel sections
   double hair_separation = 0.5;         // fraction of hair-hair overlap resolved per step
-  int body_iterations = 6;              // push-out passes per segment
+  int body_iterations = 6;              // push-outs per segment in each sweep (of up to 8)
 
   // --- Drying (beyond the paper) ---
   // Wetness lost per second in still air at 20 C and 50% relative humidity.

@@ -1,5 +1,5 @@
 // Water and fixative on the hair: application to regions, drying, washing
-// out, and the bonds fixative forms (MODEL.md 3 and 5).
+// out, and the bonds fixative forms (docs/MODEL.md 3 and 5).
 #pragma once
 
 #include "hairsim/sim/region.h"
