@@ -1,21 +1,25 @@
+// The GL backend (see gl_renderer.h): Render is the list of passes, each a
+// member of Impl; camera maths in camera_math.h, GL helpers in
+// gl_program.h, hair shading in hair_shading.h.
 #include "hairsim/renderer/gl_renderer.h"
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/glcorearb.h>
-
-#include <array>
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
 
+#include "camera_math.h"
+#include "gl_program.h"
+#include "hair_shading.h"
 #include "hairsim/sim/thread_pool.h"
 #include "shaders.h"
+#include "srgb.h"
 #include "strand_raster.h"
 
 namespace hairsim {
 namespace {
 
-using Mat4f = Eigen::Matrix4f;
 using Clock = std::chrono::steady_clock;
 
 // Depth over which hair weights fall by e in the blend, m.
@@ -23,106 +27,90 @@ constexpr double kLayer = 0.03;
 // Frames up to 2560x1600 keep their buffers from one frame to the next.
 constexpr size_t kKeepBuffersPixels = 2560 * 1600;
 
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+// Shader storage bindings of the strand passes.
+enum Binding {
+  kBufPositions,
+  kBufWetness,
+  kBufStrands,
+  kBufOpacity,
+  kBufAccum,
+  kBufOut,
+  kBindings
+};
 
-Mat4f LookAt(const Vec3& eye, const Vec3& target, const Vec3& up) {
-  const Vec3 f = (target - eye).normalized();
-  const Vec3 s = f.cross(up).normalized();
-  const Vec3 u = s.cross(f);
-  Mat4f m = Mat4f::Identity();
-  m.block<1, 3>(0, 0) = s.cast<float>().transpose();
-  m.block<1, 3>(1, 0) = u.cast<float>().transpose();
-  m.block<1, 3>(2, 0) = -f.cast<float>().transpose();
-  m(0, 3) = static_cast<float>(-s.dot(eye));
-  m(1, 3) = static_cast<float>(-u.dot(eye));
-  m(2, 3) = static_cast<float>(f.dot(eye));
-  return m;
-}
-
-Mat4f Perspective(double fov_y, double aspect, double n, double f) {
-  const double t = 1.0 / std::tan(0.5 * fov_y);
-  Mat4f m = Mat4f::Zero();
-  m(0, 0) = static_cast<float>(t / aspect);
-  m(1, 1) = static_cast<float>(t);
-  m(2, 2) = static_cast<float>((f + n) / (n - f));
-  m(2, 3) = static_cast<float>(2 * f * n / (n - f));
-  m(3, 2) = -1.0f;
-  return m;
-}
-
-Mat4f Ortho(double r, double n, double f) {
-  Mat4f m = Mat4f::Identity();
-  m(0, 0) = m(1, 1) = static_cast<float>(1.0 / r);
-  m(2, 2) = static_cast<float>(-2.0 / (f - n));
-  m(2, 3) = static_cast<float>(-(f + n) / (f - n));
-  return m;
-}
-
-// Window rectangle (x, y, width, height; pixels, origin bottom left) that
-// holds every pixel the mesh `position` (3 floats a vertex) covers in the
-// view `vp`, with a pixel to spare: the whole view when a vertex is not in
-// front of the eye (clipping could then reach outside the vertices' hull).
-std::array<int, 4> ScreenBounds(const std::vector<float>& position, const Mat4f& vp, int w, int h) {
-  float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
-  for (size_t i = 0; i + 2 < position.size(); i += 3) {
-    const Eigen::Vector4f c =
-        vp * Eigen::Vector4f(position[i], position[i + 1], position[i + 2], 1);
-    if (!(c.w() > 1e-6f)) return {0, 0, w, h};
-    const float x = (c.x() / c.w() * 0.5f + 0.5f) * w, y = (c.y() / c.w() * 0.5f + 0.5f) * h;
-    lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x);
-    lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+// Milliseconds since the last call (or construction), and since construction.
+class Lap {
+ public:
+  double operator()() {
+    const Clock::time_point now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
   }
-  if (!(lo[0] <= hi[0] && lo[1] <= hi[1])) return {0, 0, 0, 0};  // no vertices
-  const int size[2] = {w, h};
-  int a[2], b[2];
-  for (int k = 0; k < 2; ++k) {
-    a[k] = static_cast<int>(std::clamp(lo[k] - 1.0f, 0.0f, static_cast<float>(size[k])));
-    b[k] = static_cast<int>(std::clamp(hi[k] + 2.0f, 0.0f, static_cast<float>(size[k])));
+  double total() const {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
   }
-  return {a[0], a[1], b[0] - a[0], b[1] - a[1]};
+
+ private:
+  Clock::time_point start_ = Clock::now(), last_ = start_;
+};
+
+// What the passes of one frame share: sizes, the views of the eye and of
+// the key light, and the hair's reference depth.
+struct FrameViews {
+  const RenderScene* scene = nullptr;
+  const StrandGeometry* g = nullptr;  // null: body only
+  int w = 0, h = 0, ss = 0, slices = 0;
+  int strands = 0, vps = 0, segments = 0;
+  size_t npix = 0;
+  GLuint groups = 0;        // compute groups of 64 segments
+  Vec3 ldir;                // towards the light, unit
+  double light_radius = 0;  // of the sphere around the scene the light's view holds, m
+  Mat4f light_view, light_vp, view, vp;
+  double px_per_m_eye = 0;  // pixels per metre at unit view depth
+  double zref = 0;          // view depth of the nearest hair in front of the eye, m
+  int strand_stride = 1;    // level of detail drawn
+};
+
+FrameViews FrameViewsOf(const RenderScene& scene) {
+  FrameViews f;
+  f.scene = &scene;
+  f.g = scene.strands;
+  f.w = scene.width, f.h = scene.height;
+  f.ss = scene.shadow_size, f.slices = scene.shadow_slices;
+  f.strands = f.g ? f.g->strand_count : 0;
+  f.vps = f.g ? f.g->verts_per_strand : 0;
+  f.segments = f.strands * std::max(0, f.vps - 1);
+  f.npix = static_cast<size_t>(f.w) * f.h;
+  f.groups = static_cast<GLuint>((f.segments + 63) / 64);
+  return f;
 }
 
-Status CompileProgram(const std::vector<std::pair<GLenum, std::string>>& stages, GLuint* out) {
-  const GLuint prog = glCreateProgram();
-  std::vector<GLuint> shaders;
-  for (const auto& [type, src] : stages) {
-    const GLuint sh = glCreateShader(type);
-    const char* c = src.c_str();
-    glShaderSource(sh, 1, &c, nullptr);
-    glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-      char log[4096];
-      glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-      glDeleteShader(sh);
-      for (GLuint s : shaders) glDeleteShader(s);
-      glDeleteProgram(prog);
-      return {StatusCode::kInternal, std::string("renderer: shader compile failed: ") + log};
+// Centre and radius (m) of a sphere around the body and the strands
+// (every seventh strand vertex).
+std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* g) {
+  Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
+  for (size_t i = 0; i + 2 < body.position.size(); i += 3) {
+    const Vec3 p(body.position[i], body.position[i + 1], body.position[i + 2]);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (g != nullptr)
+    for (size_t i = 0; i + 2 < g->position.size(); i += 3 * 7) {
+      const Vec3 p(g->position[i], g->position[i + 1], g->position[i + 2]);
+      if (!p.allFinite()) continue;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
     }
-    glAttachShader(prog, sh);
-    shaders.push_back(sh);
-  }
-  glLinkProgram(prog);
-  for (GLuint s : shaders) glDeleteShader(s);
-  GLint ok = 0;
-  glGetProgramiv(prog, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetProgramInfoLog(prog, sizeof log, nullptr, log);
-    glDeleteProgram(prog);
-    return {StatusCode::kInternal, std::string("renderer: program link failed: ") + log};
-  }
-  *out = prog;
-  return Status::Ok();
+  if (!(lo.array() <= hi.array()).all()) lo = hi = Vec3::Zero();
+  return {0.5 * (lo + hi), std::max(0.05, 0.5 * (hi - lo).norm() * 1.05)};
 }
 
-std::string Cat(std::initializer_list<const char*> parts) {
-  std::string s;
-  for (const char* p : parts) s += p;
-  return s;
+GLenum DrainGlErrors() {
+  GLenum first = GL_NO_ERROR;
+  for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError())
+    if (first == GL_NO_ERROR) first = e;
+  return first;
 }
 
 }  // namespace
@@ -131,7 +119,8 @@ struct GlRenderer::Impl {
   GLuint opacity_prog = 0, prefix_prog = 0, shade_prog = 0, composite_prog = 0;
   GLuint body_depth_prog = 0, body_prog = 0;
   GLuint vao = 0;
-  GLuint buf[6] = {};  // SSBO bindings 0-5: positions, wetness, strands, opacity, accum, out
+  GLuint buf[kBindings] = {};  // shader storage, by Binding
+  GLuint shading_ubo = 0;      // ShadingBlock at kShadingBinding
   GLuint body_vbo = 0, body_nbo = 0, body_ibo = 0;
   // Light depth map (body), camera MSAA target and its resolve.
   GLuint light_fbo = 0, light_depth = 0;
@@ -149,9 +138,9 @@ struct GlRenderer::Impl {
                       composite_prog, body_depth_prog, body_prog};
     for (GLuint p : progs)
       if (p) glDeleteProgram(p);
-    glDeleteBuffers(6, buf);
-    GLuint bufs[] = {body_vbo, body_nbo, body_ibo};
-    glDeleteBuffers(3, bufs);
+    glDeleteBuffers(kBindings, buf);
+    GLuint bufs[] = {body_vbo, body_nbo, body_ibo, shading_ubo};
+    glDeleteBuffers(4, bufs);
     glDeleteVertexArrays(1, &vao);
     FreeTargets();
   }
@@ -204,7 +193,38 @@ struct GlRenderer::Impl {
     shadow_size = s;
     return Status::Ok();
   }
+
+  // The passes of Render, in order.
+  void Upload(const FrameViews& f);
+  void SetupViews(FrameViews* f);
+  void ShadowPass(const FrameViews& f);
+  void BodyPass(const FrameViews& f);
+  void HairPass(const FrameViews& f);
+  void Composite(const FrameViews& f, Image* out, RenderTimings* t);
+  void ReleaseFrameBuffers();
+
+  // The parts of the passes.
+  void StrandLevelOfDetailAndDepth(FrameViews* f);
+  void StrandUniforms(GLuint p, const FrameViews& f, bool light);
+  void ShadowUniforms(GLuint p, const FrameViews& f);
+  void CpuShade(const FrameViews& f);
+  StrandView CpuView(const FrameViews& f, bool light) const;
 };
+
+namespace {
+
+// kAuto: the C++ strand passes on a software rasterizer (llvmpipe,
+// softpipe), the compute shaders elsewhere. Needs a current context.
+StrandPath ResolveStrandPath(StrandPath requested) {
+  if (requested != StrandPath::kAuto) return requested;
+  const char* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const std::string renderer = name != nullptr ? name : "";
+  const bool software = renderer.find("llvmpipe") != std::string::npos ||
+                        renderer.find("softpipe") != std::string::npos;
+  return software ? StrandPath::kCpu : StrandPath::kCompute;
+}
+
+}  // namespace
 
 Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOptions& options) {
   std::unique_ptr<GlRenderer> r(new GlRenderer());
@@ -217,34 +237,29 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOpti
   };
   const P programs[] = {
       {&m.opacity_prog,
-       {{GL_COMPUTE_SHADER, Cat({kVersion, kStrandCommon, kOpacity, kStrandMain})}}},
-      {&m.prefix_prog, {{GL_COMPUTE_SHADER, Cat({kVersion, kOpacityPrefix})}}},
+       {{GL_COMPUTE_SHADER,
+         Concat({kVersion, kStrandCommon, kShadingGlsl, kOpacity, kStrandMain})}}},
+      {&m.prefix_prog, {{GL_COMPUTE_SHADER, Concat({kVersion, kOpacityPrefix})}}},
       {&m.shade_prog,
        {{GL_COMPUTE_SHADER,
-         Cat({kVersion, kStrandCommon, kShadowLookup, kHairShade, kStrandMain})}}},
-      {&m.composite_prog, {{GL_COMPUTE_SHADER, Cat({kVersion, kComposite})}}},
+         Concat({kVersion, kStrandCommon, kShadingGlsl, kShadowLookup, kHairShade, kStrandMain})}}},
+      {&m.composite_prog, {{GL_COMPUTE_SHADER, Concat({kVersion, kSrgbGlsl, kComposite})}}},
       {&m.body_depth_prog,
-       {{GL_VERTEX_SHADER, Cat({kVersion, kBodyVertex})},
-        {GL_FRAGMENT_SHADER, Cat({kVersion, kBodyDepthFragment})}}},
+       {{GL_VERTEX_SHADER, Concat({kVersion, kBodyVertex})},
+        {GL_FRAGMENT_SHADER, Concat({kVersion, kBodyDepthFragment})}}},
       {&m.body_prog,
-       {{GL_VERTEX_SHADER, Cat({kVersion, kBodyVertex})},
-        {GL_FRAGMENT_SHADER, Cat({kVersion, kShadowLookup, kBodyFragment})}}},
+       {{GL_VERTEX_SHADER, Concat({kVersion, kBodyVertex})},
+        {GL_FRAGMENT_SHADER, Concat({kVersion, kShadowLookup, kBodyFragment})}}},
   };
   for (const P& p : programs)
     if (Status s = CompileProgram(p.stages, p.prog); !s.ok()) return s;
-  glCreateBuffers(6, m.buf);
+  glCreateBuffers(kBindings, m.buf);
+  glCreateBuffers(1, &m.shading_ubo);
   glCreateBuffers(1, &m.body_vbo);
   glCreateBuffers(1, &m.body_nbo);
   glCreateBuffers(1, &m.body_ibo);
   glCreateVertexArrays(1, &m.vao);
-  StrandPath path = options.strands;
-  if (path == StrandPath::kAuto) {
-    const char* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const std::string renderer = name != nullptr ? name : "";
-    const bool software = renderer.find("llvmpipe") != std::string::npos ||
-                          renderer.find("softpipe") != std::string::npos;
-    path = software ? StrandPath::kCpu : StrandPath::kCompute;
-  }
+  const StrandPath path = ResolveStrandPath(options.strands);
   if (path == StrandPath::kCpu) {
     const int threads = options.cpu_threads > 0
                             ? options.cpu_threads
@@ -261,245 +276,228 @@ StrandPath GlRenderer::strand_path() const {
   return impl_->cpu ? StrandPath::kCpu : StrandPath::kCompute;
 }
 
-namespace {
-
-void SetInt(GLuint p, const char* n, int v) {
-  glProgramUniform1i(p, glGetUniformLocation(p, n), v);
-}
-void SetFloat(GLuint p, const char* n, double v) {
-  glProgramUniform1f(p, glGetUniformLocation(p, n), static_cast<float>(v));
-}
-void SetVec2(GLuint p, const char* n, double x, double y) {
-  glProgramUniform2f(p, glGetUniformLocation(p, n), static_cast<float>(x), static_cast<float>(y));
-}
-void SetVec3(GLuint p, const char* n, const Vec3& v) {
-  const Eigen::Vector3f f = v.cast<float>();
-  glProgramUniform3fv(p, glGetUniformLocation(p, n), 1, f.data());
-}
-void SetMat(GLuint p, const char* n, const Mat4f& m) {
-  glProgramUniformMatrix4fv(p, glGetUniformLocation(p, n), 1, GL_FALSE, m.data());
-}
-
-// Upload (or grow) a buffer with `bytes` of data (or zeros when data is null).
-void Upload(GLuint buf, size_t bytes, const void* data) {
-  GLint64 size = 0;
-  glGetNamedBufferParameteri64v(buf, GL_BUFFER_SIZE, &size);
-  bytes = std::max<size_t>(bytes, 16);
-  if (static_cast<size_t>(size) < bytes) {
-    glNamedBufferData(buf, static_cast<GLsizeiptr>(bytes), data, GL_DYNAMIC_DRAW);
-  } else if (data != nullptr) {
-    glNamedBufferSubData(buf, 0, static_cast<GLsizeiptr>(bytes), data);
-  }
-}
-
-void ClearUint(GLuint buf, size_t count, uint32_t value) {
-  Upload(buf, count * 4, nullptr);
-  glClearNamedBufferSubData(buf, GL_R32UI, 0,
-                            static_cast<GLsizeiptr>(std::max<size_t>(count * 4, 16)),
-                            GL_RED_INTEGER, GL_UNSIGNED_INT, &value);
-}
-
-}  // namespace
-
 Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* timings) {
   if (Status s = ValidateScene(scene); !s.ok()) return s;
   Impl& m = *impl_;
+  if (Status s = m.EnsureTargets(scene.width, scene.height, scene.shadow_size); !s.ok()) return s;
+  DrainGlErrors();
   RenderTimings t;
-  const auto t0 = Clock::now();
-  const int w = scene.width, h = scene.height, ss = scene.shadow_size, slices = scene.shadow_slices;
-  if (Status s = m.EnsureTargets(w, h, ss); !s.ok()) return s;
-  while (glGetError() != GL_NO_ERROR) {
+  Lap lap;
+  FrameViews f = FrameViewsOf(scene);
+  m.Upload(f);
+  t.upload_ms = lap();
+  m.SetupViews(&f);
+  m.ShadowPass(f);
+  t.shadow_ms = lap();  // with the views and the level of detail
+  m.BodyPass(f);
+  t.body_ms = lap();
+  m.HairPass(f);
+  t.hair_ms = lap();
+  m.Composite(f, out, &t);
+  if (f.npix > kKeepBuffersPixels) m.ReleaseFrameBuffers();
+  t.strand_stride = f.strand_stride;
+  const GLenum err = DrainGlErrors();
+  t.total_ms = lap.total();
+  if (timings != nullptr) *timings = t;
+  if (err != GL_NO_ERROR) {
+    char b[64];
+    std::snprintf(b, sizeof b, "renderer: OpenGL error 0x%x", err);
+    return {StatusCode::kInternal, b};
   }
+  return Status::Ok();
+}
 
-  // --- Upload strands and body ---
-  const StrandGeometry* g = scene.strands;
-  const int strands = g ? g->strand_count : 0;
-  const int vps = g ? g->verts_per_strand : 0;
-  const int segments = strands * std::max(0, vps - 1);
-  if (g != nullptr && segments > 0 && !m.cpu) {  // the C++ passes read the arrays directly
-    Upload(m.buf[0], g->position.size() * 4, g->position.data());
-    Upload(m.buf[1], g->wetness.size() * 4, g->wetness.data());
+// Strand arrays (the compute path's; the C++ passes read them directly),
+// the body mesh and the shading block.
+void GlRenderer::Impl::Upload(const FrameViews& f) {
+  const StrandGeometry* g = f.g;
+  if (g != nullptr && f.segments > 0 && !cpu) {
+    hairsim::Upload(buf[kBufPositions], g->position.size() * 4, g->position.data());
+    hairsim::Upload(buf[kBufWetness], g->wetness.size() * 4, g->wetness.data());
+    const ShadingBlock block =
+        MakeShadingBlock(f.scene->shading, f.scene->light, f.scene->camera.eye);
+    hairsim::Upload(shading_ubo, sizeof block, &block);
+    glBindBufferBase(GL_UNIFORM_BUFFER, kShadingBinding, shading_ubo);
   }
-  const BodyMesh& body = scene.body;
-  Upload(m.body_vbo, body.position.size() * 4, body.position.data());
-  Upload(m.body_nbo, body.normal.size() * 4, body.normal.data());
-  Upload(m.body_ibo, body.index.size() * 4, body.index.data());
-  glVertexArrayVertexBuffer(m.vao, 0, m.body_vbo, 0, 12);
-  glVertexArrayVertexBuffer(m.vao, 1, m.body_nbo, 0, 12);
+  const BodyMesh& body = f.scene->body;
+  hairsim::Upload(body_vbo, body.position.size() * 4, body.position.data());
+  hairsim::Upload(body_nbo, body.normal.size() * 4, body.normal.data());
+  hairsim::Upload(body_ibo, body.index.size() * 4, body.index.data());
+  glVertexArrayVertexBuffer(vao, 0, body_vbo, 0, 12);
+  glVertexArrayVertexBuffer(vao, 1, body_nbo, 0, 12);
   for (GLuint a : {0u, 1u}) {
-    glEnableVertexArrayAttrib(m.vao, a);
-    glVertexArrayAttribFormat(m.vao, a, 3, GL_FLOAT, GL_FALSE, 0);
-    glVertexArrayAttribBinding(m.vao, a, a);
+    glEnableVertexArrayAttrib(vao, a);
+    glVertexArrayAttribFormat(vao, a, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, a, a);
   }
-  glVertexArrayElementBuffer(m.vao, m.body_ibo);
-  const auto t1 = Clock::now();
-  t.upload_ms = Ms(t0, t1);
+  glVertexArrayElementBuffer(vao, body_ibo);
+}
 
-  // --- Cameras: the eye, and an orthographic key light around the scene ---
-  Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
-  for (size_t i = 0; i + 2 < body.position.size(); i += 3) {
-    const Vec3 p(body.position[i], body.position[i + 1], body.position[i + 2]);
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  if (g != nullptr)
-    for (size_t i = 0; i + 2 < g->position.size(); i += 3 * 7) {
-      const Vec3 p(g->position[i], g->position[i + 1], g->position[i + 2]);
-      if (!p.allFinite()) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  if (!(lo.array() <= hi.array()).all()) lo = hi = Vec3::Zero();
-  const Vec3 centre = 0.5 * (lo + hi);
-  const double radius = std::max(0.05, 0.5 * (hi - lo).norm() * 1.05);
-  const Vec3 ldir = scene.light.direction.normalized();
-  const Vec3 lup = std::abs(ldir.y()) > 0.95 ? Vec3::UnitZ() : Vec3::UnitY();
-  const Mat4f light_view = LookAt(centre + ldir * (2.0 * radius), centre, lup);
-  const Mat4f light_vp = Ortho(radius, radius, 3.0 * radius) * light_view;
+// The eye's view, an orthographic key light around the scene, and the
+// strands' level of detail and reference depth.
+void GlRenderer::Impl::SetupViews(FrameViews* f) {
+  const RenderScene& scene = *f->scene;
+  const auto [centre, radius] = SceneBounds(scene.body, f->g);
+  f->light_radius = radius;
+  f->ldir = scene.light.direction.normalized();
+  const Vec3 lup = std::abs(f->ldir.y()) > 0.95 ? Vec3::UnitZ() : Vec3::UnitY();
+  f->light_view = LookAt(centre + f->ldir * (2.0 * radius), centre, lup);
+  f->light_vp = Ortho(radius, radius, 3.0 * radius) * f->light_view;
   const Camera& cam = scene.camera;
-  const Mat4f view = LookAt(cam.eye, cam.target, cam.up);
-  const Mat4f proj =
-      Perspective(cam.fov_y, static_cast<double>(w) / h, cam.near_plane, cam.far_plane);
-  const Mat4f vp = proj * view;
-  const double px_per_m_eye = 0.5 * h / std::tan(0.5 * cam.fov_y);  // at unit view depth
-  const HairShading& sh = scene.shading;
+  f->view = LookAt(cam.eye, cam.target, cam.up);
+  f->vp = Perspective(cam.fov_y, static_cast<double>(f->w) / f->h, cam.near_plane, cam.far_plane) *
+          f->view;
+  f->px_per_m_eye = 0.5 * f->h / std::tan(0.5 * cam.fov_y);
+  f->zref = cam.near_plane;
+  if (f->segments > 0) StrandLevelOfDetailAndDepth(f);
+  for (int k = 0; k < kBindings; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, buf[k]);
+}
 
-  // Reference depth: the nearest hair vertex in front of the camera (the
-  // depth weights start there). The strand level of detail
-  // (RenderScene::max_strand_stride) from each strand's widest drawn width,
-  // at its nearest vertex.
-  double zref = cam.near_plane;
-  if (segments > 0) {
-    const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
-    const Eigen::Vector3f eye = cam.eye.cast<float>();
-    const float near_plane = static_cast<float>(cam.near_plane);
-    m.width_px.resize(strands);
-    ThreadPool* pool = m.cpu ? m.cpu->pool() : nullptr;             // the C++ passes' threads
-    std::vector<float> nearest(pool ? pool->threads() : 1, 1e30f);  // per chunk
-    ParallelFor(pool, strands, [&](int s0, int s1, int chunk) {
-      for (int s = s0; s < s1; ++s) {
-        float z_min = 1e30f;
-        for (int v = 0; v < vps; ++v) {
-          const float* p = &g->position[3 * (static_cast<size_t>(s) * vps + v)];
-          z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
-        }
-        if (z_min > near_plane) nearest[chunk] = std::min(nearest[chunk], z_min);
-        m.width_px[s] = static_cast<float>(2.0 * g->radius[s] * sh.width_scale * px_per_m_eye) /
-                        std::max(z_min, near_plane);
+// Reference depth: the nearest hair vertex in front of the camera (the
+// depth weights start there). The strand level of detail
+// (RenderScene::max_strand_stride) from each strand's widest drawn width,
+// at its nearest vertex.
+void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
+  const StrandGeometry& g = *f->g;
+  const Camera& cam = f->scene->camera;
+  const HairShading& sh = f->scene->shading;
+  const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
+  const Eigen::Vector3f eye = cam.eye.cast<float>();
+  const float near_plane = static_cast<float>(cam.near_plane);
+  const int vps = f->vps;
+  width_px.resize(f->strands);
+  ThreadPool* pool = cpu ? cpu->pool() : nullptr;                 // the C++ passes' threads
+  std::vector<float> nearest(pool ? pool->threads() : 1, 1e30f);  // per chunk
+  ParallelFor(pool, f->strands, [&](int s0, int s1, int chunk) {
+    for (int s = s0; s < s1; ++s) {
+      float z_min = 1e30f;
+      for (int v = 0; v < vps; ++v) {
+        const float* p = &g.position[3 * (static_cast<size_t>(s) * vps + v)];
+        z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
       }
-    });
-    const float z_near = *std::min_element(nearest.begin(), nearest.end());
-    if (z_near < 1e29f) zref = z_near;
-    t.strand_stride = StrandLevelOfDetail(g->radius, m.width_px, g->strands_per_wisp,
-                                          scene.max_strand_stride, &m.draw_radius);
-    if (!m.cpu) {  // colour and drawn radius per strand for the compute shaders
-      std::vector<float> per_strand(static_cast<size_t>(strands) * 4);
-      for (int s = 0; s < strands; ++s) {
-        for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[s * 3 + k];
-        per_strand[s * 4 + 3] = m.draw_radius[s];
-      }
-      Upload(m.buf[2], per_strand.size() * 4, per_strand.data());
+      if (z_min > near_plane) nearest[chunk] = std::min(nearest[chunk], z_min);
+      width_px[s] = static_cast<float>(2.0 * g.radius[s] * sh.width_scale * f->px_per_m_eye) /
+                    std::max(z_min, near_plane);
     }
+  });
+  const float z_near = *std::min_element(nearest.begin(), nearest.end());
+  if (z_near < 1e29f) f->zref = z_near;
+  f->strand_stride = StrandLevelOfDetail(g.radius, width_px, g.strands_per_wisp,
+                                         f->scene->max_strand_stride, &draw_radius);
+  if (!cpu) {  // colour and drawn radius per strand for the compute shaders
+    std::vector<float> per_strand(static_cast<size_t>(f->strands) * 4);
+    for (int s = 0; s < f->strands; ++s) {
+      for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g.color[s * 3 + k];
+      per_strand[s * 4 + 3] = draw_radius[s];
+    }
+    hairsim::Upload(buf[kBufStrands], per_strand.size() * 4, per_strand.data());
   }
+}
 
-  auto strand_uniforms = [&](GLuint p, const Mat4f& pv, const Mat4f& v, int vw, int vh,
-                             double px_per_m, bool ortho) {
-    SetInt(p, "u_verts_per_strand", vps);
-    SetInt(p, "u_segment_count", segments);
-    SetMat(p, "u_view_proj", pv);
-    SetMat(p, "u_view", v);
-    SetVec2(p, "u_viewport", vw, vh);
-    SetFloat(p, "u_px_per_m", px_per_m);
-    SetInt(p, "u_ortho", ortho ? 1 : 0);
-    SetFloat(p, "u_width_scale", sh.width_scale);
-  };
-  auto shadow_uniforms = [&](GLuint p) {
-    SetMat(p, "u_light_view_proj", light_vp);
-    SetInt(p, "u_shadow_size", ss);
-    SetInt(p, "u_slices", slices);
-    SetInt(p, "u_shadows", scene.shadows ? 1 : 0);
-    SetFloat(p, "u_kappa", 1.0);
-  };
-  for (int k = 0; k < 6; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, m.buf[k]);
-  const GLuint groups = static_cast<GLuint>((segments + 63) / 64);
+// The strand walk's view uniforms: the light's (orthographic, the shadow
+// map's size) or the eye's.
+void GlRenderer::Impl::StrandUniforms(GLuint p, const FrameViews& f, bool light) {
+  SetInt(p, "u_verts_per_strand", f.vps);
+  SetInt(p, "u_segment_count", f.segments);
+  SetMat(p, "u_view_proj", light ? f.light_vp : f.vp);
+  SetMat(p, "u_view", light ? f.light_view : f.view);
+  SetVec2(p, "u_viewport", light ? f.ss : f.w, light ? f.ss : f.h);
+  SetFloat(p, "u_px_per_m", light ? f.ss / (2.0 * f.light_radius) : f.px_per_m_eye);
+  SetInt(p, "u_ortho", light ? 1 : 0);
+  SetFloat(p, "u_width_scale", f.scene->shading.width_scale);
+}
 
-  // --- 1. Shadows: body depth and hair opacity from the light ---
+void GlRenderer::Impl::ShadowUniforms(GLuint p, const FrameViews& f) {
+  SetMat(p, "u_light_view_proj", f.light_vp);
+  SetInt(p, "u_shadow_size", f.ss);
+  SetInt(p, "u_slices", f.slices);
+  SetInt(p, "u_shadows", f.scene->shadows ? 1 : 0);
+  SetFloat(p, "u_kappa", 1.0);
+}
+
+// The C++ passes' view: the light's or the eye's, as StrandUniforms.
+StrandView GlRenderer::Impl::CpuView(const FrameViews& f, bool light) const {
+  return StrandView{light ? f.light_vp : f.vp,
+                    light ? f.light_view : f.view,
+                    light ? f.ss : f.w,
+                    light ? f.ss : f.h,
+                    static_cast<float>(light ? f.ss / (2.0 * f.light_radius) : f.px_per_m_eye),
+                    light,
+                    static_cast<float>(f.scene->shading.width_scale),
+                    draw_radius.data()};
+}
+
+// Pass 1: the body's depth and the hair's opacity map from the light.
+void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
+  const RenderScene& scene = *f.scene;
+  const BodyMesh& body = scene.body;
   // The C++ opacity pass uploads the whole map below; otherwise it starts at zero.
-  const bool cpu_opacity = scene.shadows && segments > 0 && m.cpu;
-  if (!cpu_opacity) ClearUint(m.buf[3], static_cast<size_t>(ss) * ss * slices, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, m.buf[3]);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.light_fbo);
-  glViewport(0, 0, ss, ss);
+  const bool cpu_pass = scene.shadows && f.segments > 0 && cpu;
+  if (!cpu_pass) ClearUint(buf[kBufOpacity], static_cast<size_t>(f.ss) * f.ss * f.slices, 0u);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufOpacity, buf[kBufOpacity]);
+  glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
+  glViewport(0, 0, f.ss, f.ss);
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   if (scene.shadows && !body.index.empty()) {
-    glUseProgram(m.body_depth_prog);
-    SetMat(m.body_depth_prog, "u_mvp", light_vp);
-    glBindVertexArray(m.vao);
+    glUseProgram(body_depth_prog);
+    SetMat(body_depth_prog, "u_mvp", f.light_vp);
+    glBindVertexArray(vao);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT, nullptr);
   }
-  if (cpu_opacity) {
-    StrandView light{light_vp,
-                     light_view,
-                     ss,
-                     ss,
-                     static_cast<float>(ss / (2.0 * radius)),
-                     true,
-                     static_cast<float>(sh.width_scale),
-                     m.draw_radius.data()};
-    m.cpu->Opacity(*g, light, sh, slices, &m.cpu_opacity);
-    Upload(m.buf[3], m.cpu_opacity.size() * 4, m.cpu_opacity.data());
-    m.cpu_light_depth.resize(static_cast<size_t>(ss) * ss);
-    glGetTextureImage(m.light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                      static_cast<GLsizei>(m.cpu_light_depth.size() * 4), m.cpu_light_depth.data());
-  } else if (scene.shadows && segments > 0) {
-    glUseProgram(m.opacity_prog);
-    strand_uniforms(m.opacity_prog, light_vp, light_view, ss, ss, ss / (2.0 * radius), true);
-    SetInt(m.opacity_prog, "u_shadow_size", ss);
-    SetInt(m.opacity_prog, "u_slices", slices);
-    SetFloat(m.opacity_prog, "u_alpha_dry", sh.alpha_dry);
-    SetFloat(m.opacity_prog, "u_alpha_wet", sh.alpha_wet);
-    glDispatchCompute(groups, 1, 1);
+  if (cpu_pass) {
+    cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
+    hairsim::Upload(buf[kBufOpacity], cpu_opacity.size() * 4, cpu_opacity.data());
+    cpu_light_depth.resize(static_cast<size_t>(f.ss) * f.ss);
+    glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                      static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
+  } else if (scene.shadows && f.segments > 0) {
+    glUseProgram(opacity_prog);
+    StrandUniforms(opacity_prog, f, true);
+    SetInt(opacity_prog, "u_shadow_size", f.ss);
+    SetInt(opacity_prog, "u_slices", f.slices);
+    glDispatchCompute(f.groups, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(m.prefix_prog);
-    SetInt(m.prefix_prog, "u_texels", ss * ss);
-    SetInt(m.prefix_prog, "u_slices", slices);
-    glDispatchCompute(static_cast<GLuint>((ss * ss + 63) / 64), 1, 1);
+    glUseProgram(prefix_prog);
+    SetInt(prefix_prog, "u_texels", f.ss * f.ss);
+    SetInt(prefix_prog, "u_slices", f.slices);
+    glDispatchCompute(static_cast<GLuint>((f.ss * f.ss + 63) / 64), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
   }
-  glBindTextureUnit(1, m.light_depth);
-  const auto t2 = Clock::now();
-  t.shadow_ms = Ms(t1, t2);
+  glBindTextureUnit(1, light_depth);
+}
 
-  // --- 2. Body from the camera (4x MSAA, resolved) ---
-  // Cleared, drawn and resolved only within the body's rectangle on screen
-  // (on llvmpipe the MSAA clear and resolve cost ~5 ms a frame over the
-  // whole view); the rest of the resolved view is cleared plainly.
+// Pass 2: the body from the camera, 4x MSAA, resolved. Cleared, drawn and
+// resolved only within the body's rectangle on screen (on llvmpipe the
+// MSAA clear and resolve over the whole view cost ~5 ms a frame); the rest
+// of the resolved view is cleared plainly.
+void GlRenderer::Impl::BodyPass(const FrameViews& f) {
+  const RenderScene& scene = *f.scene;
+  const BodyMesh& body = scene.body;
   const float clear[4] = {0, 0, 0, 0}, far_depth = 1.0f;
-  glClearTexImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT, clear);
-  glClearTexImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, &far_depth);
-  const auto [bx, by, bw, bh] = ScreenBounds(body.position, vp, w, h);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.msaa_fbo);
-  glViewport(0, 0, w, h);
+  glClearTexImage(resolve_color, 0, GL_RGBA, GL_FLOAT, clear);
+  glClearTexImage(resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, &far_depth);
+  const auto [bx, by, bw, bh] = ScreenBounds(body.position, f.vp, f.w, f.h);
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  glViewport(0, 0, f.w, f.h);
   glEnable(GL_SCISSOR_TEST);
   glScissor(bx, by, bw, bh);
   glClearBufferfv(GL_COLOR, 0, clear);
   glClear(GL_DEPTH_BUFFER_BIT);
   if (!body.index.empty()) {
-    glUseProgram(m.body_prog);
-    SetMat(m.body_prog, "u_mvp", vp);
-    SetVec3(m.body_prog, "u_color", body.color);
-    SetVec3(m.body_prog, "u_light_dir", ldir);
-    SetVec3(m.body_prog, "u_light_color", scene.light.color);
-    SetFloat(m.body_prog, "u_ambient", scene.light.ambient);
-    shadow_uniforms(m.body_prog);
-    SetFloat(m.body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * radius / ss));
-    glBindVertexArray(m.vao);
+    glUseProgram(body_prog);
+    SetMat(body_prog, "u_mvp", f.vp);
+    SetVec3(body_prog, "u_color", body.color);
+    SetVec3(body_prog, "u_light_dir", f.ldir);
+    SetVec3(body_prog, "u_light_color", scene.light.color);
+    SetFloat(body_prog, "u_ambient", scene.light.ambient);
+    ShadowUniforms(body_prog, f);
+    SetFloat(body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * f.light_radius / f.ss));
+    glBindVertexArray(vao);
     // The body's meshes are closed and wind clockwise seen from outside:
-    // their far sides are culled, not shaded and then hidden (the shadow
-    // lookup per fragment made that ~40% of the body pass). The light's
+    // their far sides are culled, not shaded and then hidden. The light's
     // depth pass keeps both sides.
     glEnable(GL_CULL_FACE);
     glFrontFace(GL_CW);
@@ -510,121 +508,93 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   glDisable(GL_SCISSOR_TEST);
   if (bw > 0 && bh > 0)
     for (GLbitfield mask : {GL_COLOR_BUFFER_BIT, GL_DEPTH_BUFFER_BIT})
-      glBlitNamedFramebuffer(m.msaa_fbo, m.resolve_fbo, bx, by, bx + bw, by + bh, bx, by, bx + bw,
+      glBlitNamedFramebuffer(msaa_fbo, resolve_fbo, bx, by, bx + bw, by + bh, bx, by, bx + bw,
                              by + bh, mask, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glBindTextureUnit(0, m.resolve_depth);
-  glBindTextureUnit(2, m.resolve_color);
+  glBindTextureUnit(0, resolve_depth);
+  glBindTextureUnit(2, resolve_color);
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
-  const auto t3 = Clock::now();
-  t.body_ms = Ms(t2, t3);
+}
 
-  // --- 3. Hair: shaded and accumulated ---
-  const size_t npix = static_cast<size_t>(w) * h;
-  if (!m.cpu || segments == 0) ClearUint(m.buf[4], npix * 5, 0u);  // else composited in C++
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, m.buf[4]);
-  if (segments > 0) {
-    if (m.cpu) {
-      m.cpu_body_depth.resize(npix);
-      glGetTextureImage(m.resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                        static_cast<GLsizei>(npix * 4), m.cpu_body_depth.data());
-      m.cpu_body_color.resize(npix * 4);
-      glGetTextureImage(m.resolve_color, 0, GL_RGBA, GL_FLOAT,
-                        static_cast<GLsizei>(m.cpu_body_color.size() * 4), m.cpu_body_color.data());
-      // As kHairShade: the body hides hair only where it covers the whole
-      // pixel (see there).
-      for (size_t p = 0; p < npix; ++p)
-        if (m.cpu_body_color[4 * p + 3] < 1.0f) m.cpu_body_depth[p] = 1.0f;
-      StrandView camera{vp,
-                        view,
-                        w,
-                        h,
-                        static_cast<float>(px_per_m_eye),
-                        false,
-                        static_cast<float>(sh.width_scale),
-                        m.draw_radius.data()};
-      StrandShadeInputs in;
-      in.body_depth = m.cpu_body_depth.data();
-      in.eye = cam.eye;
-      in.light_dir = ldir;
-      in.light_color = scene.light.color;
-      in.ambient = scene.light.ambient;
-      in.shading = sh;
-      in.layer = kLayer;
-      in.zref = zref;
-      in.shadow = {scene.shadows,           light_vp, ss, slices, m.cpu_opacity.data(),
-                   m.cpu_light_depth.data()};
-      m.cpu->Shade(*g, camera, in);  // composited in C++ below
-    } else {
-      glUseProgram(m.shade_prog);
-      strand_uniforms(m.shade_prog, vp, view, w, h, px_per_m_eye, false);
-      shadow_uniforms(m.shade_prog);
-      SetVec3(m.shade_prog, "u_eye", cam.eye);
-      SetVec3(m.shade_prog, "u_light_dir", ldir);
-      SetVec3(m.shade_prog, "u_light_color", scene.light.color);
-      SetFloat(m.shade_prog, "u_ambient", scene.light.ambient);
-      SetFloat(m.shade_prog, "u_alpha_dry", sh.alpha_dry);
-      SetFloat(m.shade_prog, "u_alpha_wet", sh.alpha_wet);
-      SetFloat(m.shade_prog, "u_s_dry", sh.shininess_dry);
-      SetFloat(m.shade_prog, "u_s_wet", sh.shininess_wet);
-      SetFloat(m.shade_prog, "u_fa_dry", sh.fa_dry);
-      SetFloat(m.shade_prog, "u_fa_wet", sh.fa_wet);
-      SetFloat(m.shade_prog, "u_kd", sh.kd);
-      SetFloat(m.shade_prog, "u_ks_dry", sh.ks_dry);
-      SetFloat(m.shade_prog, "u_ks_wet", sh.ks_wet);
-      SetFloat(m.shade_prog, "u_wet_darkening", sh.wet_darkening);
-      SetFloat(m.shade_prog, "u_layer", kLayer);
-      SetFloat(m.shade_prog, "u_zref", zref);
-      glDispatchCompute(groups, 1, 1);
-      glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    }
+// Pass 3: every strand fragment shaded and summed per pixel.
+void GlRenderer::Impl::HairPass(const FrameViews& f) {
+  if (!cpu || f.segments == 0) ClearUint(buf[kBufAccum], f.npix * 5, 0u);  // else composited in C++
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufAccum, buf[kBufAccum]);
+  if (f.segments == 0) return;
+  if (cpu) {
+    CpuShade(f);  // composited in C++
+    return;
   }
-  const auto t4 = Clock::now();
-  t.hair_ms = Ms(t3, t4);
+  glUseProgram(shade_prog);
+  StrandUniforms(shade_prog, f, false);
+  ShadowUniforms(shade_prog, f);
+  SetFloat(shade_prog, "u_layer", kLayer);
+  SetFloat(shade_prog, "u_zref", f.zref);
+  glDispatchCompute(f.groups, 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
 
-  // --- 4. Composite and read back ---
-  out->width = w;
-  out->height = h;
-  out->rgba.resize(npix * 4);
-  auto t5 = Clock::now();
-  if (m.cpu && segments > 0) {  // the C++ sums (and the body's colour) are on this side
-    t5 = Clock::now();
-    m.cpu->Composite(m.cpu_body_color.data(), scene.background, w, h, out->rgba.data());
-    t.composite_ms = Ms(t5, Clock::now());
-    t.readback_ms = Ms(t4, t5);
-  } else {
-    ClearUint(m.buf[5], npix, 0u);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, m.buf[5]);
-    glUseProgram(m.composite_prog);
-    glProgramUniform2i(m.composite_prog, glGetUniformLocation(m.composite_prog, "u_size"), w, h);
-    SetVec3(m.composite_prog, "u_background", scene.background);
-    glDispatchCompute(static_cast<GLuint>((w + 7) / 8), static_cast<GLuint>((h + 7) / 8), 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    t5 = Clock::now();
-    t.composite_ms = Ms(t4, t5);
-    glGetNamedBufferSubData(m.buf[5], 0, static_cast<GLsizeiptr>(npix * 4), out->rgba.data());
-    t.readback_ms = Ms(t5, Clock::now());
+// The C++ hair pass, from the body's depth and colour read back.
+void GlRenderer::Impl::CpuShade(const FrameViews& f) {
+  const RenderScene& scene = *f.scene;
+  cpu_body_depth.resize(f.npix);
+  glGetTextureImage(resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                    static_cast<GLsizei>(f.npix * 4), cpu_body_depth.data());
+  cpu_body_color.resize(f.npix * 4);
+  glGetTextureImage(resolve_color, 0, GL_RGBA, GL_FLOAT,
+                    static_cast<GLsizei>(cpu_body_color.size() * 4), cpu_body_color.data());
+  // As kHairShade: the body hides hair only where it covers the whole
+  // pixel (see there).
+  for (size_t p = 0; p < f.npix; ++p)
+    if (cpu_body_color[4 * p + 3] < 1.0f) cpu_body_depth[p] = 1.0f;
+  StrandShadeInputs in;
+  in.body_depth = cpu_body_depth.data();
+  in.eye = scene.camera.eye;
+  in.light_dir = f.ldir;
+  in.light_color = scene.light.color;
+  in.ambient = scene.light.ambient;
+  in.shading = scene.shading;
+  in.layer = kLayer;
+  in.zref = f.zref;
+  in.shadow = {scene.shadows, f.light_vp,         f.ss,
+               f.slices,      cpu_opacity.data(), cpu_light_depth.data()};
+  cpu->Shade(*f.g, CpuView(f, false), in);
+}
+
+// Pass 4: hair over the body and the background, sRGB, read back.
+void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings* t) {
+  out->width = f.w;
+  out->height = f.h;
+  out->rgba.resize(f.npix * 4);
+  Lap lap;
+  if (cpu && f.segments > 0) {  // the C++ sums (and the body's colour) are on this side
+    t->readback_ms = 0.0;
+    cpu->Composite(cpu_body_color.data(), f.scene->background, f.w, f.h, out->rgba.data());
+    t->composite_ms = lap();
+    return;
   }
-  // A frame over kKeepBuffersPixels gives its frame-sized buffers back (a
-  // 4096x4096 frame's ~1 GB would otherwise stay with the context for
-  // every smaller frame after it); smaller frames keep theirs, since fresh
-  // pages cost more here than filling them.
-  if (npix > kKeepBuffersPixels) {
-    if (m.cpu) m.cpu->ReleaseScratch();
-    std::vector<float>().swap(m.cpu_body_depth);
-    std::vector<float>().swap(m.cpu_body_color);
-    for (int k : {4, 5}) glNamedBufferData(m.buf[k], 16, nullptr, GL_DYNAMIC_DRAW);
-    m.FreeTargets();
-  }
-  const GLenum err = glGetError();
-  t.total_ms = Ms(t0, Clock::now());
-  if (timings != nullptr) *timings = t;
-  if (err != GL_NO_ERROR) {
-    char b[64];
-    std::snprintf(b, sizeof b, "renderer: OpenGL error 0x%x", err);
-    return {StatusCode::kInternal, b};
-  }
-  return Status::Ok();
+  ClearUint(buf[kBufOut], f.npix, 0u);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufOut, buf[kBufOut]);
+  glUseProgram(composite_prog);
+  glProgramUniform2i(composite_prog, glGetUniformLocation(composite_prog, "u_size"), f.w, f.h);
+  SetVec3(composite_prog, "u_background", f.scene->background);
+  glDispatchCompute(static_cast<GLuint>((f.w + 7) / 8), static_cast<GLuint>((f.h + 7) / 8), 1);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  t->composite_ms = lap();
+  glGetNamedBufferSubData(buf[kBufOut], 0, static_cast<GLsizeiptr>(f.npix * 4), out->rgba.data());
+  t->readback_ms = lap();
+}
+
+// A frame over kKeepBuffersPixels gives its frame-sized buffers back (a
+// 4096x4096 frame's ~1 GB would otherwise stay with the context for every
+// smaller frame after it); smaller frames keep theirs, since fresh pages
+// cost more here than filling them.
+void GlRenderer::Impl::ReleaseFrameBuffers() {
+  if (cpu) cpu->ReleaseScratch();
+  std::vector<float>().swap(cpu_body_depth);
+  std::vector<float>().swap(cpu_body_color);
+  for (int k : {kBufAccum, kBufOut}) glNamedBufferData(buf[k], 16, nullptr, GL_DYNAMIC_DRAW);
+  FreeTargets();
 }
 
 }  // namespace hairsim

@@ -114,21 +114,20 @@ void main() {
 // Pass 1a: opacity shadow map from the light. Seen from the light a
 // segment is a pixel or two long, so instead of the walk each segment
 // splats samples at most a texel apart, each with its share of the opacity
-// the walk's coverage would add up to (alpha * width * length), bilinearly
-// into the four texels around it: the same opacity for less work (the C++
-// twin on llvmpipe: shadow pass 28-36 -> 17 ms).
+// the walk's coverage would add up to (alpha * width * length; StrandAlpha
+// from hair_shading.h), bilinearly into the four texels around it: the
+// same opacity for less work.
 inline constexpr const char* kOpacity = R"(
 layout(std430, binding = 3) buffer Opacity { uint opacity[]; };  // size^2 * slices, alpha * 1024
 uniform int u_shadow_size;
 uniform int u_slices;
-uniform float u_alpha_dry, u_alpha_wet;
 void SplatSegment(vec2 a, vec2 b, float za, float zb, float width_px) {
   float len = length(b - a);
   int n = clamp(int(ceil(len)), 1, 4096);
   float mass = width_px * max(len, 1e-3) / float(n) * 1024.0;
   for (int j = 0; j < n; ++j) {
     float t = (float(j) + 0.5) / float(n);
-    float m = mix(u_alpha_dry, u_alpha_wet, mix(g_w0, g_w1, t)) * mass;
+    float m = StrandAlpha(mix(g_w0, g_w1, t)) * mass;
     float depth01 = mix(za, zb, t) * 0.5 + 0.5;
     int k = clamp(int(depth01 * float(u_slices)), 0, u_slices - 1);
     vec2 p = mix(a, b, t) - 0.5;
@@ -212,39 +211,17 @@ float HairTransmittance(vec3 p) {
 float Shadow(vec3 p, float bias) { return BodyLit(p, bias) * HairTransmittance(p); }
 )";
 
-// Pass 3: Kajiya-Kay shading of every strand fragment, accumulated with
-// weights that favour the strands nearest the eye.
+// Pass 3: Kajiya-Kay shading (Radiance and StrandAlpha from
+// hair_shading.h) of every strand fragment, accumulated with weights that
+// favour the strands nearest the eye.
 inline constexpr const char* kHairShade = R"(
 // Per pixel, five words: weighted radiance r, g, b; one word holding two
 // 16-bit sums, optical depth | weight; and that word's carry counts (AddPair).
 layout(std430, binding = 4) buffer Accum { uint accum[]; };
 layout(binding = 0) uniform sampler2D u_body_depth;
 layout(binding = 2) uniform sampler2D u_body_color;  // alpha: the body's coverage
-uniform vec3 u_eye;
-uniform vec3 u_light_dir;
-uniform vec3 u_light_color;
-uniform float u_ambient;
-uniform float u_alpha_dry, u_alpha_wet, u_s_dry, u_s_wet, u_fa_dry, u_fa_wet;
-uniform float u_kd, u_ks_dry, u_ks_wet, u_wet_darkening;
 uniform float u_layer;   // depth over which weights fall by e, m
 uniform float u_zref;    // view depth of the nearest hair in the frame, m
-// Kajiya-Kay at point p with wetness f, tangent T and light transmittance
-// `shadow` (linear RGB).
-vec3 Radiance(vec3 p, vec3 T, float f, float shadow) {
-  vec3 L = normalize(u_light_dir);
-  vec3 V = normalize(u_eye - p);
-  float s = mix(u_s_dry, u_s_wet, f);
-  float fa = mix(u_fa_dry, u_fa_wet, f);
-  float ks = mix(u_ks_dry, u_ks_wet, f);
-  vec3 ka = g_strand.rgb * (1.0 - u_wet_darkening * f);
-  float tl = dot(T, L), tv = dot(T, V);
-  float sin_l = sqrt(max(0.0, 1.0 - tl * tl)), sin_v = sqrt(max(0.0, 1.0 - tv * tv));
-  float diffuse = sin_l;                                   // <L, N'>
-  float spec = pow(max(0.0, sin_l * sin_v - tl * tv), s);  // <V, R> on the reflection cone
-  vec3 io = (1.0 - fa) * ka * u_ambient * (0.4 + 0.6 * shadow)
-          + fa * (u_kd * ka * diffuse + vec3(ks * spec)) * u_light_color * shadow;
-  return min(io, vec3(4.0));
-}
 // Two 16-bit sums share one word, so a fragment costs four atomics, not
 // five. Each add is below 2^16 per half; when the low half wraps (its carry
 // lands in the high half) or the whole word wraps, the add counts it in the
@@ -272,8 +249,8 @@ void ShadeSegment(float za, float zb) {
   // One shadow lookup per segment, at its middle: a segment (~5 mm) is about
   // two opacity-map texels long, and the lookup is bilinear.
   float shadow = Shadow(0.5 * (g_p0 + g_p1), 0.004);
-  g_io0 = Radiance(g_p0, g_t0, g_w0, shadow);
-  g_io1 = Radiance(g_p1, g_t1, g_w1, shadow);
+  g_io0 = Radiance(g_strand.rgb, g_p0, g_t0, g_w0, shadow);
+  g_io1 = Radiance(g_strand.rgb, g_p1, g_t1, g_w1, shadow);
 }
 void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
   // The body hides hair only where it covers the whole pixel: on its
@@ -284,7 +261,7 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
     return;
   int idx = pix.y * int(u_viewport.x) + pix.x;
   float f = mix(g_w0, g_w1, t);
-  float alpha = mix(u_alpha_dry, u_alpha_wet, f) * cov;
+  float alpha = StrandAlpha(f) * cov;
   vec3 io = mix(g_io0, g_io1, t);
   float w = alpha * mix(g_weight0, g_weight1, t) * 1048576.0;
   atomicAdd(accum[idx * 5 + 0], uint(w * io.r));
@@ -299,7 +276,8 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
 #define FRAGMENT(pix, t, depth01, zview, cov) Shade(pix, t, depth01, zview, cov)
 )";
 
-// Pass 4: hair over body and background; sRGB; rows top to bottom.
+// Pass 4: hair over body and background; sRGB (ToSrgb from srgb.h); rows
+// top to bottom.
 inline constexpr const char* kComposite = R"(
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 4) readonly buffer AccumR { uint accum[]; };
@@ -307,10 +285,6 @@ layout(std430, binding = 5) writeonly buffer Out { uint out_rgba[]; };
 layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB premultiplied by alpha = body coverage
 uniform ivec2 u_size;
 uniform vec3 u_background;
-vec3 ToSrgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
 void main() {
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (p.x >= u_size.x || p.y >= u_size.y) return;
