@@ -91,8 +91,8 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
 
 // The same fixed chain of integer work (~25 ms) on one thread, then on every
 // hardware thread at once: n * t(one) / t(all), the median of three tries.
-// With ~4 ms of work it read ~1 with both cores free whenever a process
-// was starting beside it.
+// The work is long enough for the kernel to spread the threads over the
+// cores; a shorter probe reads ~1 when a process starts beside it.
 double HostParallelism() {
   auto work = [] {
     uint64_t x = 1;

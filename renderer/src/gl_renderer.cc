@@ -471,8 +471,8 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
 
 // Pass 2: the body from the camera, 4x MSAA, resolved. Cleared, drawn and
 // resolved only within the body's rectangle on screen (on llvmpipe the
-// MSAA clear and resolve over the whole view cost ~5 ms a frame); the rest
-// of the resolved view is cleared plainly.
+// MSAA clear and resolve cost by the pixel); the rest of the resolved view
+// is cleared plainly.
 void GlRenderer::Impl::BodyPass(const FrameViews& f) {
   const RenderScene& scene = *f.scene;
   const BodyMesh& body = scene.body;

@@ -1,14 +1,15 @@
 // The strand passes of the GL backend (opacity map and hair shading, see
 // gl_renderer.h) in plain C++ for software OpenGL. On llvmpipe a compute
-// shader does each scattered atomic lane by lane (~8 ns each, four per
-// fragment), while here a thread adds into its own buffer; docs/PERFORMANCE.md
-// measured the plain C++ walk ~2x faster than the compute walk. The math
-// follows shaders.h step for step (same walk, same coverage, same integer
-// sums, same composite), so both backends give nearly the same image.
+// shader does each scattered atomic lane by lane (four per fragment),
+// while here a thread adds into its own buffer, about twice as fast
+// (docs/PERFORMANCE.md). The math follows shaders.h step for step (same
+// walk, same coverage, same integer sums, same composite), so both
+// backends give nearly the same image; the walk is strand_walk.h, the
+// light strand_lighting.h and hair_shading.h.
 //
-// Threads split the strands; each sums into its own buffer and the buffers
-// are added as the frame is composited. Integer sums do not depend on order, so the result
-// is the same for any thread count.
+// Threads split the strands; each sums into its own buffer and the
+// buffers are added as the frame is composited. Integer sums do not depend
+// on order, so the result is the same for any thread count.
 #pragma once
 
 #include <Eigen/Core>
@@ -70,7 +71,7 @@ class StrandRaster {
   // (body_rgba per pixel, rows bottom up: linear RGB premultiplied by the
   // coverage, then the coverage) and the background, into out (sRGB RGBA8,
   // width * height * 4, rows top down). Saves uploading the sums and a GL
-  // pass (~3 ms a frame on llvmpipe).
+  // pass on llvmpipe.
   void Composite(const float* body_rgba, const Vec3& background, int width, int height,
                  uint8_t* out);
 
@@ -85,8 +86,8 @@ class StrandRaster {
   // the next free block and adding into its own buffer `sums` (`words` words,
   // zeroed before the thread's first block). Which thread takes which block
   // varies from run to run; the sums do not (integer additions), so neither
-  // does the frame. Contiguous halves left a thread idle for a third of
-  // the hair pass when one side of the head held most of the drawn hair.
+  // does the frame. Blocks, not contiguous halves: one side of the head
+  // often holds most of the drawn hair.
   template <typename Fn>
   void ForEachStrandBlock(int strands, size_t words, Fn&& fn);
   // The sum buffers of the threads that took strands (the others are empty).

@@ -10,8 +10,8 @@
 namespace hairsim {
 
 // Most wisps settle in one sweep; a wisp wrapped around a shoulder can need
-// several (the windy collision test: 6 left a capsule 0.26 mm deep, 8 keep
-// every capsule within 1e-8 m).
+// several (in the windy collision test 8 keep every capsule within 1e-8 m
+// of the body, 6 do not).
 constexpr int kBodySweeps = 8;
 
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {

@@ -108,9 +108,9 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
 // Body response for wisp w, root to tip: each local capsule that penetrates
 // the body is moved out by moving the global nodes at its two ends
 // (weighted by where along it the deepest point lies; the first section
-// moves its far node only), and the local skeleton is recomputed. contact_normal (nnode entries for the wisp)
-// receives the outward normal of each node's contact, or zero. Returns the
-// number of contacts.
+// moves its far node only), and the local skeleton is recomputed. contact_normal (nnode entries for
+// the wisp) receives the outward normal of each node's contact, or zero. Returns the number of
+// contacts.
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal);
 
 // Hair collisions skip pairs of sections that are both within this many

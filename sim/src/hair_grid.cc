@@ -240,9 +240,9 @@ bool FindSectionPairs(const HairModel& model, const HairState& state, double rea
     grid->flags[k] = grid->entries[k].flags;
   }
   // Cells in blocks handed out as threads free up (a few dense cells cost
-  // most of the pass: halves of every-strand's cells took 400 and 200 ms),
-  // each block's pairs in a list of its own, joined in block order: the
-  // same pairs in the same order as on one thread.
+  // most of the pass, so equal halves would leave a thread idle), each
+  // block's pairs in a list of its own, joined in block order: the same
+  // pairs in the same order as on one thread.
   constexpr int kBlocks = 32;
   const int block = std::max(1, (nruns + kBlocks - 1) / kBlocks);
   const size_t nblocks = static_cast<size_t>(std::max(0, (nruns + block - 1) / block));
@@ -315,8 +315,8 @@ bool FindSectionPairs(const HairModel& model, const HairState& state, double rea
     return false;
   }
   // Room to grow: insert() alone reserves exactly what it needs, so a pair
-  // count that creeps up would reallocate every step (fresh pages for ~3 MB
-  // cost ~4 ms a step on these VMs).
+  // count that creeps up would reallocate every step, and fresh pages cost
+  // more than the pass that fills them (docs/PERFORMANCE.md).
   size_t total = 0;
   for (size_t k = 0; k < nblocks; ++k) total += grid->per_block[k].size();
   if (pairs->capacity() < total) pairs->reserve(total + total / 2);

@@ -66,16 +66,16 @@ struct RenderScene {
   int width = 640, height = 480;             // pixels
   bool shadows = true;
   // Opacity shadow map resolution. Opacity shadows are soft: at 640x480 the
-  // figure-5 frame looks the same at 256 as at 512, and costs ~35 ms less on
-  // llvmpipe.
+  // figure-5 frame looks the same at 256 as at 512, at a fraction of the
+  // cost on llvmpipe.
   int shadow_size = 256;
   int shadow_slices = 16;  // opacity map layers along the light
   // Strand level of detail. A wisp's strands are taken in aligned groups of
   // k (a power of two, at most this): a group whose strands are all drawn
   // under 1/k of a pixel wide is drawn as its first strand, k times as
   // wide, and the others not at all: the wisp covers the same area with 1/k
-  // of its strands (figure 5 at 640x480: strands ~0.35 px wide, k = 2, the
-  // frame ~35% faster; docs/PERFORMANCE.md). Strands near the camera
+  // of its strands (figure 5 at 640x480: strands ~0.35 px wide, k = 2;
+  // docs/PERFORMANCE.md). Strands near the camera
   // (close-ups) are all drawn, and wisps of one strand always. 1: every
   // strand, always.
   int max_strand_stride = 4;

@@ -34,9 +34,9 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   // A job is published by writing job_ and job_n_, then bumping generation_
   // under mutex_ (a sleeping worker cannot miss it). Workers and the caller
-  // spin a little before sleeping on the condition variables: a step hands
-  // out ~8 jobs a few hundred microseconds apart, and a wake from sleep took
-  // ~11 us each way on these VMs.
+  // spin ~50 us before sleeping on the condition variables: a step hands
+  // out ~8 jobs a few hundred microseconds apart, and a wake from sleep
+  // costs more than the spin (docs/PERFORMANCE.md).
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
   const std::function<void(int, int, int)>* job_ = nullptr;
