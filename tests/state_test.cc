@@ -2,12 +2,38 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
 
 #include "hairsim/sim/snapshot.h"
 #include "hairsim/sim/substances.h"
 #include "sim_fixture.h"
+
+namespace hairsim {
+
+// The largest single allocation since it was last set to 0, bytes: this binary's
+// operator new records every request, so a test can check that reading a
+// crafted header allocates nothing the bytes do not hold.
+std::atomic<size_t> g_largest_allocation{0};
+}  // namespace hairsim
+
+void* operator new(size_t n) {
+  size_t prev = hairsim::g_largest_allocation.load(std::memory_order_relaxed);
+  while (n > prev && !hairsim::g_largest_allocation.compare_exchange_weak(prev, n)) {
+  }
+  if (void* p = std::malloc(n > 0 ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, size_t) noexcept {
+  std::free(p);
+}
 
 namespace hairsim {
 namespace {
@@ -53,6 +79,48 @@ TEST(State, RejectsBytesThatAreNotAStateOfThisModel) {
   EXPECT_FALSE(DeserializeState(m, bytes.substr(0, bytes.size() - 3), &r).ok());
   EXPECT_NE(DeserializeState(other, bytes, &r).message().find("nodes"), std::string::npos);
   EXPECT_FALSE(DeserializeState(m, bytes + "x", &r).ok());
+}
+
+// A header's counts are checked against the bytes that remain before
+// anything is sized by them: a state claiming 64 bonds a node (the most
+// allowed) with no bond bytes used to reserve them all (~12 MB here for a
+// 0.6 MB input; 2 GB for a crafted 92 MB snapshot).
+TEST(State, ACraftedBondCountAllocatesNothingTheBytesDoNotHold) {
+  const HairModel m = test::MakePresetModel("figure5");
+  std::string bytes = SerializeState(MakeRestState(m));
+  const uint32_t nb = 64u * static_cast<uint32_t>(m.NodeCount());
+  std::memcpy(&bytes[bytes.size() - 4], &nb, 4);  // no bonds: the count is the last word
+  HairState r;
+  g_largest_allocation = 0;
+  const Status s = DeserializeState(m, bytes, &r);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("truncated bonds"), std::string::npos) << s.message();
+  EXPECT_LT(g_largest_allocation.load(), 2 * bytes.size());
+}
+
+// The same for a snapshot's groom: one declaring 20,000 wisps of 64 nodes
+// over the bytes of 40 wisps is refused before its model is built.
+TEST(Snapshot, AGroomTheBytesCannotHoldIsRefusedBeforeBuilding) {
+  const HairModel m = test::MakeModel(test::SmallCurly(40));
+  std::string bytes = SerializeSnapshot(m, MakeRestState(m));
+  GroomDef g;
+  ASSERT_TRUE(ReadSnapshotGroom(bytes, &g).ok());
+  EXPECT_EQ(g.wisp_count, 40);
+  // Magic, version, style (int), length (double), then wisp_count,
+  // strands_per_wisp and nodes_per_skeleton (ints).
+  const int32_t wisps = 20000, nodes = 64;
+  ASSERT_EQ(std::memcmp(&bytes[20], &g.wisp_count, 4), 0);
+  std::memcpy(&bytes[20], &wisps, 4);
+  std::memcpy(&bytes[28], &nodes, 4);
+  HairModel out_model;
+  HairState out_state;
+  g_largest_allocation = 0;
+  for (const Status& s :
+       {ReadSnapshotGroom(bytes, &g), DeserializeSnapshot(bytes, &out_model, &out_state)}) {
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(s.message().find("cannot hold 1280000 nodes"), std::string::npos) << s.message();
+  }
+  EXPECT_LT(g_largest_allocation.load(), 2 * bytes.size());
 }
 
 // A snapshot carries its own material, body and state, so they are checked

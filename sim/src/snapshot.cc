@@ -47,10 +47,23 @@ std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
   return out;
 }
 
-Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState* state) {
-  auto bad = [](const std::string& why) { return InvalidArgument("snapshot: " + why); };
+namespace {
+
+// The header of a snapshot: its definitions, and where the state starts.
+struct Header {
+  GroomDef groom;
+  MaterialDef material;
+  BodyDef body;
+  size_t state_pos = 0;
+};
+
+Status BadSnapshot(const std::string& why) {
+  return InvalidArgument("snapshot: " + why);
+}
+
+Status ReadHeader(const std::string& bytes, Header* h) {
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 4) != 0)
-    return bad("not a hairsim snapshot (bad magic)");
+    return BadSnapshot("not a hairsim snapshot (bad magic)");
   size_t pos = 4;
   bool ok = true;
   auto get = [&](auto& v) {
@@ -63,21 +76,44 @@ Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState
   };
   uint32_t version = 0;
   get(version);
-  if (version != kVersion) return bad("unsupported version " + std::to_string(version));
-  GroomDef g;
-  MaterialDef m;
-  BodyDef b;
-  VisitDefs(g, m, b, [&](auto& v) { get(v); });
+  if (version != kVersion) return BadSnapshot("unsupported version " + std::to_string(version));
+  VisitDefs(h->groom, h->material, h->body, [&](auto& v) { get(v); });
   uint64_t size = 0;
   get(size);
-  if (!ok || size != bytes.size() - pos) return bad("truncated");
+  if (!ok || size != bytes.size() - pos) return BadSnapshot("truncated");
+  const GroomDef& g = h->groom;
   if (g.style != HairStyle::kStraight && g.style != HairStyle::kWavy &&
       g.style != HairStyle::kCurly)
-    return bad("unknown hair style");
+    return BadSnapshot("unknown hair style");
+  if (Status s = ValidateGroomDef(g); !s.ok()) return BadSnapshot(s.message());
+  // The state holds every node's record: a groom the bytes cannot hold is
+  // refused before its model is built.
+  const uint64_t nodes = static_cast<uint64_t>(g.wisp_count) * g.nodes_per_skeleton;
+  if (size < nodes * kStateBytesPerNode)
+    return BadSnapshot("truncated: " + std::to_string(size) + " bytes of state cannot hold " +
+                       std::to_string(nodes) + " nodes");
+  h->state_pos = pos;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom) {
+  Header h;
+  if (Status s = ReadHeader(bytes, &h); !s.ok()) return s;
+  *groom = h.groom;
+  return Status::Ok();
+}
+
+Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState* state) {
+  Header h;
+  if (Status s = ReadHeader(bytes, &h); !s.ok()) return s;
   HairModel built;
-  if (Status s = BuildModel(g, m, b, &built); !s.ok()) return bad(s.message());
+  if (Status s = BuildModel(h.groom, h.material, h.body, &built); !s.ok())
+    return BadSnapshot(s.message());
   HairState st;
-  if (Status s = DeserializeState(built, bytes.substr(pos), &st); !s.ok()) return bad(s.message());
+  if (Status s = DeserializeState(built, bytes.substr(h.state_pos), &st); !s.ok())
+    return BadSnapshot(s.message());
   *model = std::move(built);
   *state = std::move(st);
   return Status::Ok();

@@ -79,6 +79,7 @@ class Reader {
   }
   bool GetVec(Vec3* v) { return Get(&v->x()) && Get(&v->y()) && Get(&v->z()); }
   bool Done() const { return pos_ == s_.size(); }
+  size_t Remaining() const { return s_.size() - pos_; }
 
  private:
   const std::string& s_;
@@ -176,6 +177,7 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
   if (static_cast<int>(nn) != model.NodeCount())
     return bad("has " + std::to_string(nn) + " nodes, the model has " +
                std::to_string(model.NodeCount()));
+  if (r.Remaining() < nn * kStateBytesPerNode + 4) return bad("truncated node arrays");
   s.x.resize(nn);
   s.v.resize(nn);
   s.wetness.resize(nn);
@@ -195,6 +197,8 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
                  ": position and velocity must be finite, wetness, fixative and strength in "
                  "[0, 1]");
   if (nb > 64u * nn) return bad("bond count " + std::to_string(nb) + " is implausible");
+  if (r.Remaining() != nb * kStateBytesPerBond)
+    return bad(r.Remaining() < nb * kStateBytesPerBond ? "truncated bonds" : "trailing bytes");
   s.bonds.resize(nb);
   for (Bond& b : s.bonds) {
     int32_t a = 0, c = 0;

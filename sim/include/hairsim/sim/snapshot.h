@@ -11,6 +11,16 @@
 namespace hairsim {
 
 std::string SerializeSnapshot(const HairModel& model, const HairState& state);
+
+// Rebuilds the model and restores the state. Every count is checked
+// against the bytes that are there before anything is allocated for it,
+// so a crafted header cannot make the import reserve what the bytes do
+// not hold.
 Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState* state);
+
+// The groom a snapshot declares, read without building anything (for
+// limits on its size before DeserializeSnapshot builds the model). The
+// same checks of the header as DeserializeSnapshot's.
+Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom);
 
 }  // namespace hairsim

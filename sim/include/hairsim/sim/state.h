@@ -56,7 +56,15 @@ void UpdateSubstanceDerived(const HairModel& model, HairState* state);
 
 // Exact binary form of the non-derived fields (little-endian doubles).
 std::string SerializeState(const HairState& state);
+// The inverse, checking every field; node and bond counts are checked
+// against the bytes that remain before anything is allocated for them.
 Status DeserializeState(const HairModel& model, const std::string& bytes, HairState* out);
+
+// Bytes of one node's record in SerializeState (position, velocity,
+// wetness, fixative, strength: nine doubles) and of one bond's (two node
+// indices, rest length, stiffness).
+inline constexpr size_t kStateBytesPerNode = 9 * 8;
+inline constexpr size_t kStateBytesPerBond = 2 * 4 + 2 * 8;
 
 // 64-bit FNV-1a hash of SerializeState (for determinism tests).
 uint64_t StateHash(const HairState& state);
