@@ -40,7 +40,7 @@ size_t RenderPool::pixels_in_flight() {
 }
 
 Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* timings,
-                          std::chrono::milliseconds wait) {
+                          std::chrono::milliseconds wait, const std::function<bool()>& cancelled) {
   Slot* slot = nullptr;
   const size_t pixels = static_cast<size_t>(std::max(scene.width, 0)) *
                         static_cast<size_t>(std::max(scene.height, 0));
@@ -55,8 +55,17 @@ Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* t
         }
       return false;
     };
-    if (!freed_.wait_for(lock, wait, find))
-      return {StatusCode::kResourceExhausted, "render: all render contexts are busy"};
+    // Waits in slices of kCancelPoll, so a caller that has gone is let go
+    // within one.
+    const auto deadline = std::chrono::steady_clock::now() + wait;
+    while (!find()) {
+      if (cancelled && cancelled())
+        return {StatusCode::kCancelled, "render: cancelled while waiting for a render context"};
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline)
+        return {StatusCode::kResourceExhausted, "render: all render contexts are busy"};
+      freed_.wait_until(lock, std::min(deadline, now + kCancelPoll));
+    }
     slot->busy = true;
     pixels_in_flight_ += pixels;
   }

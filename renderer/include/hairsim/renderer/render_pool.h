@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -23,15 +24,19 @@ class RenderPool {
   ~RenderPool();
 
   // Renders on the first free context, waiting up to `wait` for one;
-  // RESOURCE_EXHAUSTED when none frees up in time. Frames in flight hold at
+  // RESOURCE_EXHAUSTED when none frees up in time, CANCELLED as soon as
+  // `cancelled` (polled every kCancelPoll while waiting) says the caller
+  // has gone. Frames in flight hold at
   // most kPixelsInFlight pixels together: a frame holds ~130 bytes a pixel
   // while it renders on the C++ path, and two 4096x4096 frames at once
   // would take 4.4 GB. The largest frame still starts beside any frame of
   // up to 2560x1600, so a stream of small frames does not hold it off.
   Status Render(const RenderScene& scene, Image* out, RenderTimings* timings,
-                std::chrono::milliseconds wait = std::chrono::seconds(30));
+                std::chrono::milliseconds wait = std::chrono::seconds(30),
+                const std::function<bool()>& cancelled = nullptr);
 
   static constexpr size_t kPixelsInFlight = 4096 * 4096 + 2560 * 1600;
+  static constexpr std::chrono::milliseconds kCancelPoll{20};
 
   int size() const { return static_cast<int>(slots_.size()); }
   size_t pixels_in_flight();  // of the frames rendering now
