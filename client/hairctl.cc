@@ -1,7 +1,8 @@
 // hairctl: the debugging client of hairsimd.
 //   hairctl [--server ADDR] [--json] COMMAND ...
 // Every command prints a one-line error and exits non-zero on failure;
-// --json prints the response message as JSON.
+// --json prints the response message as JSON. Flags take `--flag value` or
+// `--flag=value`; the commands are the table kCommands.
 #include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 
@@ -30,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 struct Args {
-  std::vector<std::string> positional;
+  std::vector<std::string> positional;         // the command and its arguments
   std::map<std::string, std::string> options;  // --name value (or "" for switches)
   bool Has(const std::string& k) const { return options.count(k) > 0; }
   std::string Get(const std::string& k, const std::string& d = "") const {
@@ -274,315 +275,421 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-const char* kUsage =
-    "usage: hairctl [--server ADDR] [--json] COMMAND\n"
-    "  create [--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
-    "  list [--page-size N] | get NAME | delete NAME\n"
-    "  apply water|fixative NAME --region SPEC [--amount A] [--strength S] [--falloff F]\n"
-    "      SPEC: all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |\n"
-    "            cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...\n"
-    "  env NAME [--wind-speed S] [--wind-dir X,Y,Z] [--gusts A] [--turbulence T] [--humidity H]\n"
-    "           [--temperature C] [--gravity X,Y,Z] [--dryer on|off] [--dryer-origin X,Y,Z]\n"
-    "           [--dryer-dir X,Y,Z] [--dryer-temperature C]\n"
-    "  step NAME (--frames N | --seconds S) [--dt DT]\n"
-    "  render NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"
-    "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows] [--max-strand-stride K]\n"
-    "  nodes NAME [--wisp-start N] [--wisp-count N]\n"
-    "  stream NAME -o DIR --frames N [--fps F] [render options]\n"
-    "  snapshot export NAME -o FILE | snapshot import FILE [--id ID]\n"
-    "  health\n"
-    "  demo [-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side\n";
+// Positional argument i of the command (0 is the command's name).
+std::string Arg(const Args& a, size_t i, const char* what) {
+  if (a.positional.size() <= i) Die(a.positional[0] + ": missing " + what);
+  return a.positional[i];
+}
+
+// ----- Commands: each returns the exit code -----
+
+int CreateCommand(Client& c, const Args& a) {
+  const pb::Session s = Create(c, a);
+  c.Print(s, s.name());
+  return 0;
+}
+
+int ListCommand(Client& c, const Args& a) {
+  pb::ListSessionsRequest req;
+  req.set_page_size(Int(a.Get("--page-size", "0"), "--page-size"));
+  pb::ListSessionsResponse all;
+  do {
+    pb::ListSessionsResponse resp;
+    c.Check(c.stub()->ListSessions(c.Ctx().get(), req, &resp), "list");
+    for (const auto& s : resp.sessions()) *all.add_sessions() = s;
+    req.set_page_token(resp.next_page_token());
+  } while (!req.page_token().empty());
+  std::string text;
+  for (const auto& s : all.sessions()) text += Describe(s) + "\n";
+  c.Print(all, text.empty() ? "(no sessions)" : text.substr(0, text.size() - 1));
+  return 0;
+}
+
+int GetCommand(Client& c, const Args& a) {
+  pb::GetSessionRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  pb::GetSessionResponse resp;
+  c.Check(c.stub()->GetSession(c.Ctx(req.name()).get(), req, &resp), "get");
+  c.Print(resp, Describe(resp.session()));
+  return 0;
+}
+
+int DeleteCommand(Client& c, const Args& a) {
+  pb::DeleteSessionRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  pb::DeleteSessionResponse resp;
+  c.Check(c.stub()->DeleteSession(c.Ctx(req.name()).get(), req, &resp), "delete");
+  c.Print(resp, "deleted " + req.name());
+  return 0;
+}
+
+int ApplyCommand(Client& c, const Args& a) {
+  const std::string what = Arg(a, 1, "water|fixative");
+  pb::ApplySubstanceRequest req;
+  if (what == "water")
+    req.set_substance(pb::WATER);
+  else if (what == "fixative")
+    req.set_substance(pb::FIXATIVE);
+  else
+    Die("apply: water or fixative, not '" + what + "'");
+  req.set_name(SessionName(Arg(a, 2, "NAME")));
+  if (!a.Has("--region")) Die("apply: --region is required (e.g. --region all)");
+  ParseRegion(a.Get("--region"), req.mutable_region());
+  req.mutable_region()->set_falloff(Num(a.Get("--falloff", "0"), "--falloff"));
+  req.set_amount(Num(a.Get("--amount", "1"), "--amount"));
+  req.set_strength(Num(a.Get("--strength", "1"), "--strength"));
+  pb::ApplySubstanceResponse resp;
+  c.Check(c.stub()->ApplySubstance(c.Ctx(req.name()).get(), req, &resp), "apply");
+  c.Print(resp, what + ": " + std::to_string(resp.nodes_touched()) + " nodes, " +
+                    std::to_string(resp.bonds_formed()) + " bonds formed, " +
+                    std::to_string(resp.bonds()) + " bonds");
+  return 0;
+}
+
+// The environment flags of `env`: only those given are set.
+void ReadEnvironment(const Args& a, pb::Environment* e) {
+  if (a.Has("--wind-speed"))
+    e->mutable_wind()->set_speed(Num(a.Get("--wind-speed"), "--wind-speed"));
+  if (a.Has("--wind-dir"))
+    SetVec(Nums(a.Get("--wind-dir"), 3, "--wind-dir"), e->mutable_wind()->mutable_direction());
+  if (a.Has("--gusts")) e->mutable_wind()->set_gust_amplitude(Num(a.Get("--gusts"), "--gusts"));
+  if (a.Has("--turbulence"))
+    e->mutable_wind()->set_turbulence(Num(a.Get("--turbulence"), "--turbulence"));
+  if (a.Has("--humidity")) e->set_humidity(Num(a.Get("--humidity"), "--humidity"));
+  if (a.Has("--temperature")) e->set_temperature(Num(a.Get("--temperature"), "--temperature"));
+  if (a.Has("--gravity")) SetVec(Nums(a.Get("--gravity"), 3, "--gravity"), e->mutable_gravity());
+  if (a.Has("--dryer")) e->mutable_dryer()->set_on(a.Get("--dryer") == "on");
+  if (a.Has("--dryer-origin"))
+    SetVec(Nums(a.Get("--dryer-origin"), 3, "--dryer-origin"),
+           e->mutable_dryer()->mutable_origin());
+  if (a.Has("--dryer-dir"))
+    SetVec(Nums(a.Get("--dryer-dir"), 3, "--dryer-dir"), e->mutable_dryer()->mutable_direction());
+  if (a.Has("--dryer-temperature"))
+    e->mutable_dryer()->set_temperature(Num(a.Get("--dryer-temperature"), "--dryer-temperature"));
+}
+
+int EnvCommand(Client& c, const Args& a) {
+  pb::SetEnvironmentRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  ReadEnvironment(a, req.mutable_environment());
+  pb::SetEnvironmentResponse resp;
+  c.Check(c.stub()->SetEnvironment(c.Ctx(req.name()).get(), req, &resp), "env");
+  c.Print(resp, "environment set");
+  return 0;
+}
+
+int StepCommand(Client& c, const Args& a) {
+  const std::string name = SessionName(Arg(a, 1, "NAME"));
+  const double dt = Num(a.Get("--dt", "0"), "--dt");
+  pb::StepSessionResponse resp;
+  if (a.Has("--seconds")) {
+    pb::StepSessionRequest req;
+    req.set_name(name);
+    req.set_seconds(Num(a.Get("--seconds"), "--seconds"));
+    req.set_dt(dt);
+    c.Check(c.stub()->StepSession(c.Ctx(name).get(), req, &resp), "step");
+  } else {
+    const int frames = Int(a.Get("--frames", "1"), "--frames");
+    if (frames < 1) Die("step: --frames must be at least 1");
+    Step(c, name, frames, dt, &resp);
+  }
+  std::ostringstream o;
+  o << name << " at t=" << resp.simulated_time() << " s (" << resp.steps() << " steps); last call:";
+  for (const auto& st : resp.profile().stages()) o << " " << st.stage() << " " << st.ms() << " ms";
+  c.Print(resp, o.str());
+  return 0;
+}
+
+int RenderCommand(Client& c, const Args& a) {
+  pb::RenderFrameRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  if (!a.Has("--out")) Die("render: -o FILE is required");
+  ReadRenderOptions(a, req.mutable_options());
+  pb::RenderFrameResponse resp;
+  c.Check(c.stub()->RenderFrame(c.Ctx(req.name()).get(), req, &resp), "render");
+  WriteFile(a.Get("--out"), resp.image());
+  pb::RenderFrameResponse summary = resp;
+  summary.clear_image();
+  c.Print(summary, "wrote " + a.Get("--out") + " (" + std::to_string(resp.width()) + "x" +
+                       std::to_string(resp.height()) + ", render " +
+                       std::to_string(resp.timings().render_ms()) + " ms)");
+  return 0;
+}
+
+int NodesCommand(Client& c, const Args& a) {
+  pb::GetNodeStatesRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  req.set_wisp_start(Int(a.Get("--wisp-start", "0"), "--wisp-start"));
+  req.set_wisp_count(Int(a.Get("--wisp-count", "1"), "--wisp-count"));
+  pb::GetNodeStatesResponse resp;
+  c.Check(c.stub()->GetNodeStates(c.Ctx(req.name()).get(), req, &resp), "nodes");
+  std::ostringstream o;
+  for (int n = 0; n < resp.wisp_count() * resp.nodes_per_wisp(); ++n)
+    o << "wisp " << resp.wisp_start() + n / resp.nodes_per_wisp() << " node "
+      << n % resp.nodes_per_wisp() << " global " << resp.global_positions(3 * n) << ","
+      << resp.global_positions(3 * n + 1) << "," << resp.global_positions(3 * n + 2) << " radius "
+      << resp.radius(n) << " wetness " << resp.wetness(n) << " fixative " << resp.fixative(n)
+      << "\n";
+  o << resp.bonds_size() << " bonds; next wisp " << resp.next_wisp_start();
+  c.Print(resp, o.str());
+  return 0;
+}
+
+int StreamCommand(Client& c, const Args& a) {
+  pb::StreamFramesRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  if (!a.Has("--out")) Die("stream: -o DIR is required");
+  const std::string dir = a.Get("--out");
+  std::filesystem::create_directories(dir);
+  ReadRenderOptions(a, req.mutable_options());
+  req.set_max_frames(Int(a.Get("--frames", "30"), "--frames"));
+  req.set_fps(Num(a.Get("--fps", "10"), "--fps"));
+  auto ctx = c.Ctx(req.name(), 3600);
+  auto reader = c.stub()->StreamFrames(ctx.get(), req);
+  pb::StreamFramesResponse frame;
+  int n = 0;
+  Progress bar("stream");
+  const char* ext = req.options().encoding() == pb::JPEG       ? "jpg"
+                    : req.options().encoding() == pb::RAW_RGBA ? "rgba"
+                                                               : "png";
+  while (reader->Read(&frame)) {
+    char file[64];
+    std::snprintf(file, sizeof file, "/frame_%05d.%s", frame.frame(), ext);
+    WriteFile(dir + file, frame.image().image());
+    ++n;
+    bar.Update(static_cast<double>(n) / std::max(1, req.max_frames()));
+  }
+  c.Check(reader->Finish(), "stream");
+  pb::StreamFramesResponse summary;
+  summary.set_frame(n);
+  c.Print(summary, "wrote " + std::to_string(n) + " frames to " + dir);
+  return 0;
+}
+
+int SnapshotCommand(Client& c, const Args& a) {
+  const std::string verb = Arg(a, 1, "export|import");
+  if (verb == "export") {
+    pb::ExportSnapshotRequest req;
+    req.set_name(SessionName(Arg(a, 2, "NAME")));
+    if (!a.Has("--out")) Die("snapshot export: -o FILE is required");
+    pb::ExportSnapshotResponse resp;
+    c.Check(c.stub()->ExportSnapshot(c.Ctx(req.name()).get(), req, &resp), "snapshot export");
+    WriteFile(a.Get("--out"), resp.snapshot());
+    pb::ExportSnapshotResponse summary;
+    c.Print(summary,
+            "wrote " + a.Get("--out") + " (" + std::to_string(resp.snapshot().size()) + " bytes)");
+  } else if (verb == "import") {
+    pb::ImportSnapshotRequest req;
+    req.set_snapshot(ReadFile(Arg(a, 2, "FILE")));
+    req.set_session_id(a.Get("--id"));
+    pb::ImportSnapshotResponse resp;
+    c.Check(c.stub()->ImportSnapshot(c.Ctx().get(), req, &resp), "snapshot import");
+    c.Print(resp, resp.session().name());
+  } else {
+    Die("snapshot: export or import, not '" + verb + "'");
+  }
+  return 0;
+}
+
+// 1 unless the server answers SERVING.
+int HealthCommand(Client& c, const Args&) {
+  auto health = grpc::health::v1::Health::NewStub(c.channel());
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  c.Check(health->Check(c.Ctx("", 10).get(), req, &resp), "health");
+  c.Print(resp, grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()));
+  return resp.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
+}
+
+// ----- demo: the paper's figure 5 through the API -----
+
+// The figure-5 scene's wind, as the core defines it (scenes.h), on session `name`.
+void SetFigure5Wind(Client& c, const std::string& name) {
+  pb::SetEnvironmentRequest env;
+  env.set_name(name);
+  const hairsim::WindDef wind = hairsim::Figure5Wind();
+  auto* w = env.mutable_environment()->mutable_wind();
+  SetVec({wind.direction.x(), wind.direction.y(), wind.direction.z()}, w->mutable_direction());
+  w->set_speed(wind.speed);
+  w->set_gust_amplitude(wind.gust_amplitude);
+  w->set_gust_frequency(wind.gust_frequency);
+  w->set_turbulence(wind.turbulence);
+  w->set_seed(wind.seed);
+  pb::SetEnvironmentResponse env_resp;
+  c.Check(c.stub()->SetEnvironment(c.Ctx(name).get(), env, &env_resp), "demo env");
+}
+
+// A full dose of `substance` on all the hair of session `name`.
+void SoakAll(Client& c, const std::string& name, pb::Substance substance) {
+  pb::ApplySubstanceRequest ap;
+  ap.set_name(name);
+  ap.set_substance(substance);
+  ap.set_amount(1.0);
+  ap.set_strength(1.0);
+  ap.mutable_region()->mutable_all();
+  pb::ApplySubstanceResponse ap_resp;
+  c.Check(c.stub()->ApplySubstance(c.Ctx(name).get(), ap, &ap_resp), "demo apply");
+}
+
+// Copies `one` into column `col` of `side` (three columns of one's size).
+void PasteColumn(const hairsim::Image& one, int col, hairsim::Image* side) {
+  if (side->rgba.empty()) {
+    side->width = 3 * one.width;
+    side->height = one.height;
+    side->rgba.assign(static_cast<size_t>(side->width) * side->height * 4, 0);
+  }
+  for (int y = 0; y < one.height; ++y)
+    std::copy_n(&one.rgba[static_cast<size_t>(y) * one.width * 4], one.width * 4,
+                &side->rgba[(static_cast<size_t>(y) * side->width + col * one.width) * 4]);
+}
+
+// One figure-5 variant ("dry", "wet", "fixative"): a session in the wind,
+// stepped `frames` frames and rendered into dir/VARIANT.png and column `col`
+// of `side`. Returns the session's name.
+std::string DemoVariant(Client& c, const std::string& variant, int frames, const std::string& dir,
+                        int col, hairsim::Image* side) {
+  const auto t0 = Clock::now();
+  Args create;
+  create.options["--preset"] = "figure5";
+  const pb::Session s = Create(c, create);
+  SetFigure5Wind(c, s.name());
+  if (variant != "dry") SoakAll(c, s.name(), variant == "wet" ? pb::WATER : pb::FIXATIVE);
+  pb::StepSessionResponse step;
+  Step(c, s.name(), frames, 0, &step);
+  const auto t1 = Clock::now();
+  pb::RenderFrameRequest rr;
+  rr.set_name(s.name());
+  Args ro;
+  ro.options["--view"] = "three-quarter";
+  ro.options["--distance"] = "1.5";
+  ReadRenderOptions(ro, rr.mutable_options());
+  pb::RenderFrameResponse img;
+  c.Check(c.stub()->RenderFrame(c.Ctx(s.name()).get(), rr, &img), "demo render");
+  const std::string path = dir + "/" + variant + ".png";
+  WriteFile(path, img.image());
+  hairsim::Image one;
+  if (!hairsim::DecodePng(img.image(), &one).ok()) Die("demo: the server's PNG does not decode");
+  PasteColumn(one, col, side);
+  const auto t2 = Clock::now();
+  std::printf("demo %-8s %s: %d frames simulated in %.0f ms, rendered in %.0f ms -> %s\n",
+              variant.c_str(), s.name().c_str(), frames,
+              std::chrono::duration<double, std::milli>(t1 - t0).count(),
+              std::chrono::duration<double, std::milli>(t2 - t1).count(), path.c_str());
+  return s.name();
+}
+
+// Three sessions, dry | wet | fixative, side by side in DIR/figure5.png.
+int DemoCommand(Client& c, const Args& a) {
+  const std::string dir = a.Get("--out", "out/demo");
+  const int frames = Int(a.Get("--frames", "90"), "--frames");
+  std::filesystem::create_directories(dir);
+  const char* variants[] = {"dry", "wet", "fixative"};
+  std::vector<std::string> names;
+  hairsim::Image side;
+  for (const char* v : variants)
+    names.push_back(DemoVariant(c, v, frames, dir, static_cast<int>(names.size()), &side));
+  std::string png;
+  if (!hairsim::EncodePng(side, 1, &png).ok()) Die("demo: cannot encode the side-by-side image");
+  WriteFile(dir + "/figure5.png", png);
+  std::printf("demo: wrote %s/figure5.png (dry | wet | fixative)\n", dir.c_str());
+  for (const std::string& n : names) {
+    pb::DeleteSessionRequest d;
+    d.set_name(n);
+    pb::DeleteSessionResponse dr;
+    c.Check(c.stub()->DeleteSession(c.Ctx(n).get(), d, &dr), "demo delete");
+  }
+  return 0;
+}
+
+struct Command {
+  const char* name;
+  const char* usage;  // its arguments and flags, as --help shows them
+  int (*run)(Client& c, const Args& a);
+};
+
+const Command kCommands[] = {
+    {"create", "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]",
+     CreateCommand},
+    {"list", "[--page-size N]", ListCommand},
+    {"get", "NAME", GetCommand},
+    {"delete", "NAME", DeleteCommand},
+    {"apply",
+     "water|fixative NAME --region SPEC [--amount A] [--strength S] [--falloff F]\n"
+     "      SPEC: all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |\n"
+     "            cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...",
+     ApplyCommand},
+    {"env",
+     "NAME [--wind-speed S] [--wind-dir X,Y,Z] [--gusts A] [--turbulence T] [--humidity H]\n"
+     "           [--temperature C] [--gravity X,Y,Z] [--dryer on|off] [--dryer-origin X,Y,Z]\n"
+     "           [--dryer-dir X,Y,Z] [--dryer-temperature C]",
+     EnvCommand},
+    {"step", "NAME (--frames N | --seconds S) [--dt DT]", StepCommand},
+    {"render",
+     "NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"
+     "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows] [--max-strand-stride K]",
+     RenderCommand},
+    {"nodes", "NAME [--wisp-start N] [--wisp-count N]", NodesCommand},
+    {"stream", "NAME -o DIR --frames N [--fps F] [render options]", StreamCommand},
+    {"snapshot", "export NAME -o FILE | snapshot import FILE [--id ID]", SnapshotCommand},
+    {"health", "", HealthCommand},
+    {"demo", "[-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side",
+     DemoCommand},
+};
+
+std::string Usage() {
+  std::string u =
+      "usage: hairctl [--server ADDR] [--json] COMMAND\n"
+      "  --server ADDR  hairsimd's address (default 127.0.0.1:50051)\n"
+      "  --json         print the response as JSON\n"
+      "  --help         this list\n"
+      "every flag takes --flag value or --flag=value; commands:\n";
+  for (const Command& c : kCommands) {
+    u += std::string("  ") + c.name;
+    if (*c.usage) u += std::string(" ") + c.usage;
+    u += "\n";
+  }
+  return u;
+}
+
+// --name value and --name=value into options (switches take no value; -o
+// is --out); the rest into positional.
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s == "-o") s = "--out";
+    if (s.rfind("--", 0) != 0) {
+      a.positional.push_back(s);
+    } else if (const size_t eq = s.find('='); eq != std::string::npos) {
+      a.options[s.substr(0, eq)] = s.substr(eq + 1);
+    } else if (IsSwitch(s) || i + 1 >= argc) {
+      a.options[s] = "";
+    } else {
+      a.options[s] = argv[++i];
+    }
+  }
+  return a;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (!hairsim::CpuRunsThisBuild()) return 1;
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    std::string s = argv[i];
-    if (s == "-o") s = "--out";
-    if (s.rfind("--", 0) == 0) {
-      if (IsSwitch(s) || i + 1 >= argc)
-        a.options[s] = "";
-      else
-        a.options[s] = argv[++i];
-    } else {
-      a.positional.push_back(s);
-    }
+  const Args a = ParseArgs(argc, argv);
+  if (a.Has("--help")) {  // asked for: to stdout, success
+    std::cout << Usage();
+    return 0;
   }
-  if (a.positional.empty() || a.Has("--help")) {
-    std::cerr << kUsage;
-    return a.positional.empty() ? 2 : 0;
-  }
-  Client c(a.Get("--server", "127.0.0.1:50051"), a.Has("--json"));
-  const std::string cmd = a.positional[0];
-  auto arg = [&](size_t i, const char* what) {
-    if (a.positional.size() <= i) Die(cmd + ": missing " + what);
-    return a.positional[i];
-  };
-
-  if (cmd == "create") {
-    const pb::Session s = Create(c, a);
-    c.Print(s, s.name());
-  } else if (cmd == "list") {
-    pb::ListSessionsRequest req;
-    req.set_page_size(Int(a.Get("--page-size", "0"), "--page-size"));
-    pb::ListSessionsResponse all;
-    do {
-      pb::ListSessionsResponse resp;
-      c.Check(c.stub()->ListSessions(c.Ctx().get(), req, &resp), "list");
-      for (const auto& s : resp.sessions()) *all.add_sessions() = s;
-      req.set_page_token(resp.next_page_token());
-    } while (!req.page_token().empty());
-    std::string text;
-    for (const auto& s : all.sessions()) text += Describe(s) + "\n";
-    c.Print(all, text.empty() ? "(no sessions)" : text.substr(0, text.size() - 1));
-  } else if (cmd == "get") {
-    pb::GetSessionRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    pb::GetSessionResponse resp;
-    c.Check(c.stub()->GetSession(c.Ctx(req.name()).get(), req, &resp), "get");
-    c.Print(resp, Describe(resp.session()));
-  } else if (cmd == "delete") {
-    pb::DeleteSessionRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    pb::DeleteSessionResponse resp;
-    c.Check(c.stub()->DeleteSession(c.Ctx(req.name()).get(), req, &resp), "delete");
-    c.Print(resp, "deleted " + req.name());
-  } else if (cmd == "apply") {
-    const std::string what = arg(1, "water|fixative");
-    pb::ApplySubstanceRequest req;
-    if (what == "water")
-      req.set_substance(pb::WATER);
-    else if (what == "fixative")
-      req.set_substance(pb::FIXATIVE);
-    else
-      Die("apply: water or fixative, not '" + what + "'");
-    req.set_name(SessionName(arg(2, "NAME")));
-    if (!a.Has("--region")) Die("apply: --region is required (e.g. --region all)");
-    ParseRegion(a.Get("--region"), req.mutable_region());
-    req.mutable_region()->set_falloff(Num(a.Get("--falloff", "0"), "--falloff"));
-    req.set_amount(Num(a.Get("--amount", "1"), "--amount"));
-    req.set_strength(Num(a.Get("--strength", "1"), "--strength"));
-    pb::ApplySubstanceResponse resp;
-    c.Check(c.stub()->ApplySubstance(c.Ctx(req.name()).get(), req, &resp), "apply");
-    c.Print(resp, what + ": " + std::to_string(resp.nodes_touched()) + " nodes, " +
-                      std::to_string(resp.bonds_formed()) + " bonds formed, " +
-                      std::to_string(resp.bonds()) + " bonds");
-  } else if (cmd == "env") {
-    pb::SetEnvironmentRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    pb::Environment* e = req.mutable_environment();
-    if (a.Has("--wind-speed"))
-      e->mutable_wind()->set_speed(Num(a.Get("--wind-speed"), "--wind-speed"));
-    if (a.Has("--wind-dir"))
-      SetVec(Nums(a.Get("--wind-dir"), 3, "--wind-dir"), e->mutable_wind()->mutable_direction());
-    if (a.Has("--gusts")) e->mutable_wind()->set_gust_amplitude(Num(a.Get("--gusts"), "--gusts"));
-    if (a.Has("--turbulence"))
-      e->mutable_wind()->set_turbulence(Num(a.Get("--turbulence"), "--turbulence"));
-    if (a.Has("--humidity")) e->set_humidity(Num(a.Get("--humidity"), "--humidity"));
-    if (a.Has("--temperature")) e->set_temperature(Num(a.Get("--temperature"), "--temperature"));
-    if (a.Has("--gravity")) SetVec(Nums(a.Get("--gravity"), 3, "--gravity"), e->mutable_gravity());
-    if (a.Has("--dryer")) e->mutable_dryer()->set_on(a.Get("--dryer") == "on");
-    if (a.Has("--dryer-origin"))
-      SetVec(Nums(a.Get("--dryer-origin"), 3, "--dryer-origin"),
-             e->mutable_dryer()->mutable_origin());
-    if (a.Has("--dryer-dir"))
-      SetVec(Nums(a.Get("--dryer-dir"), 3, "--dryer-dir"), e->mutable_dryer()->mutable_direction());
-    if (a.Has("--dryer-temperature"))
-      e->mutable_dryer()->set_temperature(Num(a.Get("--dryer-temperature"), "--dryer-temperature"));
-    pb::SetEnvironmentResponse resp;
-    c.Check(c.stub()->SetEnvironment(c.Ctx(req.name()).get(), req, &resp), "env");
-    c.Print(resp, "environment set");
-  } else if (cmd == "step") {
-    const std::string name = SessionName(arg(1, "NAME"));
-    const double dt = Num(a.Get("--dt", "0"), "--dt");
-    pb::StepSessionResponse resp;
-    if (a.Has("--seconds")) {
-      pb::StepSessionRequest req;
-      req.set_name(name);
-      req.set_seconds(Num(a.Get("--seconds"), "--seconds"));
-      req.set_dt(dt);
-      c.Check(c.stub()->StepSession(c.Ctx(name).get(), req, &resp), "step");
-    } else {
-      const int frames = Int(a.Get("--frames", "1"), "--frames");
-      if (frames < 1) Die("step: --frames must be at least 1");
-      Step(c, name, frames, dt, &resp);
-    }
-    std::ostringstream o;
-    o << name << " at t=" << resp.simulated_time() << " s (" << resp.steps()
-      << " steps); last call:";
-    for (const auto& st : resp.profile().stages())
-      o << " " << st.stage() << " " << st.ms() << " ms";
-    c.Print(resp, o.str());
-  } else if (cmd == "render") {
-    pb::RenderFrameRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    if (!a.Has("--out")) Die("render: -o FILE is required");
-    ReadRenderOptions(a, req.mutable_options());
-    pb::RenderFrameResponse resp;
-    c.Check(c.stub()->RenderFrame(c.Ctx(req.name()).get(), req, &resp), "render");
-    WriteFile(a.Get("--out"), resp.image());
-    pb::RenderFrameResponse summary = resp;
-    summary.clear_image();
-    c.Print(summary, "wrote " + a.Get("--out") + " (" + std::to_string(resp.width()) + "x" +
-                         std::to_string(resp.height()) + ", render " +
-                         std::to_string(resp.timings().render_ms()) + " ms)");
-  } else if (cmd == "nodes") {
-    pb::GetNodeStatesRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    req.set_wisp_start(Int(a.Get("--wisp-start", "0"), "--wisp-start"));
-    req.set_wisp_count(Int(a.Get("--wisp-count", "1"), "--wisp-count"));
-    pb::GetNodeStatesResponse resp;
-    c.Check(c.stub()->GetNodeStates(c.Ctx(req.name()).get(), req, &resp), "nodes");
-    std::ostringstream o;
-    for (int n = 0; n < resp.wisp_count() * resp.nodes_per_wisp(); ++n)
-      o << "wisp " << resp.wisp_start() + n / resp.nodes_per_wisp() << " node "
-        << n % resp.nodes_per_wisp() << " global " << resp.global_positions(3 * n) << ","
-        << resp.global_positions(3 * n + 1) << "," << resp.global_positions(3 * n + 2) << " radius "
-        << resp.radius(n) << " wetness " << resp.wetness(n) << " fixative " << resp.fixative(n)
-        << "\n";
-    o << resp.bonds_size() << " bonds; next wisp " << resp.next_wisp_start();
-    c.Print(resp, o.str());
-  } else if (cmd == "stream") {
-    pb::StreamFramesRequest req;
-    req.set_name(SessionName(arg(1, "NAME")));
-    if (!a.Has("--out")) Die("stream: -o DIR is required");
-    const std::string dir = a.Get("--out");
-    std::filesystem::create_directories(dir);
-    ReadRenderOptions(a, req.mutable_options());
-    req.set_max_frames(Int(a.Get("--frames", "30"), "--frames"));
-    req.set_fps(Num(a.Get("--fps", "10"), "--fps"));
-    auto ctx = c.Ctx(req.name(), 3600);
-    auto reader = c.stub()->StreamFrames(ctx.get(), req);
-    pb::StreamFramesResponse frame;
-    int n = 0;
-    Progress bar("stream");
-    const char* ext = req.options().encoding() == pb::JPEG       ? "jpg"
-                      : req.options().encoding() == pb::RAW_RGBA ? "rgba"
-                                                                 : "png";
-    while (reader->Read(&frame)) {
-      char file[64];
-      std::snprintf(file, sizeof file, "/frame_%05d.%s", frame.frame(), ext);
-      WriteFile(dir + file, frame.image().image());
-      ++n;
-      bar.Update(static_cast<double>(n) / std::max(1, req.max_frames()));
-    }
-    c.Check(reader->Finish(), "stream");
-    pb::StreamFramesResponse summary;
-    summary.set_frame(n);
-    c.Print(summary, "wrote " + std::to_string(n) + " frames to " + dir);
-  } else if (cmd == "snapshot") {
-    const std::string verb = arg(1, "export|import");
-    if (verb == "export") {
-      pb::ExportSnapshotRequest req;
-      req.set_name(SessionName(arg(2, "NAME")));
-      if (!a.Has("--out")) Die("snapshot export: -o FILE is required");
-      pb::ExportSnapshotResponse resp;
-      c.Check(c.stub()->ExportSnapshot(c.Ctx(req.name()).get(), req, &resp), "snapshot export");
-      WriteFile(a.Get("--out"), resp.snapshot());
-      pb::ExportSnapshotResponse summary;
-      c.Print(summary, "wrote " + a.Get("--out") + " (" + std::to_string(resp.snapshot().size()) +
-                           " bytes)");
-    } else if (verb == "import") {
-      pb::ImportSnapshotRequest req;
-      req.set_snapshot(ReadFile(arg(2, "FILE")));
-      req.set_session_id(a.Get("--id"));
-      pb::ImportSnapshotResponse resp;
-      c.Check(c.stub()->ImportSnapshot(c.Ctx().get(), req, &resp), "snapshot import");
-      c.Print(resp, resp.session().name());
-    } else {
-      Die("snapshot: export or import, not '" + verb + "'");
-    }
-  } else if (cmd == "health") {
-    auto health = grpc::health::v1::Health::NewStub(c.channel());
-    grpc::health::v1::HealthCheckRequest req;
-    grpc::health::v1::HealthCheckResponse resp;
-    c.Check(health->Check(c.Ctx("", 10).get(), req, &resp), "health");
-    c.Print(resp, grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()));
-    if (resp.status() != grpc::health::v1::HealthCheckResponse::SERVING) return 1;
-  } else if (cmd == "demo") {
-    // The paper's figure 5 through the API: three sessions, wind, side by side.
-    const std::string dir = a.Get("--out", "out/demo");
-    const int frames = Int(a.Get("--frames", "90"), "--frames");
-    std::filesystem::create_directories(dir);
-    const char* variants[] = {"dry", "wet", "fixative"};
-    std::vector<std::string> names;
-    hairsim::Image side;
-    for (const char* v : variants) {
-      const auto t0 = Clock::now();
-      Args create;
-      create.options["--preset"] = "figure5";
-      const pb::Session s = Create(c, create);
-      names.push_back(s.name());
-      pb::SetEnvironmentRequest env;
-      env.set_name(s.name());
-      // The scene's wind, as the core defines it (scenes.h).
-      const hairsim::WindDef wind = hairsim::Figure5Wind();
-      auto* w = env.mutable_environment()->mutable_wind();
-      SetVec({wind.direction.x(), wind.direction.y(), wind.direction.z()}, w->mutable_direction());
-      w->set_speed(wind.speed);
-      w->set_gust_amplitude(wind.gust_amplitude);
-      w->set_gust_frequency(wind.gust_frequency);
-      w->set_turbulence(wind.turbulence);
-      w->set_seed(wind.seed);
-      pb::SetEnvironmentResponse env_resp;
-      c.Check(c.stub()->SetEnvironment(c.Ctx(s.name()).get(), env, &env_resp), "demo env");
-      if (std::string(v) != "dry") {
-        pb::ApplySubstanceRequest ap;
-        ap.set_name(s.name());
-        ap.set_substance(std::string(v) == "wet" ? pb::WATER : pb::FIXATIVE);
-        ap.set_amount(1.0);
-        ap.set_strength(1.0);
-        ap.mutable_region()->mutable_all();
-        pb::ApplySubstanceResponse ap_resp;
-        c.Check(c.stub()->ApplySubstance(c.Ctx(s.name()).get(), ap, &ap_resp), "demo apply");
-      }
-      pb::StepSessionResponse step;
-      Step(c, s.name(), frames, 0, &step);
-      const auto t1 = Clock::now();
-      pb::RenderFrameRequest rr;
-      rr.set_name(s.name());
-      Args ro;
-      ro.options["--view"] = "three-quarter";
-      ro.options["--distance"] = "1.5";
-      ReadRenderOptions(ro, rr.mutable_options());
-      pb::RenderFrameResponse img;
-      c.Check(c.stub()->RenderFrame(c.Ctx(s.name()).get(), rr, &img), "demo render");
-      const std::string path = dir + "/" + v + ".png";
-      WriteFile(path, img.image());
-      // Side by side: dry | wet | fixative.
-      hairsim::Image one;
-      if (!hairsim::DecodePng(img.image(), &one).ok())
-        Die("demo: the server's PNG does not decode");
-      if (side.rgba.empty()) {
-        side.width = 3 * one.width;
-        side.height = one.height;
-        side.rgba.assign(static_cast<size_t>(side.width) * side.height * 4, 0);
-      }
-      const int col = static_cast<int>(names.size()) - 1;
-      for (int y = 0; y < one.height; ++y)
-        std::copy_n(&one.rgba[static_cast<size_t>(y) * one.width * 4], one.width * 4,
-                    &side.rgba[(static_cast<size_t>(y) * side.width + col * one.width) * 4]);
-      const auto t2 = Clock::now();
-      std::printf("demo %-8s %s: %d frames simulated in %.0f ms, rendered in %.0f ms -> %s\n", v,
-                  s.name().c_str(), frames,
-                  std::chrono::duration<double, std::milli>(t1 - t0).count(),
-                  std::chrono::duration<double, std::milli>(t2 - t1).count(), path.c_str());
-    }
-    std::string png;
-    if (!hairsim::EncodePng(side, 1, &png).ok()) Die("demo: cannot encode the side-by-side image");
-    WriteFile(dir + "/figure5.png", png);
-    std::printf("demo: wrote %s/figure5.png (dry | wet | fixative)\n", dir.c_str());
-    for (const std::string& n : names) {
-      pb::DeleteSessionRequest d;
-      d.set_name(n);
-      pb::DeleteSessionResponse dr;
-      c.Check(c.stub()->DeleteSession(c.Ctx(n).get(), d, &dr), "demo delete");
-    }
-  } else {
-    std::cerr << "hairctl: unknown command '" << cmd << "'\n" << kUsage;
+  if (a.positional.empty()) {
+    std::cerr << Usage();
     return 2;
   }
-  return 0;
+  const std::string& name = a.positional[0];
+  for (const Command& cmd : kCommands) {
+    if (name != cmd.name) continue;
+    Client c(a.Get("--server", "127.0.0.1:50051"), a.Has("--json"));
+    return cmd.run(c, a);
+  }
+  std::cerr << "hairctl: unknown command '" << name << "'\n" << Usage();
+  return 2;
 }

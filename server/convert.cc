@@ -1,6 +1,10 @@
 #include "convert.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "hairsim/renderer/encode.h"
 
 namespace hairsim {
 
@@ -53,9 +57,14 @@ static Status Finite(const Vec3& v, const std::string& field) {
   return v.allFinite() ? Status::Ok() : InvalidArgument(field + ": must be finite");
 }
 
+// ----- Sessions -----
+
+std::string PresetFromProto(const pb::Groom& in) {
+  return in.preset().empty() ? "figure5" : in.preset();
+}
+
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out) {
-  const std::string preset = in.preset().empty() ? "figure5" : in.preset();
-  Status s = GroomPreset(preset, seed, out);
+  Status s = GroomPreset(PresetFromProto(in), seed, out);
   if (!s.ok()) return InvalidArgument("groom." + s.message());
   if (in.has_wisp_count()) out->wisp_count = in.wisp_count();
   if (in.has_strands_per_wisp()) out->strands_per_wisp = in.strands_per_wisp();
@@ -78,41 +87,9 @@ void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) 
   V(g.color, out->mutable_color());
 }
 
-Status RegionFromProto(const pb::Region& in, Region* out) {
-  Region r;
-  switch (in.shape_case()) {
-    case pb::Region::kAll:
-      break;
-    case pb::Region::kSphere:
-      r = Region::Sphere(V(in.sphere().center()), in.sphere().radius());
-      break;
-    case pb::Region::kBox:
-      r = Region::Box(V(in.box().min()), V(in.box().max()));
-      break;
-    case pb::Region::kHalfSpace:
-      r = Region::HalfSpace(V(in.half_space().point()), V(in.half_space().normal()));
-      break;
-    case pb::Region::kCone:
-      r = Region::Cone(V(in.cone().origin()), V(in.cone().direction()), in.cone().half_angle(),
-                       in.cone().range());
-      break;
-    case pb::Region::kSection: {
-      ScalpSection s;
-      if (!ParseScalpSection(in.section(), &s))
-        return InvalidArgument("region.section: unknown section '" + in.section() +
-                               "' (fringe, crown, left, right, back, nape)");
-      r = Region::Section(s);
-      break;
-    }
-    case pb::Region::kWisps:
-      r = Region::Wisps(std::vector<int>(in.wisps().ids().begin(), in.wisps().ids().end()));
-      break;
-    case pb::Region::SHAPE_NOT_SET:
-      return InvalidArgument("region: no shape set");
-  }
-  r.falloff = in.falloff();
-  *out = r;
-  return Status::Ok();
+Status EnvironmentFromProto(const pb::Environment& in, Environment* out) {
+  *out = DefaultEnvironment();
+  return MergeEnvironment(in, out);
 }
 
 Status MergeEnvironment(const pb::Environment& in, Environment* env) {
@@ -181,6 +158,187 @@ void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* 
   out->set_pod(pod);
 }
 
+Status PageSizeFromProto(int page_size, int* out) {
+  if (page_size < 0 || page_size > kMaxPageSize)
+    return InvalidArgument("page_size: must be in [0, " + std::to_string(kMaxPageSize) + "]");
+  *out = page_size == 0 ? kDefaultPageSize : page_size;
+  return Status::Ok();
+}
+
+// ----- Substances and the head -----
+
+Status RegionFromProto(const pb::Region& in, Region* out) {
+  Region r;
+  switch (in.shape_case()) {
+    case pb::Region::kAll:
+      break;
+    case pb::Region::kSphere:
+      r = Region::Sphere(V(in.sphere().center()), in.sphere().radius());
+      break;
+    case pb::Region::kBox:
+      r = Region::Box(V(in.box().min()), V(in.box().max()));
+      break;
+    case pb::Region::kHalfSpace:
+      r = Region::HalfSpace(V(in.half_space().point()), V(in.half_space().normal()));
+      break;
+    case pb::Region::kCone:
+      r = Region::Cone(V(in.cone().origin()), V(in.cone().direction()), in.cone().half_angle(),
+                       in.cone().range());
+      break;
+    case pb::Region::kSection: {
+      ScalpSection s;
+      if (!ParseScalpSection(in.section(), &s))
+        return InvalidArgument("region.section: unknown section '" + in.section() +
+                               "' (fringe, crown, left, right, back, nape)");
+      r = Region::Section(s);
+      break;
+    }
+    case pb::Region::kWisps:
+      r = Region::Wisps(std::vector<int>(in.wisps().ids().begin(), in.wisps().ids().end()));
+      break;
+    case pb::Region::SHAPE_NOT_SET:
+      return InvalidArgument("region: no shape set");
+  }
+  r.falloff = in.falloff();
+  *out = r;
+  return Status::Ok();
+}
+
+void ApplyResultToProto(const ApplyResult& r, int bonds, pb::ApplySubstanceResponse* out) {
+  out->set_nodes_touched(r.nodes_touched);
+  out->set_bonds_formed(r.bonds_formed);
+  out->set_bonds(bonds);
+}
+
+Status HeadPoseFromProto(const pb::SetHeadPoseRequest& in, HeadPose* out) {
+  const Vec3 p = V(in.position()), axis = V(in.rotation_axis());
+  const double angle = in.rotation_angle();
+  if (!p.allFinite() || p.norm() > 2.0)
+    return InvalidArgument("position: must be finite, within 2 m");
+  if (!axis.allFinite()) return InvalidArgument("rotation_axis: must be finite");
+  if (!std::isfinite(angle)) return InvalidArgument("rotation_angle: must be finite");
+  // Below 1e-9 the axis has no direction: no rotation.
+  if (axis.norm() < 1e-9 && angle != 0.0)
+    return InvalidArgument("rotation_axis: must be non-zero when rotation_angle is set");
+  HeadPose pose;
+  pose.position = p;
+  if (axis.norm() >= 1e-9) pose.rotation = Quat(Eigen::AngleAxisd(angle, axis.normalized()));
+  *out = pose;
+  return Status::Ok();
+}
+
+// ----- Stepping -----
+
+Status StepOptionsFromProto(double dt, size_t max_hair_pairs, StepOptions* out) {
+  StepOptions o;
+  o.dt = dt == 0 ? kDefaultDt : dt;
+  o.max_hair_pairs = max_hair_pairs;
+  if (Status s = ValidateStepOptions(o); !s.ok()) return s;
+  *out = o;
+  return Status::Ok();
+}
+
+Status StepRequestFromProto(const pb::StepSessionRequest& in, const ServiceLimits& limits,
+                            StepRequest* out) {
+  StepOptions o;
+  if (Status s = StepOptionsFromProto(in.dt(), limits.max_hair_pairs, &o); !s.ok()) return s;
+  double want = 0;  // steps, in double: a tiny dt can make more than an int holds
+  switch (in.duration_case()) {
+    case pb::StepSessionRequest::kFrames:
+      if (in.frames() < 1 || in.frames() > limits.max_frames_per_call)
+        return InvalidArgument("frames: must be in [1, " +
+                               std::to_string(limits.max_frames_per_call) + "]");
+      want = std::max(1.0, std::round(in.frames() * kFrameSeconds / o.dt));
+      break;
+    case pb::StepSessionRequest::kSeconds:
+      if (!std::isfinite(in.seconds()) || in.seconds() <= 0 ||
+          in.seconds() > limits.max_seconds_per_call)
+        return InvalidArgument("seconds: must be in (0, " +
+                               std::to_string(limits.max_seconds_per_call) + "]");
+      want = std::max(1.0, std::ceil(in.seconds() / o.dt - 1e-9));
+      break;
+    default:
+      return InvalidArgument("duration: set frames or seconds");
+  }
+  if (want > limits.max_steps_per_call) {
+    char m[160];
+    std::snprintf(m, sizeof m, "dt: %g s makes %.0f steps of this duration, at most %d per call",
+                  o.dt, want, limits.max_steps_per_call);
+    return InvalidArgument(m);
+  }
+  out->options = o;
+  out->steps = static_cast<int>(want);
+  return Status::Ok();
+}
+
+void StepProfileToProto(const StepProfile& total, int bonds, pb::StepProfile* out) {
+  for (int k = 0; k < kStageCount; ++k) {
+    pb::StageTime* st = out->add_stages();
+    st->set_stage(StageName(static_cast<Stage>(k)));
+    st->set_ms(total.stage_ms[k]);
+  }
+  out->set_total_ms(total.total_ms);
+  out->set_hair_contacts(total.hair_contacts);
+  out->set_body_contacts(total.body_contacts);
+  out->set_bonds_broken(total.bonds_broken);
+  out->set_bonds(bonds);
+}
+
+void StepResultToProto(const HairState& state, int steps_taken, const StepProfile& total,
+                       pb::StepSessionResponse* out) {
+  out->set_simulated_time(state.time);
+  out->set_steps(state.steps);
+  out->set_steps_taken(steps_taken);
+  StepProfileToProto(total, static_cast<int>(state.bonds.size()), out->mutable_profile());
+}
+
+// ----- Node states -----
+
+Status WispRangeFromProto(const pb::GetNodeStatesRequest& in, const HairModel& model, int max_nodes,
+                          WispRange* out) {
+  if (in.wisp_start() < 0 || in.wisp_start() >= model.nwisp)
+    return InvalidArgument("wisp_start: must be in [0, " + std::to_string(model.nwisp) + ")");
+  if (in.wisp_count() < 0) return InvalidArgument("wisp_count: must not be negative");
+  const int fit = std::max(1, max_nodes / model.nnode);
+  if (in.wisp_count() > fit)
+    return {StatusCode::kResourceExhausted, "wisp_count: at most " + std::to_string(fit) +
+                                                " wisps fit one response; page with wisp_start"};
+  out->start = in.wisp_start();
+  out->count = std::min(in.wisp_count() == 0 ? fit : in.wisp_count(), model.nwisp - out->start);
+  return Status::Ok();
+}
+
+void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange range,
+                       pb::GetNodeStatesResponse* out) {
+  const int n0 = model.Node(range.start, 0), n1 = model.Node(range.start + range.count, 0);
+  out->set_wisp_start(range.start);
+  out->set_wisp_count(range.count);
+  out->set_nodes_per_wisp(model.nnode);
+  out->set_simulated_time(state.time);
+  for (int n = n0; n < n1; ++n) {
+    for (int k = 0; k < 3; ++k) {
+      out->add_global_positions(static_cast<float>(state.x[n][k]));
+      out->add_local_positions(static_cast<float>(state.local[n][k]));
+    }
+    out->add_radius(static_cast<float>(state.radius[n]));
+    out->add_wetness(static_cast<float>(state.wetness[n]));
+    out->add_fixative(static_cast<float>(state.fixative[n]));
+  }
+  // Bonds with at least one node in the range.
+  for (const Bond& b : state.bonds)
+    if ((b.a >= n0 && b.a < n1) || (b.b >= n0 && b.b < n1)) {
+      pb::Bond* bond = out->add_bonds();
+      bond->set_node_a(b.a);
+      bond->set_node_b(b.b);
+      bond->set_rest_length(b.rest_length);
+      bond->set_stiffness(b.stiffness);
+    }
+  const int next = range.start + range.count;
+  out->set_next_wisp_start(next < model.nwisp ? next : -1);
+}
+
+// ----- Rendering -----
+
 Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
   RenderScene& sc = out->scene;
   sc.width = in.width() == 0 ? 640 : in.width();
@@ -233,6 +391,58 @@ Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
   }
   if (Status s = ValidateScene(sc); !s.ok()) return InvalidArgument("options." + s.message());
   return Status::Ok();
+}
+
+Status ImageToProto(const Image& image, const RenderRequest& request,
+                    pb::RenderFrameResponse* out) {
+  std::string* bytes = out->mutable_image();
+  if (request.encoding == pb::JPEG) {
+    if (Status s = EncodeJpeg(image, request.quality, bytes); !s.ok()) return s;
+  } else if (request.encoding == pb::PNG) {
+    if (Status s = EncodePng(image, request.quality, bytes); !s.ok()) return s;
+  } else {
+    bytes->assign(reinterpret_cast<const char*>(image.rgba.data()), image.rgba.size());
+  }
+  out->set_encoding(request.encoding);
+  out->set_width(image.width);
+  out->set_height(image.height);
+  return Status::Ok();
+}
+
+void RenderTimingsToProto(double geometry_ms, const RenderTimings& render, double encode_ms,
+                          pb::RenderTimings* out) {
+  out->set_geometry_ms(geometry_ms);
+  out->set_render_ms(render.total_ms);
+  out->set_strand_stride(render.strand_stride);
+  out->set_encode_ms(encode_ms);
+}
+
+// ----- Streaming -----
+
+Status StreamRequestFromProto(const pb::StreamFramesRequest& in, const ServiceLimits& limits,
+                              StreamRequest* out) {
+  StreamRequest r;
+  r.fps = in.fps() == 0 ? 10.0 : in.fps();
+  if (!std::isfinite(r.fps) || r.fps <= 0 || r.fps > 60)
+    return InvalidArgument("fps: must be in (0, 60]");
+  if (in.max_frames() < 0 || in.max_frames() > 100000)
+    return InvalidArgument("max_frames: must be in [0, 100000]");
+  r.max_frames = in.max_frames();
+  if (Status s = StepOptionsFromProto(in.dt(), limits.max_hair_pairs, &r.step); !s.ok()) return s;
+  if (1.0 / r.step.dt > limits.max_steps_per_call)
+    return InvalidArgument("dt: must be at least 1/" + std::to_string(limits.max_steps_per_call) +
+                           " s in a stream (one second of catching up is 1 / dt steps)");
+  r.catch_up = static_cast<int>(1.0 / r.step.dt) + 1;
+  RenderRequest check;
+  if (Status s = RenderOptionsFromProto(in.options(), &check); !s.ok()) return s;
+  *out = r;
+  return Status::Ok();
+}
+
+void StreamFrameToProto(int frame, int steps, pb::StreamFramesResponse* out) {
+  out->set_frame(frame);
+  out->set_steps_skipped(std::max(0, steps - 1));
+  out->set_simulated_time(out->image().simulated_time());
 }
 
 }  // namespace hairsim

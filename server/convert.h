@@ -1,29 +1,98 @@
 // Conversions between hairsim.v1 messages and the core's definitions, done
-// once at the service boundary. Every check names the offending field.
+// once at the service boundary: one function per conversion, each default
+// of the API applied here. Every check names the offending field; the core's
+// statuses become gRPC statuses in one place (ToGrpc).
 #pragma once
 
 #include <grpcpp/grpcpp.h>
 
+#include <cstdint>
+#include <string>
+
+#include "hairsim/renderer/gl_renderer.h"
 #include "hairsim/renderer/scene.h"
+#include "hairsim/sim/body.h"
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/groom.h"
+#include "hairsim/sim/model.h"
 #include "hairsim/sim/region.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/step.h"
+#include "hairsim/sim/substances.h"
 #include "hairsim/v1/hairsim.pb.h"
+#include "service_limits.h"
 #include "session_manager.h"
 
 namespace hairsim {
 
 namespace pb = ::hairsim::v1;
 
+// A frame of StepSessionRequest.frames, s.
+inline constexpr double kFrameSeconds = 1.0 / 30.0;
+// The step of a request that leaves dt at 0, s: one step a frame.
+inline constexpr double kDefaultDt = kFrameSeconds;
+// Sessions a ListSessions page holds when page_size is 0, and at most.
+inline constexpr int kDefaultPageSize = 50;
+inline constexpr int kMaxPageSize = 1000;
+
 grpc::Status ToGrpc(const Status& s);
 
+// ----- Sessions -----
+
+// The groom's preset name; "figure5" when unset.
+std::string PresetFromProto(const pb::Groom& in);
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
-Status RegionFromProto(const pb::Region& in, Region* out);
-// Applies the fields set in `in` to *env and validates the result.
+// A new session's environment: the defaults with the fields set in `in`.
+Status EnvironmentFromProto(const pb::Environment& in, Environment* out);
+// Applies the fields set in `in` to *env and validates the result; *env is
+// unchanged on failure.
 Status MergeEnvironment(const pb::Environment& in, Environment* env);
 void EnvironmentToProto(const Environment& env, pb::Environment* out);
 void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* out);
+// ListSessionsRequest.page_size, [0, kMaxPageSize]; 0 is kDefaultPageSize.
+Status PageSizeFromProto(int page_size, int* out);
+
+// ----- Substances and the head -----
+
+Status RegionFromProto(const pb::Region& in, Region* out);
+// `bonds`: the session's bonds after the call.
+void ApplyResultToProto(const ApplyResult& r, int bonds, pb::ApplySubstanceResponse* out);
+// Position within 2 m of the origin; rotation_angle (rad) about a non-zero
+// rotation_axis, or no rotation when the axis is zero.
+Status HeadPoseFromProto(const pb::SetHeadPoseRequest& in, HeadPose* out);
+
+// ----- Stepping -----
+
+// `dt` (s; 0 is kDefaultDt), with the server's limit on touching pairs.
+Status StepOptionsFromProto(double dt, size_t max_hair_pairs, StepOptions* out);
+
+// A StepSession call: its step and how many steps its duration takes.
+struct StepRequest {
+  StepOptions options;
+  int steps = 0;  // [1, limits.max_steps_per_call]
+};
+Status StepRequestFromProto(const pb::StepSessionRequest& in, const ServiceLimits& limits,
+                            StepRequest* out);
+// `total`: the call's steps summed; `bonds`: the session's bonds after it.
+void StepProfileToProto(const StepProfile& total, int bonds, pb::StepProfile* out);
+void StepResultToProto(const HairState& state, int steps_taken, const StepProfile& total,
+                       pb::StepSessionResponse* out);
+
+// ----- Node states -----
+
+// Wisps [start, start + count) of a GetNodeStates call: within the model,
+// and at most as many as fit `max_nodes` nodes (count 0: as many as fit).
+struct WispRange {
+  int start = 0;
+  int count = 0;
+};
+Status WispRangeFromProto(const pb::GetNodeStatesRequest& in, const HairModel& model, int max_nodes,
+                          WispRange* out);
+void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange range,
+                       pb::GetNodeStatesResponse* out);
+
+// ----- Rendering -----
 
 struct RenderRequest {
   RenderScene scene;  // strands and body filled in by the caller
@@ -31,5 +100,27 @@ struct RenderRequest {
   int quality = 1;
 };
 Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out);
+// Encodes `image` as `request` asks; sets the image, its encoding and size.
+Status ImageToProto(const Image& image, const RenderRequest& request, pb::RenderFrameResponse* out);
+// Times of a frame's stages, ms.
+void RenderTimingsToProto(double geometry_ms, const RenderTimings& render, double encode_ms,
+                          pb::RenderTimings* out);
+
+// ----- Streaming -----
+
+// A StreamFrames call. A frame catches up at most one second of simulation:
+// catch_up = 1 / dt + 1 steps.
+struct StreamRequest {
+  double fps = 10.0;   // frames per second of wall time, (0, 60]
+  int max_frames = 0;  // 0: until cancelled
+  StepOptions step;
+  int catch_up = 0;  // steps a frame may take
+};
+// Also checks the render options, which each frame converts again.
+Status StreamRequestFromProto(const pb::StreamFramesRequest& in, const ServiceLimits& limits,
+                              StreamRequest* out);
+// Frame `frame` of a stream, its image already set, `steps` steps after the
+// previous frame.
+void StreamFrameToProto(int frame, int steps, pb::StreamFramesResponse* out);
 
 }  // namespace hairsim

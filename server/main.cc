@@ -5,9 +5,13 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <csignal>
 #include <cstring>
+#include <iomanip>
 #include <iostream>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "hairsim/sim/cpu_check.h"
@@ -26,20 +30,167 @@ struct Flags {
   std::string pod;  // default: $HAIRSIM_POD, else the host name
 };
 
-int Usage(const char* why) {
-  std::cerr << "hairsimd: " << why << "\n"
-            << "usage: hairsimd [--listen ADDR] [--max-sessions N] [--max-total-nodes N]\n"
-               "                [--threads N] [--render-contexts N] [--idle-timeout SECONDS]\n"
-               "                [--render-platform auto|device|surfaceless] [--pod NAME]\n";
+bool ParseInt(const std::string& s, int lo, int hi, int* out) {
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || v < lo || v > hi) return false;
+  *out = static_cast<int>(v);
+  return true;
+}
+
+// A flag, given as `--name value` or `--name=value`: a string, or a whole
+// number in [lo, hi].
+struct Flag {
+  const char* name;
+  const char* value;  // what it takes, as the usage shows it
+  const char* help;
+  std::string Flags::*text = nullptr;
+  int Flags::*number = nullptr;
+  int lo = 0, hi = 0;
+  const char* range = nullptr;  // [lo, hi] in words, for the error
+};
+
+const Flag kFlags[] = {
+    {.name = "--listen",
+     .value = "ADDR",
+     .help = "address to serve on (default 127.0.0.1:50051)",
+     .text = &Flags::listen},
+    {.name = "--max-sessions",
+     .value = "N",
+     .help = "sessions held at once (default 64)",
+     .number = &Flags::max_sessions,
+     .lo = 1,
+     .hi = 100000,
+     .range = "1..100000"},
+    {.name = "--max-total-nodes",
+     .value = "N",
+     .help = "nodes of all sessions together (default 2000000, ~1.2 KB each)",
+     .number = &Flags::max_total_nodes,
+     .lo = 1,
+     .hi = 1 << 30,
+     .range = ">= 1"},
+    {.name = "--threads",
+     .value = "N",
+     .help = "simulation threads of each session (default 1)",
+     .number = &Flags::threads,
+     .lo = 1,
+     .hi = 256,
+     .range = "1..256"},
+    {.name = "--render-contexts",
+     .value = "N",
+     .help = "EGL contexts rendering at once (default 2; 0: no rendering)",
+     .number = &Flags::render_contexts,
+     .lo = 0,
+     .hi = 64,
+     .range = "0..64"},
+    {.name = "--idle-timeout",
+     .value = "SECONDS",
+     .help = "delete sessions idle this long (default 0: keep them)",
+     .number = &Flags::idle_timeout,
+     .lo = 0,
+     .hi = 1 << 30,
+     .range = "seconds >= 0"},
+    {.name = "--render-platform",
+     .value = "PLATFORM",
+     .help = "EGL platform: auto|device|surfaceless (default auto)",
+     .text = &Flags::render_platform},
+    {.name = "--pod",
+     .value = "NAME",
+     .help = "prefix of session ids (default $HAIRSIM_POD, else the host name)",
+     .text = &Flags::pod},
+};
+
+void PrintUsage(std::ostream& out) {
+  out << "usage: hairsimd [--FLAG VALUE | --FLAG=VALUE]... | --help\n";
+  for (const Flag& flag : kFlags)
+    out << "  " << std::left << std::setw(28) << (std::string(flag.name) + " " + flag.value)
+        << flag.help << "\n";
+  out << "SIGINT/SIGTERM drain in-flight calls and exit.\n";
+}
+
+int Usage(const std::string& why) {
+  std::cerr << "hairsimd: " << why << "\n";
+  PrintUsage(std::cerr);
   return 2;
 }
 
-bool ParseInt(const char* s, int lo, int hi, int* out) {
-  char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
-  if (end == s || *end != '\0' || v < lo || v > hi) return false;
-  *out = static_cast<int>(v);
-  return true;
+// Reads argv into *f. Returns the exit code when hairsimd should stop
+// (--help, or a bad argument with the usage shown), nothing to go on.
+std::optional<int> ParseFlags(int argc, char** argv, Flags* f) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      PrintUsage(std::cout);
+      return 0;
+    }
+    const size_t eq = arg.rfind("--", 0) == 0 ? arg.find('=') : std::string::npos;
+    const std::string name = arg.substr(0, eq);
+    const Flag* flag = nullptr;
+    for (const Flag& k : kFlags)
+      if (name == k.name) flag = &k;
+    if (flag == nullptr) return Usage("unknown argument " + arg);
+    std::string value;
+    if (eq != std::string::npos)
+      value = arg.substr(eq + 1);
+    else if (i + 1 < argc)
+      value = argv[++i];
+    else
+      return Usage(name + " needs a value");
+    if (flag->text != nullptr)
+      f->*flag->text = value;
+    else if (!ParseInt(value, flag->lo, flag->hi, &(f->*flag->number)))
+      return Usage(name + ": " + flag->range);
+  }
+  return std::nullopt;
+}
+
+std::string DefaultPod() {
+  const char* env = std::getenv("HAIRSIM_POD");
+  if (env && *env) return env;
+  char host[256] = {};
+  return gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "local";
+}
+
+std::unique_ptr<grpc::Server> StartServer(const Flags& f, grpc::Service* service, int* port) {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(f.listen, grpc::InsecureServerCredentials(), port);
+  builder.RegisterService(service);
+  // Large frames and snapshots: 256 MiB messages.
+  builder.SetMaxReceiveMessageSize(256 << 20);
+  builder.SetMaxSendMessageSize(256 << 20);
+  return builder.BuildAndStart();
+}
+
+// Serves until SIGINT or SIGTERM (blocked in every thread, taken here by
+// sigwait), reaping sessions idle for over idle_timeout seconds meanwhile.
+void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
+                      const sigset_t& signals, int idle_timeout) {
+  std::mutex stop_mu;
+  std::condition_variable stop_cv;
+  bool stopping = false;
+  std::thread reaper([&] {
+    std::unique_lock<std::mutex> lock(stop_mu);
+    while (!stop_cv.wait_for(lock, std::chrono::seconds(5), [&] { return stopping; }))
+      if (idle_timeout > 0) sessions->ReapIdle(std::chrono::seconds(idle_timeout));
+  });
+  // Graceful shutdown: NOT_SERVING first, then finish in-flight calls (10 s).
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::cout << "hairsimd: signal " << sig << ", shutting down" << std::endl;
+    server->GetHealthCheckService()->SetServingStatus(false);
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  });
+  server->Wait();
+  {
+    std::lock_guard<std::mutex> lock(stop_mu);
+    stopping = true;
+  }
+  stop_cv.notify_all();
+  reaper.join();
+  waiter.join();
 }
 
 }  // namespace
@@ -47,44 +198,11 @@ bool ParseInt(const char* s, int lo, int hi, int* out) {
 int main(int argc, char** argv) {
   if (!hairsim::CpuRunsThisBuild()) return 1;
   Flags f;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    auto need = [&](const char* name) {
-      return v ? true : (Usage((std::string(name) + " needs a value").c_str()), false);
-    };
-    if (a == "--listen" && need("--listen"))
-      f.listen = v, ++i;
-    else if (a == "--max-sessions" && need("--max-sessions")) {
-      if (!ParseInt(v, 1, 100000, &f.max_sessions)) return Usage("--max-sessions: 1..100000");
-      ++i;
-    } else if (a == "--max-total-nodes" && need("--max-total-nodes")) {
-      if (!ParseInt(v, 1, 1 << 30, &f.max_total_nodes)) return Usage("--max-total-nodes: >= 1");
-      ++i;
-    } else if (a == "--threads" && need("--threads")) {
-      if (!ParseInt(v, 1, 256, &f.threads)) return Usage("--threads: 1..256");
-      ++i;
-    } else if (a == "--render-contexts" && need("--render-contexts")) {
-      if (!ParseInt(v, 0, 64, &f.render_contexts)) return Usage("--render-contexts: 0..64");
-      ++i;
-    } else if (a == "--idle-timeout" && need("--idle-timeout")) {
-      if (!ParseInt(v, 0, 1 << 30, &f.idle_timeout)) return Usage("--idle-timeout: seconds >= 0");
-      ++i;
-    } else if (a == "--render-platform" && need("--render-platform"))
-      f.render_platform = v, ++i;
-    else if (a == "--pod" && need("--pod"))
-      f.pod = v, ++i;
-    else
-      return Usage(("unknown argument " + a).c_str());
-  }
-  if (f.pod.empty()) {
-    const char* env = std::getenv("HAIRSIM_POD");
-    char host[256] = {};
-    f.pod =
-        env && *env ? env : (gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "local");
-  }
+  if (std::optional<int> exit_code = ParseFlags(argc, argv, &f)) return *exit_code;
+  if (f.pod.empty()) f.pod = DefaultPod();
 
-  // Signals are taken by one thread with sigwait; block them everywhere else.
+  // Signals are taken by one thread with sigwait; block them in every
+  // thread started from here on.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
@@ -104,15 +222,8 @@ int main(int argc, char** argv) {
   hairsim::SessionManager sessions(f.pod, limits);
   hairsim::HairSimulationService service(&sessions, pool.get());
 
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(f.listen, grpc::InsecureServerCredentials(), &port);
-  builder.RegisterService(&service);
-  builder.SetMaxReceiveMessageSize(256 << 20);
-  builder.SetMaxSendMessageSize(256 << 20);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  std::unique_ptr<grpc::Server> server = StartServer(f, &service, &port);
   if (!server || port == 0) {
     std::cerr << "hairsimd: cannot listen on " << f.listen << "\n";
     return 1;
@@ -120,32 +231,7 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(true);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
-
-  // Idle sessions go after --idle-timeout.
-  std::mutex stop_mu;
-  std::condition_variable stop_cv;
-  bool stopping = false;
-  std::thread reaper([&] {
-    std::unique_lock<std::mutex> lock(stop_mu);
-    while (!stop_cv.wait_for(lock, std::chrono::seconds(5), [&] { return stopping; }))
-      if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
-  });
-  // Graceful shutdown: NOT_SERVING first, then finish in-flight calls (10 s).
-  std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
-    std::cout << "hairsimd: signal " << sig << ", shutting down" << std::endl;
-    server->GetHealthCheckService()->SetServingStatus(false);
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  });
-  server->Wait();
-  {
-    std::lock_guard<std::mutex> lock(stop_mu);
-    stopping = true;
-  }
-  stop_cv.notify_all();
-  reaper.join();
-  waiter.join();
+  ServeUntilSignal(server.get(), &sessions, signals, f.idle_timeout);
   std::cout << "hairsimd: stopped" << std::endl;
   return 0;
 }

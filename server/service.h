@@ -6,21 +6,11 @@
 
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "render_cache.h"
+#include "service_limits.h"
 #include "session_manager.h"
 
 namespace hairsim {
-
-struct ServiceLimits {
-  int max_frames_per_call = 3000;
-  double max_seconds_per_call = 100.0;
-  // Steps one call may take (duration / dt): 100 s at dt = 1/300 s. A
-  // duration over a tiny dt would otherwise hold the session for days.
-  int max_steps_per_call = 30000;
-  // Touching section pairs a session's step or fixative may hold (memory).
-  size_t max_hair_pairs = kMaxSectionPairs;
-  int max_nodes_per_response = 200000;
-  size_t max_snapshot_bytes = 256u << 20;
-};
 
 class HairSimulationService final : public v1::HairSimulation::Service {
  public:
@@ -55,10 +45,19 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // Renders a session's current state (geometry under its lock, drawing after).
   grpc::Status Render(SessionEntry* e, const v1::RenderOptions& options,
                       v1::RenderFrameResponse* out);
+  // Advances the session `steps` steps (its lock held), stopping between
+  // steps on cancellation or a passed deadline; *taken counts the steps made.
+  grpc::Status StepFor(Ctx* ctx, SessionEntry* e, const StepOptions& options, int steps, int* taken,
+                       StepProfile* total);
+  // Steps the session to the wall clock's `wall` seconds since the stream
+  // began (*simulated: its time so far), at most `catch_up` steps.
+  grpc::Status CatchUp(Ctx* ctx, SessionEntry* e, const StepOptions& options, int catch_up,
+                       double wall, double* simulated, int* steps);
 
   SessionManager* sessions_;
   RenderPool* renderer_;
   ServiceLimits limits_;
+  RenderCache render_cache_;  // the sessions' render buffers
 };
 
 }  // namespace hairsim

@@ -1,5 +1,6 @@
 #include "session_manager.h"
 
+#include <algorithm>
 #include <cctype>
 
 namespace hairsim {
@@ -69,7 +70,8 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
       return {StatusCode::kResourceExhausted,
               "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
   }
-  // Build outside the table lock (figure5 takes tens of milliseconds).
+  // Build outside the table lock: building the model is the slow part of a
+  // create, and every other call needs the table.
   auto e = std::make_shared<SessionEntry>();
   if (Status s = BuildModel(groom, MaterialDef{}, BodyDef{}, &e->model); !s.ok()) return s;
   e->state = MakeRestState(e->model);
@@ -130,9 +132,12 @@ Status SessionManager::Get(const std::string& name, std::shared_ptr<SessionEntry
 Status SessionManager::Delete(const std::string& name) {
   std::shared_ptr<SessionEntry> e;
   if (Status s = Get(name, &e); !s.ok()) return s;
-  std::lock_guard<std::mutex> lock(mu_);
-  sessions_.erase(e->id);
-  if (!e->request_id.empty()) by_request_.erase(e->request_id);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    sessions_.erase(e->id);
+    if (!e->request_id.empty()) by_request_.erase(e->request_id);
+  }
+  TellRemoved({e->id});
   return Status::Ok();
 }
 
@@ -149,23 +154,50 @@ std::vector<std::shared_ptr<SessionEntry>> SessionManager::List(const std::strin
 
 int SessionManager::ReapIdle(std::chrono::steady_clock::duration idle) {
   const auto now = std::chrono::steady_clock::now();
-  std::lock_guard<std::mutex> lock(mu_);
-  int n = 0;
-  for (auto it = sessions_.begin(); it != sessions_.end();) {
-    if (now - it->second->last_used > idle && it->second.use_count() == 1) {
-      if (!it->second->request_id.empty()) by_request_.erase(it->second->request_id);
-      it = sessions_.erase(it);
-      ++n;
-    } else {
-      ++it;
+  std::vector<std::string> reaped;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto it = sessions_.begin(); it != sessions_.end();) {
+      // use_count 1: only the table holds it, no call is using it.
+      if (now - it->second->last_used > idle && it->second.use_count() == 1) {
+        if (!it->second->request_id.empty()) by_request_.erase(it->second->request_id);
+        reaped.push_back(it->first);
+        it = sessions_.erase(it);
+      } else {
+        ++it;
+      }
     }
   }
-  return n;
+  TellRemoved(reaped);
+  return static_cast<int>(reaped.size());
 }
 
 int SessionManager::Count() {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(sessions_.size());
+}
+
+bool SessionManager::Holds(const SessionEntry& e) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = sessions_.find(e.id);
+  return it != sessions_.end() && it->second.get() == &e;
+}
+
+void SessionManager::AddListener(SessionListener* l) {
+  std::lock_guard<std::mutex> lock(listeners_mu_);
+  listeners_.push_back(l);
+}
+
+void SessionManager::RemoveListener(SessionListener* l) {
+  std::lock_guard<std::mutex> lock(listeners_mu_);
+  listeners_.erase(std::remove(listeners_.begin(), listeners_.end(), l), listeners_.end());
+}
+
+void SessionManager::TellRemoved(const std::vector<std::string>& ids) {
+  if (ids.empty()) return;
+  std::lock_guard<std::mutex> lock(listeners_mu_);
+  for (SessionListener* l : listeners_)
+    for (const std::string& id : ids) l->SessionRemoved(id);
 }
 
 }  // namespace hairsim

@@ -11,8 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "hairsim/renderer/scene.h"
-#include "hairsim/sim/geometry.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/step.h"
@@ -27,13 +25,6 @@ struct SessionEntry {
   HairState state;
   std::unique_ptr<StepWorkspace> workspace;
   std::mutex mu;  // held while the session is read or changed
-  // The strands and image of the frame being drawn, kept from render to
-  // render: a figure-5 frame's strands are ~26 MB, and on a VM fresh pages
-  // cost as much as drawing (~50 ms). The price: ~27 MB held per session
-  // that has rendered (64 figure-5 sessions: ~1.7 GB of the pod's 6 GiB).
-  std::mutex render_mu;  // held from building the strands until the frame is encoded
-  StrandGeometry render_strands;
-  Image render_image;
   std::chrono::steady_clock::time_point last_used;
   std::string Name() const { return "sessions/" + id; }
 };
@@ -46,6 +37,15 @@ struct SessionLimits {
   // Nodes of all sessions together: a session holds ~1.2 KB a node (model,
   // state, step scratch) besides its touching pairs, so 2M is ~2.4 GB.
   int64_t max_total_nodes = 2000000;
+};
+
+// Told when a session leaves the table (deleted or reaped), so that data
+// kept beside the table per session (the service's render buffers) goes
+// with it. Called after the table's lock is released.
+class SessionListener {
+ public:
+  virtual ~SessionListener() = default;
+  virtual void SessionRemoved(const std::string& id) = 0;
 };
 
 class SessionManager {
@@ -68,12 +68,20 @@ class SessionManager {
   // Deletes sessions idle for longer than `idle`; returns how many.
   int ReapIdle(std::chrono::steady_clock::duration idle);
   int Count();
+  // Whether `e` is still in the table (neither deleted nor reaped).
+  bool Holds(const SessionEntry& e);
   const std::string& pod() const { return pod_; }
+
+  // Listeners are told of every session that leaves after they are added;
+  // RemoveListener waits for a call to `l` in progress.
+  void AddListener(SessionListener* l);
+  void RemoveListener(SessionListener* l);
 
  private:
   Status NewId(const std::string& client_id, std::string* id);
   Status CheckSize(int wisps, int nodes, int strands) const;
   Status Add(std::shared_ptr<SessionEntry> entry);
+  void TellRemoved(const std::vector<std::string>& ids);
 
   const std::string pod_;
   const SessionLimits limits_;
@@ -81,6 +89,8 @@ class SessionManager {
   std::map<std::string, std::shared_ptr<SessionEntry>> sessions_;
   std::map<std::string, std::string> by_request_;  // request_id -> session id
   std::mt19937_64 rng_;
+  std::mutex listeners_mu_;  // held while listeners are told, never with mu_
+  std::vector<SessionListener*> listeners_;
 };
 
 }  // namespace hairsim

@@ -23,6 +23,10 @@ hairsim_test(hair_shading_test LABEL gl LIBS hairsim::renderer_internals hairsim
 hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)
 target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
+# The service's parts without a server or GL.
+foreach(t convert session_manager render_cache)
+  hairsim_test(${t}_test LABEL unit LIBS hairsim_service SOURCES ${t}_test.cc)
+endforeach()
 add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)
@@ -35,5 +39,5 @@ if(TARGET hairbench)
   set_tests_properties(bench.hairbench_json PROPERTIES LABELS service TIMEOUT 300)
 endif()
 add_test(NAME deploy.manifests COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/manifests_test.py
-  ${PROJECT_SOURCE_DIR})
-set_tests_properties(deploy.manifests PROPERTIES LABELS unit TIMEOUT 120)
+  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(deploy.manifests PROPERTIES LABELS service TIMEOUT 300)

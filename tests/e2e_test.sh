@@ -1,18 +1,49 @@
 #!/usr/bin/env bash
 # End to end: a real hairsimd on a loopback port driven by hairctl, then a
-# graceful shutdown. Usage: e2e_test.sh HAIRSIMD HAIRCTL
+# graceful shutdown; and a second hairsimd given its flags as --flag=value
+# (as deploy/k8s does). Both listen on ports the kernel picks, which their
+# logs name. Usage: e2e_test.sh HAIRSIMD HAIRCTL
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
 work=$(mktemp -d)
-port=$(( 20000 + RANDOM % 20000 ))
-addr=127.0.0.1:$port
-"$hairsimd" --listen "$addr" --pod e2e --render-contexts 1 >"$work/server.log" 2>&1 &
-pid=$!
-cleanup() { kill -9 "$pid" 2>/dev/null || true; rm -rf "$work"; }
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
 trap cleanup EXIT
+fail() { echo "e2e: $*"; tail -n 20 "$work"/*.log || true; exit 1; }
+
+# Starts hairsimd with flags $2... (its output in $1); sets pid and port
+# once it listens (at most 30 s: rendering starts first).
+start() {
+  local log=$1
+  shift
+  "$hairsimd" "$@" >"$log" 2>&1 &
+  pid=$!
+  pids+=("$pid")
+  port=
+  for _ in $(seq 300); do
+    port=$(sed -n 's/.*listening on .* (port \([0-9]*\)).*/\1/p' "$log")
+    [ -n "$port" ] && return 0
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  fail "hairsimd $* did not start"
+}
+# Stops server $1 with SIGTERM (at most 10 s) and expects a clean exit.
+stop() {
+  kill -TERM "$1"
+  for _ in $(seq 100); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
+  if kill -0 "$1" 2>/dev/null; then fail "server did not stop on SIGTERM"; fi
+  wait "$1" || fail "server exited non-zero"
+}
+
+start "$work/server.log" --listen 127.0.0.1:0 --pod e2e --render-contexts 1
+server_pid=$pid
+addr=127.0.0.1:$port
 ctl() { timeout 120 "$hairctl" --server "$addr" "$@"; }
-fail() { echo "e2e: $*"; cat "$work/server.log"; exit 1; }
 
 for _ in $(seq 50); do ctl health >/dev/null 2>&1 && break; sleep 0.2; done
 [ "$(ctl health)" = SERVING ] || fail "server never became healthy"
@@ -36,9 +67,28 @@ for frames in 2.5 1e99; do
   grep -q -- "--frames: not a whole number" "$work/err" || fail "--frames $frames: $(cat "$work/err")"
 done
 
-kill -TERM "$pid"
-for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-if kill -0 "$pid" 2>/dev/null; then fail "server did not stop on SIGTERM"; fi
-wait "$pid" || fail "server exited non-zero"
+stop "$server_pid"
 grep -q "stopped" "$work/server.log" || fail "no clean stop in the log"
+
+# Every flag as --flag=value, for hairsimd and hairctl alike.
+start "$work/eq-form.log" --listen=127.0.0.1:0 --pod=eq-form --render-contexts=0 --threads=2 \
+  --max-sessions=4 --idle-timeout=3600
+eq_pid=$pid
+eq() { timeout 60 "$hairctl" --server="127.0.0.1:$port" "$@"; }
+[ "$(eq health)" = SERVING ] || fail "the --flag=value server is not healthy"
+eq_name=$(eq create --preset=straight-short --wisps=10 --id=eq)
+[ "$eq_name" = sessions/eq-form.eq ] || fail "unexpected session name $eq_name"
+eq step "$eq_name" --frames=3 | grep -q "t=0.1 " || fail "step --frames=3 on the --flag=value server"
+stop "$eq_pid"
+if "$hairsimd" --max-sessions=0 2>"$work/err"; then fail "--max-sessions=0 accepted"; fi
+grep -q -- "--max-sessions: 1..100000" "$work/err" || fail "--max-sessions=0: $(cat "$work/err")"
+# --help lists every command and flag, on stdout, and succeeds.
+"$hairctl" --help >"$work/help" || fail "hairctl --help exited non-zero"
+for word in create list get delete apply env step render nodes stream snapshot health demo --server --json; do
+  grep -q -- "$word" "$work/help" || fail "hairctl --help does not list $word"
+done
+"$hairsimd" --help >"$work/help" || fail "hairsimd --help exited non-zero"
+for flag in --listen --max-sessions --max-total-nodes --threads --render-contexts --idle-timeout --render-platform --pod; do
+  grep -q -- "$flag" "$work/help" || fail "hairsimd --help does not list $flag"
+done
 echo "e2e: ok"

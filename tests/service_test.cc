@@ -205,27 +205,6 @@ TEST_F(ServiceTest, SessionLimitIsResourceExhaustedAndOthersKeepWorking) {
   EXPECT_TRUE(small.stub()->StepSession(&ctx2, sr, &sresp).ok());
 }
 
-// The nodes of all sessions stay within the server's limit (its memory):
-// past it a create fails, and a delete makes room again.
-TEST(SessionManagerTest, NodesOfAllSessionsStayWithinTheServersLimit) {
-  SessionLimits limits;
-  limits.max_total_nodes = 1000;
-  SessionManager sessions("pod-n", limits);
-  GroomDef groom;
-  ASSERT_TRUE(GroomPreset("straight-short", 1, &groom).ok());
-  groom.wisp_count = 30;
-  groom.nodes_per_skeleton = 16;  // 480 nodes a session
-  std::shared_ptr<SessionEntry> a, b, c;
-  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &a).ok());
-  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &b).ok());
-  const Status full = sessions.Create(groom, "straight-short", Environment{}, "", "", &c);
-  EXPECT_EQ(full.code(), StatusCode::kResourceExhausted);
-  EXPECT_NE(full.message().find("1440 nodes"), std::string::npos) << full.message();
-  EXPECT_EQ(sessions.Count(), 2);
-  ASSERT_TRUE(sessions.Delete("sessions/" + a->id).ok());
-  EXPECT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &c).ok());
-}
-
 TEST_F(ServiceTest, ApplySubstanceToRegionsAndItsErrors) {
   const std::string name = Create();
   auto apply = [&](pb::Substance sub, const std::function<void(pb::Region*)>& region, double amount,

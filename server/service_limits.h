@@ -1,0 +1,23 @@
+// What one call may ask of the server: the bounds the service checks
+// requests against before it calls the core.
+#pragma once
+
+#include <cstddef>
+
+#include "hairsim/sim/step.h"
+
+namespace hairsim {
+
+struct ServiceLimits {
+  int max_frames_per_call = 3000;
+  double max_seconds_per_call = 100.0;
+  // Steps one call may take (duration / dt): 100 s at dt = 1/300 s. A
+  // duration over a tiny dt would otherwise hold the session for days.
+  int max_steps_per_call = 30000;
+  // Touching section pairs a session's step or fixative may hold (memory).
+  size_t max_hair_pairs = kMaxSectionPairs;
+  int max_nodes_per_response = 200000;
+  size_t max_snapshot_bytes = 256u << 20;
+};
+
+}  // namespace hairsim
