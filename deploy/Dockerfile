@@ -33,4 +33,6 @@ COPY --from=build /build/server/hairsimd /build/client/hairctl /usr/local/bin/
 USER 10001
 EXPOSE 50051
 # HAIRSIM_POD (the pod's name, from the downward API) prefixes session ids.
-ENTRYPOINT ["/usr/local/bin/hairsimd", "--listen", "0.0.0.0:50051"]
+# Kubernetes' args replace CMD and follow the ENTRYPOINT.
+ENTRYPOINT ["/usr/local/bin/hairsimd"]
+CMD ["--listen", "0.0.0.0:50051"]

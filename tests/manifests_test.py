@@ -1,16 +1,33 @@
 #!/usr/bin/env python3
-"""Offline checks of deploy/: the YAML parses, kustomize builds it (where
-kubectl exists), probes and ports agree with hairsimd's flags, the router's
-config is the rendered template, and the Dockerfile mirrors scripts/setup."""
+"""deploy/ checked by running what it runs.
+
+  manifests_test.py ROOT HAIRSIMD HAIRCTL
+
+- hairsimd starts with the container's command line as Kubernetes builds it
+  (the Dockerfile's ENTRYPOINT, then the StatefulSet's args verbatim, the
+  pod's environment) and serves gRPC health on the probes' port; the
+  image's own default (ENTRYPOINT + CMD) does too. Each runs in a network
+  namespace of its own, so the manifest's 0.0.0.0:PORT binds nothing on the
+  host.
+- nginx -t accepts the router's rendered config with the Deployment's
+  command line, in a mount namespace where its emptyDir and the cluster's
+  DNS name exist.
+- The YAML parses and agrees with itself (ports, probes, services, the
+  security settings), and the Dockerfile mirrors scripts/setup.
+"""
+import json
 import pathlib
 import re
+import shlex
 import shutil
 import subprocess
 import sys
+import tempfile
 
 import yaml
 
-root = pathlib.Path(sys.argv[1])
+root = pathlib.Path(sys.argv[1]).resolve()
+hairsimd, hairctl = sys.argv[2], sys.argv[3]
 k8s = root / "deploy" / "k8s"
 errors = []
 
@@ -33,15 +50,9 @@ for res in kust["resources"]:
 sts = docs[("StatefulSet", "hairsim")]
 pod = sts["spec"]["template"]["spec"]
 c = pod["containers"][0]
-listen = next(a for a in c["args"] if a.startswith("--listen="))
-port = int(listen.rsplit(":", 1)[1])
-check(c["ports"][0]["containerPort"] == port, "containerPort differs from --listen")
+port = c["ports"][0]["containerPort"]
 for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
     check(c[probe]["grpc"]["port"] == port, f"{probe} is not a gRPC probe on {port}")
-known = {"--listen", "--max-sessions", "--threads", "--render-contexts", "--idle-timeout",
-         "--render-platform", "--pod"}
-for a in c["args"]:
-    check(a.split("=")[0] in known, f"hairsimd has no flag {a}")
 env = {e["name"]: e for e in c["env"]}
 check(env["HAIRSIM_POD"]["valueFrom"]["fieldRef"]["fieldPath"] == "metadata.name",
       "HAIRSIM_POD must be the pod name (session ids carry it)")
@@ -49,26 +60,45 @@ check(pod["terminationGracePeriodSeconds"] >= 15, "grace period shorter than the
 check("limits" in c["resources"] and "requests" in c["resources"], "resources need requests and limits")
 check(pod["securityContext"]["runAsNonRoot"], "pods must run as non-root")
 
+# Both workloads: least privilege, a pinned image, probes with timeouts.
+router = docs[("Deployment", "hairsim-router")]
+for name, spec in (("hairsim", pod), ("hairsim-router", router["spec"]["template"]["spec"])):
+    psc = spec.get("securityContext", {})
+    check(psc.get("runAsNonRoot") is True, f"{name}: runAsNonRoot")
+    check(psc.get("seccompProfile", {}).get("type") == "RuntimeDefault", f"{name}: seccomp RuntimeDefault")
+    for ctr in spec["containers"]:
+        sc = ctr.get("securityContext", {})
+        check(sc.get("allowPrivilegeEscalation") is False, f"{name}: allowPrivilegeEscalation")
+        check(sc.get("readOnlyRootFilesystem") is True, f"{name}: readOnlyRootFilesystem")
+        check(sc.get("capabilities", {}).get("drop") == ["ALL"], f"{name}: drop all capabilities")
+        check(":" in ctr["image"] and not ctr["image"].endswith(":latest"), f"{name}: image tag pinned")
+        for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
+            if probe in ctr:
+                check(ctr[probe].get("timeoutSeconds", 1) >= 3, f"{name}: {probe} timeout under 3 s")
+    for vol in spec.get("volumes", []):
+        if "emptyDir" in vol:
+            check("sizeLimit" in vol["emptyDir"], f"{name}: emptyDir {vol['name']} has no size limit")
+# Only the router reaches the pods' port.
+np = docs.get(("NetworkPolicy", "hairsim-pods"))
+check(np is not None, "no NetworkPolicy for the pods")
+if np:
+    check(np["spec"]["podSelector"]["matchLabels"] == {"app": "hairsim"}, "pods' policy selects other pods")
+    ingress = np["spec"]["ingress"]
+    check(len(ingress) == 1 and ingress[0]["from"] == [{"podSelector": {"matchLabels": {"app": "hairsim-router"}}}]
+          and ingress[0]["ports"] == [{"protocol": "TCP", "port": port}],
+          "the pods' port must be open to the router only")
+ignore = (root / ".dockerignore").read_text().split() if (root / ".dockerignore").exists() else []
+check(".git" in ignore and "build" in ignore, ".dockerignore must leave out .git and build trees")
+
 svc = docs[("Service", "hairsim")]
+check(svc["spec"].get("publishNotReadyAddresses") is True,
+      "the headless service must publish not-ready pods (a readiness blip keeps sessions reachable)")
 check(svc["spec"]["clusterIP"] == "None", "the pods' service must be headless")
 check(svc["spec"]["ports"][0]["port"] == port, "headless service port differs")
 check(sts["spec"]["serviceName"] == "hairsim", "StatefulSet must use the headless service")
 
-# The router's config is exactly the rendered template, and routes to the pods' port.
-rendered = subprocess.run([str(root / "deploy/nginx/render.sh"), "k8s", "/var/run/hairsim", "hairsim",
-                           str(sts["spec"]["replicas"])], capture_output=True, text=True, check=True).stdout
-check(rendered == (k8s / "nginx.conf").read_text(),
-      "deploy/k8s/nginx.conf is stale: run deploy/nginx/render.sh k8s /var/run/hairsim hairsim 3")
-check(f":{port};" in rendered, "the router does not route to the pods' port")
-router = docs[("Deployment", "hairsim-router")]
-listen_router = re.search(r"listen [0-9.]+:(\d+) http2", rendered)
-check(listen_router is not None, "router config does not listen with http2")
-check(router["spec"]["template"]["spec"]["containers"][0]["ports"][0]["containerPort"] ==
-      int(listen_router.group(1)), "router containerPort differs from nginx listen")
-for needle in ("client_max_body_size", "grpc_read_timeout", "x_session_id"):
-    check(needle in rendered, f"router config lacks {needle}")
-
-# The Dockerfile's build stage installs every package scripts/setup installs for the build.
+# The Dockerfile: the build stage installs what scripts/setup installs for
+# the build; the runtime runs hairsimd as a non-root user.
 setup = (root / "scripts/setup").read_text()
 pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
@@ -77,7 +107,94 @@ for p in pkgs:
         continue  # test-only tools
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")
-check('ENTRYPOINT ["/usr/local/bin/hairsimd"' in docker, "hairsimd must be the entrypoint")
+
+
+def exec_form(instruction):
+    """The JSON array of the Dockerfile's last INSTRUCTION, or []."""
+    found = re.findall(rf"^{instruction}\s+(\[.*\])\s*$", docker, re.M)
+    return json.loads(found[-1]) if found else []
+
+
+entrypoint, cmd = exec_form("ENTRYPOINT"), exec_form("CMD")
+check(entrypoint[:1] == ["/usr/local/bin/hairsimd"], "hairsimd must be the entrypoint")
+
+
+def serves_health(argv, health_port, environment):
+    """Runs argv (the image's hairsimd replaced by the build's) in a network
+    namespace of its own until hairctl's health call on 127.0.0.1:PORT
+    answers SERVING, or 60 s; returns (ok, output)."""
+    argv = [hairsimd] + argv[1:]
+    script = f"""
+set -u
+ip link set lo up
+env {' '.join(shlex.quote(f'{k}={v}') for k, v in environment.items())} {shlex.join(argv)} &
+pid=$!
+for i in $(seq 1 120); do
+  if {shlex.quote(hairctl)} --server 127.0.0.1:{health_port} health 2>/dev/null | grep -q SERVING; then
+    kill -TERM $pid; wait $pid; exit 0
+  fi
+  kill -0 $pid 2>/dev/null || {{ wait $pid; echo "hairsimd exited with $?"; exit 1; }}
+  sleep 0.5
+done
+kill -KILL $pid; echo "hairsimd did not serve health in 60 s"; exit 1
+"""
+    r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,
+                       timeout=120)
+    return r.returncode == 0, (r.stdout + r.stderr).strip()
+
+
+pod_env = {"HAIRSIM_POD": "hairsim-0"}
+# Kubernetes: args replace the image's CMD and follow its ENTRYPOINT.
+ok, out = serves_health(entrypoint + c["args"], port, pod_env)
+check(ok, f"the StatefulSet's command line {entrypoint + c['args']} does not serve: {out}")
+ok, out = serves_health(entrypoint + cmd, port, pod_env)
+check(ok, f"the image's default command line {entrypoint + cmd} does not serve: {out}")
+# And a flag hairsimd does not know is refused, not ignored (the check above
+# cannot pass by accident).
+r = subprocess.run([hairsimd, "--listen=127.0.0.1:1", "--no-such-flag=1"], capture_output=True,
+                   text=True, timeout=30)
+check(r.returncode == 2, f"hairsimd accepted an unknown flag (exit {r.returncode})")
+
+# The router's config is exactly the rendered template, and routes to the pods' port.
+rendered = subprocess.run([str(root / "deploy/nginx/render.sh"), "k8s", "/var/run/hairsim", "hairsim",
+                           str(sts["spec"]["replicas"])], capture_output=True, text=True, check=True).stdout
+check(rendered == (k8s / "nginx.conf").read_text(),
+      "deploy/k8s/nginx.conf is stale: run deploy/nginx/render.sh k8s /var/run/hairsim hairsim 3")
+check(f":{port};" in rendered, "the router does not route to the pods' port")
+rpod = router["spec"]["template"]["spec"]
+rc = rpod["containers"][0]
+listen_router = re.search(r"listen [0-9.]+:(\d+) http2", rendered)
+check(listen_router is not None, "router config does not listen with http2")
+check(rc["ports"][0]["containerPort"] == int(listen_router.group(1)),
+      "router containerPort differs from nginx listen")
+for needle in ("client_max_body_size", "grpc_read_timeout", "x_session_id"):
+    check(needle in rendered, f"router config lacks {needle}")
+
+# nginx -t with the Deployment's command: the -c file is the ConfigMap's key
+# at its mount path; the emptyDir at its mount path; the cluster's DNS name
+# for the resolver in /etc/hosts (a mount namespace: the host is untouched).
+mounts = {m["name"]: m["mountPath"] for m in rc["volumeMounts"]}
+command = list(rc["command"])
+conf_path = command[command.index("-c") + 1]
+check(conf_path == mounts["config"] + "/nginx.conf", "nginx -c is not the ConfigMap's nginx.conf")
+command[command.index("-c") + 1] = str(k8s / "nginx.conf")
+resolver = re.search(r"resolver (\S+)", rendered).group(1)
+nginx = shutil.which(command[0]) or "/usr/sbin/nginx"
+with tempfile.TemporaryDirectory() as tmp:
+    hosts = pathlib.Path(tmp) / "hosts"
+    hosts.write_text(f"127.0.0.1 localhost\n127.0.0.1 {resolver}\n")
+    script = f"""
+set -eu
+mount --make-rprivate /
+mount -t tmpfs tmpfs {shlex.quote(str(pathlib.Path(mounts['run']).resolve().parent))}
+mkdir -p {shlex.quote(mounts['run'])}
+mount --bind {shlex.quote(str(hosts))} /etc/hosts
+exec {shlex.quote(nginx)} {shlex.join(command[1:])} -t
+"""
+    r = subprocess.run(["unshare", "--mount", "bash", "-c", script], capture_output=True, text=True,
+                       timeout=60)
+    check(r.returncode == 0 and "test is successful" in r.stderr,
+          f"nginx -t refuses the router's config: {(r.stdout + r.stderr).strip()}")
 
 kubectl = shutil.which("kubectl")
 if kubectl:

@@ -8,6 +8,9 @@ metadata:
   labels: {app: hairsim}
 spec:
   clusterIP: None
+  # A pod's DNS name stays while a readiness blip marks it not ready, so
+  # the router keeps reaching the sessions it holds.
+  publishNotReadyAddresses: true
   selector: {app: hairsim}
   ports:
     - name: grpc

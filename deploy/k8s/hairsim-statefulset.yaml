@@ -21,9 +21,15 @@ spec:
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        seccompProfile: {type: RuntimeDefault}
+      automountServiceAccountToken: false
       containers:
         - name: hairsimd
-          image: hairsim/hairsimd:latest
+          image: hairsim/hairsimd:0.1.0
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities: {drop: [ALL]}
           args:
             - --listen=0.0.0.0:50051
             - --max-sessions=64
@@ -37,16 +43,24 @@ spec:
           ports:
             - name: grpc
               containerPort: 50051
+          # Health is answered by the server's own threads, but a pod busy
+          # stepping and rendering on every core can be slow to schedule
+          # them: timeouts of seconds, and liveness only after 30 s of
+          # failures.
           startupProbe:
             grpc: {port: 50051}
             periodSeconds: 2
+            timeoutSeconds: 5
             failureThreshold: 30
           readinessProbe:
             grpc: {port: 50051}
             periodSeconds: 5
+            timeoutSeconds: 5
+            failureThreshold: 3
           livenessProbe:
             grpc: {port: 50051}
             periodSeconds: 10
+            timeoutSeconds: 10
             failureThreshold: 3
           resources:
             requests: {cpu: "2", memory: 2Gi}

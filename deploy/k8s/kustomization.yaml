@@ -6,6 +6,7 @@ resources:
   - hairsim-service.yaml
   - hairsim-statefulset.yaml
   - router.yaml
+  - network-policy.yaml
 configMapGenerator:
   # Rendered from deploy/nginx/hairsim.conf.template by
   #   deploy/nginx/render.sh k8s /var/run/hairsim hairsim 3 > deploy/k8s/nginx.conf

@@ -15,9 +15,19 @@ spec:
       labels: {app: hairsim-router}
     spec:
       terminationGracePeriodSeconds: 30
+      automountServiceAccountToken: false
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 101  # the image's nginx user
+        runAsGroup: 101
+        seccompProfile: {type: RuntimeDefault}
       containers:
         - name: nginx
           image: nginx:1.22
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities: {drop: [ALL]}
           command: ["nginx", "-c", "/etc/hairsim/nginx.conf", "-g", "daemon off;"]
           ports:
             - name: grpc
@@ -28,17 +38,21 @@ spec:
           readinessProbe:
             tcpSocket: {port: 8080}
             periodSeconds: 5
+            timeoutSeconds: 3
           livenessProbe:
             tcpSocket: {port: 8080}
             periodSeconds: 10
+            timeoutSeconds: 5
           resources:
             requests: {cpu: 250m, memory: 128Mi}
             limits: {cpu: "1", memory: 512Mi}
       volumes:
         - name: config
           configMap: {name: hairsim-router}
+        # Pid, logs and nginx's temporary files (request bodies over its
+        # buffers: snapshots); the root filesystem is read-only.
         - name: run
-          emptyDir: {}
+          emptyDir: {sizeLimit: 512Mi}
 ---
 apiVersion: v1
 kind: Service

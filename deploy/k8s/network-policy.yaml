@@ -1,0 +1,46 @@
+# Only the router reaches hairsimd's port; the pods make no calls out
+# (they need none: no DNS, no other service).
+apiVersion: networking.k8s.io/v1
+kind: NetworkPolicy
+metadata:
+  name: hairsim-pods
+  namespace: hairsim
+spec:
+  podSelector:
+    matchLabels: {app: hairsim}
+  policyTypes: [Ingress, Egress]
+  ingress:
+    - from:
+        - podSelector:
+            matchLabels: {app: hairsim-router}
+      ports:
+        - {protocol: TCP, port: 50051}
+  egress: []
+---
+# The router takes client traffic on its port, and reaches the pods and the
+# cluster's DNS (it resolves each pod's name per request).
+apiVersion: networking.k8s.io/v1
+kind: NetworkPolicy
+metadata:
+  name: hairsim-router
+  namespace: hairsim
+spec:
+  podSelector:
+    matchLabels: {app: hairsim-router}
+  policyTypes: [Ingress, Egress]
+  ingress:
+    - ports:
+        - {protocol: TCP, port: 8080}
+  egress:
+    - to:
+        - podSelector:
+            matchLabels: {app: hairsim}
+      ports:
+        - {protocol: TCP, port: 50051}
+    - to:
+        - namespaceSelector: {}
+          podSelector:
+            matchLabels: {k8s-app: kube-dns}
+      ports:
+        - {protocol: UDP, port: 53}
+        - {protocol: TCP, port: 53}
