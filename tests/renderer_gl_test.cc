@@ -562,6 +562,8 @@ TEST_F(RendererGLTest, ManyRendersFromSeveralThreadsWithoutErrors) {
 
 // While a 4096x4096 frame renders, another frame over 2560x1600 must wait
 // for it (here: refused at once, with no wait), and a small one need not.
+// A large frame that does wait lets its caller go as soon as the caller is
+// cancelled, not after its 30 s wait (or the frame ahead of it).
 TEST_F(RendererGLTest, ALargeFrameInFlightHoldsOffOtherLargeOnesOnly) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
@@ -578,37 +580,12 @@ TEST_F(RendererGLTest, ALargeFrameInFlightHoldsOffOtherLargeOnesOnly) {
   Image img;
   const Status refused = pool_->Render(large, &img, nullptr, std::chrono::milliseconds(0));
   const Status beside = pool_->Render(small, &img, nullptr, std::chrono::milliseconds(0));
-  const bool still_rendering = pool_->pixels_in_flight() >= 4096u * 4096u;
-  first.join();
-  ASSERT_TRUE(still_rendering) << "the 4096x4096 frame ended before the checks";
-  EXPECT_EQ(refused.code(), StatusCode::kResourceExhausted) << refused.message();
-  EXPECT_TRUE(beside.ok()) << beside.message();
-  EXPECT_TRUE(huge_status.ok()) << huge_status.message();
-  EXPECT_EQ(pool_->pixels_in_flight(), 0u);
-}
-
-// A render waiting for a context lets its caller go as soon as the caller
-// is cancelled, not after its 30 s wait (or the frame ahead of it).
-TEST_F(RendererGLTest, AWaitingRenderEndsWhenItsCallerIsCancelled) {
-  const HairState s = MakeRestState(*model_);
-  StrandGeometry g;
-  BuildStrandGeometry(*model_, s, 2, nullptr, &g);
-  const RenderScene huge = SceneFor(s, &g, NamedView::kFront, 4096, 4096);
-  // The huge frame holds most of the pixels frames in flight may hold, so
-  // a 3000x3000 frame waits for it (kPixelsInFlight).
-  const RenderScene large = SceneFor(s, &g, NamedView::kFront, 3000, 3000);
-  Status huge_status;
-  std::thread first([&] {
-    Image img;
-    huge_status = pool_->Render(huge, &img, nullptr);
-  });
-  while (pool_->pixels_in_flight() == 0) std::this_thread::yield();
   std::atomic<bool> gone{false};
   std::atomic<int> polls{0};
-  Image img;
   Status waiting;
   std::thread second([&] {
-    waiting = pool_->Render(large, &img, nullptr, std::chrono::seconds(30), [&] {
+    Image big;
+    waiting = pool_->Render(large, &big, nullptr, std::chrono::seconds(30), [&] {
       ++polls;
       return gone.load();
     });
@@ -618,10 +595,13 @@ TEST_F(RendererGLTest, AWaitingRenderEndsWhenItsCallerIsCancelled) {
   second.join();
   const bool still_rendering = pool_->pixels_in_flight() >= 4096u * 4096u;
   first.join();
-  ASSERT_TRUE(still_rendering) << "the 4096x4096 frame ended before the caller was let go";
+  ASSERT_TRUE(still_rendering) << "the 4096x4096 frame ended before the checks";
+  EXPECT_EQ(refused.code(), StatusCode::kResourceExhausted) << refused.message();
+  EXPECT_TRUE(beside.ok()) << beside.message();
   EXPECT_EQ(waiting.code(), StatusCode::kCancelled) << waiting.message();
   EXPECT_NE(waiting.message().find("cancelled"), std::string::npos);
   EXPECT_TRUE(huge_status.ok()) << huge_status.message();
+  EXPECT_EQ(pool_->pixels_in_flight(), 0u);
 }
 
 TEST_F(RendererGLTest, BadScenesAndPlatformsAreReportedNotAborted) {
