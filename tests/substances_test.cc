@@ -140,6 +140,21 @@ TEST(Fixative, MoreTouchingPairsThanTheLimitApplyNothing) {
   EXPECT_EQ(s.mass, MakeRestState(m).mass);
 }
 
+// A session holds at most kMaxBonds bonds (what bounds its snapshot's
+// size): fixative that could form more is refused, with nothing applied.
+TEST(Fixative, BondsStopAtTheSessionsLimit) {
+  const HairModel m = test::MakePresetModel("figure5");
+  HairState s = MakeRestState(m);
+  s.bonds.assign(kMaxBonds - 10, Bond{0, m.nnode, 0.01, 0.01});
+  StepWorkspace ws(1);
+  ApplyResult res;
+  const Status st = ApplyFixative(m, Region::All(), 1.0, 0.8, &s, &ws, &res);
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(st.message().find("bonds"), std::string::npos) << st.message();
+  EXPECT_EQ(s.bonds.size(), kMaxBonds - 10);
+  EXPECT_EQ(*std::max_element(s.fixative.begin(), s.fixative.end()), 0.0);
+}
+
 TEST(Fixative, UntreatedHairGetsNoBondsAndStrengthIsValidated) {
   const HairModel m = test::MakePresetModel("figure5");
   HairState s = MakeRestState(m);

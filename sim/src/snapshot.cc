@@ -98,6 +98,12 @@ Status ReadHeader(const std::string& bytes, Header* h) {
 
 }  // namespace
 
+size_t MaxSnapshotBytes(int64_t max_nodes) {
+  const size_t empty = SerializeSnapshot(HairModel{}, HairState{}).size();
+  return empty + static_cast<size_t>(max_nodes) * kStateBytesPerNode +
+         kMaxBonds * kStateBytesPerBond;
+}
+
 Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom) {
   Header h;
   if (Status s = ReadHeader(bytes, &h); !s.ok()) return s;

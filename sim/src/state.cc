@@ -196,7 +196,8 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
       return bad("node " + std::to_string(n) +
                  ": position and velocity must be finite, wetness, fixative and strength in "
                  "[0, 1]");
-  if (nb > 64u * nn) return bad("bond count " + std::to_string(nb) + " is implausible");
+  if (nb > 64u * nn || nb > kMaxBonds)
+    return bad("bond count " + std::to_string(nb) + " is implausible");
   if (r.Remaining() != nb * kStateBytesPerBond)
     return bad(r.Remaining() < nb * kStateBytesPerBond ? "truncated bonds" : "trailing bytes");
   s.bonds.resize(nb);

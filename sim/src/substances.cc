@@ -73,6 +73,12 @@ Status ApplyFixative(const HairModel& model, const Region& region, double amount
     return {StatusCode::kResourceExhausted,
             "fixative: more than " + std::to_string(max_pairs) +
                 " section pairs touch, too many to bond (too dense a groom)"};
+  // Each touching pair forms at most one bond.
+  if (state->bonds.size() + pairs.size() > kMaxBonds)
+    return {StatusCode::kResourceExhausted,
+            "fixative: the session holds " + std::to_string(state->bonds.size()) + " bonds, and " +
+                std::to_string(pairs.size()) + " touching pairs could form more than the " +
+                std::to_string(kMaxBonds) + " a session may hold"};
   ApplyResult r;
   std::vector<char> applied(model.NodeCount(), 0);
   r.nodes_touched = ForEachNodeIn(model, *state, region, [&](int n, double weight) {

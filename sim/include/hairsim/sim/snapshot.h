@@ -23,4 +23,8 @@ Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState
 // same checks of the header as DeserializeSnapshot's.
 Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom);
 
+// Bytes of the largest snapshot of a session of at most `max_nodes` nodes
+// (and kMaxBonds bonds): what an importer need accept, and no more.
+size_t MaxSnapshotBytes(int64_t max_nodes);
+
 }  // namespace hairsim

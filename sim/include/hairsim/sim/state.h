@@ -65,6 +65,9 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
 // indices, rest length, stiffness).
 inline constexpr size_t kStateBytesPerNode = 9 * 8;
 inline constexpr size_t kStateBytesPerBond = 2 * 4 + 2 * 8;
+// The most bonds a state holds: as many as one pass may hold touching
+// section pairs (kMaxSectionPairs), ~96 MB of them.
+inline constexpr size_t kMaxBonds = 4'000'000;
 
 // 64-bit FNV-1a hash of SerializeState (for determinism tests).
 uint64_t StateHash(const HairState& state);
