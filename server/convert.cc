@@ -1,5 +1,8 @@
 #include "convert.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -141,21 +144,35 @@ void EnvironmentToProto(const Environment& e, pb::Environment* out) {
 }
 
 void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* out) {
+  const SessionSummary sum = e.summary();
   out->set_name(e.Name());
   GroomToProto(e.model.groom, e.preset, out->mutable_groom());
   out->set_seed(e.model.groom.seed);
   out->set_wisps(e.model.nwisp);
   out->set_strands(e.model.nwisp * e.model.nstrand);
   out->set_nodes(e.model.NodeCount());
-  out->set_simulated_time(e.state.time);
-  out->set_steps(e.state.steps);
-  out->set_bonds(static_cast<int>(e.state.bonds.size()));
-  double f = 0, g = 0;
-  for (int n = 0; n < e.model.NodeCount(); ++n) f += e.state.wetness[n], g += e.state.fixative[n];
-  out->set_mean_wetness(f / std::max(1, e.model.NodeCount()));
-  out->set_mean_fixative(g / std::max(1, e.model.NodeCount()));
-  EnvironmentToProto(e.state.env, out->mutable_environment());
+  out->set_simulated_time(sum.time);
+  out->set_steps(sum.steps);
+  out->set_bonds(sum.bonds);
+  out->set_mean_wetness(sum.mean_wetness);
+  out->set_mean_fixative(sum.mean_fixative);
+  EnvironmentToProto(sum.env, out->mutable_environment());
   out->set_pod(pod);
+}
+
+uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in) {
+  pb::CreateSessionRequest r = in;
+  r.clear_request_id();
+  std::string bytes;
+  {
+    google::protobuf::io::StringOutputStream stream(&bytes);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    coded.SetSerializationDeterministic(true);
+    r.SerializeToCodedStream(&coded);
+  }
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
+  return h;
 }
 
 Status PageSizeFromProto(int page_size, int* out) {
@@ -269,6 +286,17 @@ Status StepRequestFromProto(const pb::StepSessionRequest& in, const ServiceLimit
   out->options = o;
   out->steps = static_cast<int>(want);
   return Status::Ok();
+}
+
+Status CheckStepWork(int64_t steps, int nodes, const ServiceLimits& limits) {
+  if (steps * nodes <= limits.max_node_steps_per_call) return Status::Ok();
+  char m[200];
+  std::snprintf(m, sizeof m,
+                "duration: %lld steps of %d nodes is more work than one call may ask (%lld "
+                "node-steps); step in shorter calls",
+                static_cast<long long>(steps), nodes,
+                static_cast<long long>(limits.max_node_steps_per_call));
+  return InvalidArgument(m);
 }
 
 void StepProfileToProto(const StepProfile& total, int bonds, pb::StepProfile* out) {
@@ -423,8 +451,8 @@ Status StreamRequestFromProto(const pb::StreamFramesRequest& in, const ServiceLi
                               StreamRequest* out) {
   StreamRequest r;
   r.fps = in.fps() == 0 ? 10.0 : in.fps();
-  if (!std::isfinite(r.fps) || r.fps <= 0 || r.fps > 60)
-    return InvalidArgument("fps: must be in (0, 60]");
+  if (!std::isfinite(r.fps) || r.fps < kMinStreamFps || r.fps > 60)
+    return InvalidArgument("fps: must be in [0.1, 60] (0: 10)");
   if (in.max_frames() < 0 || in.max_frames() > 100000)
     return InvalidArgument("max_frames: must be in [0, 100000]");
   r.max_frames = in.max_frames();

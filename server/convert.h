@@ -49,7 +49,11 @@ Status EnvironmentFromProto(const pb::Environment& in, Environment* out);
 // unchanged on failure.
 Status MergeEnvironment(const pb::Environment& in, Environment* env);
 void EnvironmentToProto(const Environment& env, pb::Environment* out);
+// From the session's model and published summary: needs no session lock.
 void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* out);
+// 64-bit FNV-1a of the message's deterministic bytes with request_id
+// cleared: what a retry with the same idempotency key must repeat.
+uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in);
 // ListSessionsRequest.page_size, [0, kMaxPageSize]; 0 is kDefaultPageSize.
 Status PageSizeFromProto(int page_size, int* out);
 
@@ -74,6 +78,9 @@ struct StepRequest {
 };
 Status StepRequestFromProto(const pb::StepSessionRequest& in, const ServiceLimits& limits,
                             StepRequest* out);
+// Whether `steps` steps of `nodes` nodes are within one call's work
+// (limits.max_node_steps_per_call).
+Status CheckStepWork(int64_t steps, int nodes, const ServiceLimits& limits);
 // `total`: the call's steps summed; `bonds`: the session's bonds after it.
 void StepProfileToProto(const StepProfile& total, int bonds, pb::StepProfile* out);
 void StepResultToProto(const HairState& state, int steps_taken, const StepProfile& total,
@@ -109,9 +116,11 @@ void RenderTimingsToProto(double geometry_ms, const RenderTimings& render, doubl
 // ----- Streaming -----
 
 // A StreamFrames call. A frame catches up at most one second of simulation:
-// catch_up = 1 / dt + 1 steps.
+// catch_up = 1 / dt + 1 steps. A frame at least every 10 s (and the waits
+// between frames end early on cancellation, deletion and shutdown).
+inline constexpr double kMinStreamFps = 0.1;
 struct StreamRequest {
-  double fps = 10.0;   // frames per second of wall time, (0, 60]
+  double fps = 10.0;   // frames per second of wall time, [kMinStreamFps, 60]
   int max_frames = 0;  // 0: until cancelled
   StepOptions step;
   int catch_up = 0;  // steps a frame may take

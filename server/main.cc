@@ -3,6 +3,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include "hairsim/sim/cpu_check.h"
+#include "hairsim/sim/snapshot.h"
 #include "service.h"
 
 namespace {
@@ -151,22 +153,49 @@ std::string DefaultPod() {
   return gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "local";
 }
 
-std::unique_ptr<grpc::Server> StartServer(const Flags& f, grpc::Service* service, int* port) {
+// The largest message a call sends: a frame of 4096x4096 RGBA (PNG adds
+// little even to noise) or the largest legal snapshot, and room for the
+// rest of the message.
+size_t MaxSendBytes(const hairsim::ServiceLimits& limits) {
+  return std::max<size_t>(4096u * 4096u * 4u + (4096u * 4096u * 4u) / 64,
+                          limits.max_snapshot_bytes) +
+         (1u << 20);
+}
+
+// gRPC's own memory and connections, bounded (docs/DEPLOY.md): a quota on
+// its buffers and threads, streams per connection, keepalive that drops
+// dead peers, idle connections closed, messages no larger than a call needs.
+void BoundServer(const hairsim::ServiceLimits& limits, grpc::ServerBuilder* builder) {
+  grpc::ResourceQuota quota("hairsimd");
+  quota.Resize(512u << 20);  // gRPC's buffers, bytes
+  quota.SetMaxThreads(256);  // calls being served at once, streams included
+  builder->SetResourceQuota(quota);
+  builder->SetMaxReceiveMessageSize(static_cast<int>(limits.max_snapshot_bytes + (1u << 20)));
+  builder->SetMaxSendMessageSize(static_cast<int>(MaxSendBytes(limits)));
+  builder->AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, 16);
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 60'000);
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10'000);
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 3);
+  builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, 600'000);
+}
+
+std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::ServiceLimits& limits,
+                                          grpc::Service* service, int* port) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   builder.AddListeningPort(f.listen, grpc::InsecureServerCredentials(), port);
   builder.RegisterService(service);
-  // Large frames and snapshots: 256 MiB messages.
-  builder.SetMaxReceiveMessageSize(256 << 20);
-  builder.SetMaxSendMessageSize(256 << 20);
+  BoundServer(limits, &builder);
   return builder.BuildAndStart();
 }
 
 // Serves until SIGINT or SIGTERM (blocked in every thread, taken here by
 // sigwait), reaping sessions idle for over idle_timeout seconds meanwhile.
 void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
-                      const sigset_t& signals, int idle_timeout) {
+                      hairsim::HairSimulationService* service, const sigset_t& signals,
+                      int idle_timeout) {
   std::mutex stop_mu;
   std::condition_variable stop_cv;
   bool stopping = false;
@@ -181,6 +210,7 @@ void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
     sigwait(&signals, &sig);
     std::cout << "hairsimd: signal " << sig << ", shutting down" << std::endl;
     server->GetHealthCheckService()->SetServingStatus(false);
+    service->BeginShutdown();  // streams end now, not at the drain's deadline
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
   });
   server->Wait();
@@ -220,10 +250,12 @@ int main(int argc, char** argv) {
   limits.max_total_nodes = f.max_total_nodes;
   limits.step_threads = f.threads;
   hairsim::SessionManager sessions(f.pod, limits);
-  hairsim::HairSimulationService service(&sessions, pool.get());
+  hairsim::ServiceLimits service_limits;
+  service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(limits.max_nodes);
+  hairsim::HairSimulationService service(&sessions, pool.get(), service_limits);
 
   int port = 0;
-  std::unique_ptr<grpc::Server> server = StartServer(f, &service, &port);
+  std::unique_ptr<grpc::Server> server = StartServer(f, service_limits, &service, &port);
   if (!server || port == 0) {
     std::cerr << "hairsimd: cannot listen on " << f.listen << "\n";
     return 1;
@@ -231,7 +263,7 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(true);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
-  ServeUntilSignal(server.get(), &sessions, signals, f.idle_timeout);
+  ServeUntilSignal(server.get(), &sessions, &service, signals, f.idle_timeout);
   std::cout << "hairsimd: stopped" << std::endl;
   return 0;
 }

@@ -36,11 +36,13 @@ grpc::Status HairSimulationService::CreateSession(Ctx*, const v1::CreateSessionR
   Environment env;
   if (auto s = EnvironmentFromProto(req->environment(), &env); !s.ok()) return ToGrpc(s);
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(),
-                                 req->request_id(), &e);
+  // Idempotency keys are the caller's: scoped to its tenant once there are
+  // tenants; until then one scope for all.
+  const SessionManager::RequestKey key{"", req->request_id(), CreateRequestFingerprint(*req)};
+  if (auto s =
+          sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(), key, &e);
       !s.ok())
     return ToGrpc(s);
-  std::lock_guard<std::mutex> lock(e->mu);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }
@@ -49,7 +51,6 @@ grpc::Status HairSimulationService::GetSession(Ctx*, const v1::GetSessionRequest
                                                v1::GetSessionResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
-  std::lock_guard<std::mutex> lock(e->mu);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }
@@ -60,10 +61,7 @@ grpc::Status HairSimulationService::ListSessions(Ctx*, const v1::ListSessionsReq
   if (auto s = PageSizeFromProto(req->page_size(), &size); !s.ok()) return ToGrpc(s);
   bool more = false;
   const auto list = sessions_->List(req->page_token(), size, &more);
-  for (const auto& e : list) {
-    std::lock_guard<std::mutex> lock(e->mu);
-    SessionToProto(*e, sessions_->pod(), resp->add_sessions());
-  }
+  for (const auto& e : list) SessionToProto(*e, sessions_->pod(), resp->add_sessions());
   if (more && !list.empty()) resp->set_next_page_token(list.back()->id);
   return grpc::Status::OK;
 }
@@ -88,6 +86,7 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx*, const v1::ApplySubstanc
                        : ApplyFixative(e->model, region, req->amount(), req->strength(), &e->state,
                                        e->workspace.get(), &r, limits_.max_hair_pairs);
   if (!s.ok()) return ToGrpc(s);
+  e->Publish();
   ApplyResultToProto(r, static_cast<int>(e->state.bonds.size()), resp);
   return grpc::Status::OK;
 }
@@ -98,6 +97,7 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx*, const v1::SetEnvironmen
   if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   if (auto s = MergeEnvironment(req->environment(), &e->state.env); !s.ok()) return ToGrpc(s);
+  e->Publish();
   EnvironmentToProto(e->state.env, resp->mutable_environment());
   return grpc::Status::OK;
 }
@@ -120,6 +120,7 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
     // steps already taken.
     if (ctx->IsCancelled())
       return {grpc::StatusCode::CANCELLED, "cancelled after " + std::to_string(*taken) + " steps"};
+    if (e->removed) return Gone(*e);
     if (std::chrono::system_clock::now() > ctx->deadline())
       return {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed after " +
                                                        std::to_string(*taken) + " of " +
@@ -127,6 +128,7 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
     StepProfile p;
     if (auto s = Step(e->model, options, e->workspace.get(), &e->state, &p); !s.ok())
       return ToGrpc(s);
+    e->Publish();
     total->Accumulate(p);
     // Contacts are those of the last step.
     total->hair_contacts = p.hair_contacts;
@@ -141,6 +143,7 @@ grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionR
   if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
   StepRequest step;
   if (auto s = StepRequestFromProto(*req, limits_, &step); !s.ok()) return ToGrpc(s);
+  if (auto s = CheckStepWork(step.steps, e->model.NodeCount(), limits_); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   StepProfile total;
   int taken = 0;
@@ -149,7 +152,8 @@ grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionR
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::Render(SessionEntry* e, const v1::RenderOptions& options,
+grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
+                                           const v1::RenderOptions& options,
                                            v1::RenderFrameResponse* out) {
   if (renderer_ == nullptr)
     return {grpc::StatusCode::UNAVAILABLE,
@@ -170,18 +174,21 @@ grpc::Status HairSimulationService::Render(SessionEntry* e, const v1::RenderOpti
   rr.scene.strands = &buffers->strands;
   const double geometry_ms = MsSince(t0);
   RenderTimings rt;
-  if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt); !s.ok()) return ToGrpc(s);
+  if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30),
+                                 [ctx] { return ctx->IsCancelled(); });
+      !s.ok())
+    return ToGrpc(s);
   const auto t1 = Clock::now();
   if (auto s = ImageToProto(buffers->image, rr, out); !s.ok()) return ToGrpc(s);
   RenderTimingsToProto(geometry_ms, rt, MsSince(t1), out->mutable_timings());
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::RenderFrame(Ctx*, const v1::RenderFrameRequest* req,
+grpc::Status HairSimulationService::RenderFrame(Ctx* ctx, const v1::RenderFrameRequest* req,
                                                 v1::RenderFrameResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
-  return Render(e.get(), req->options(), resp);
+  return Render(ctx, e.get(), req->options(), resp);
 }
 
 grpc::Status HairSimulationService::GetNodeStates(Ctx*, const v1::GetNodeStatesRequest* req,
@@ -204,8 +211,10 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
   // cannot make one frame simulate for minutes.
   while (*simulated + options.dt <= wall + 1e-9 && *steps < catch_up) {
     if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
+    if (e->removed) return Gone(*e);
     if (auto s = Step(e->model, options, e->workspace.get(), &e->state, nullptr); !s.ok())
       return ToGrpc(s);
+    e->Publish();
     *simulated += options.dt;
     ++*steps;
   }
@@ -219,27 +228,65 @@ grpc::Status HairSimulationService::StreamFrames(Ctx* ctx, const v1::StreamFrame
   if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
   StreamRequest stream;
   if (auto s = StreamRequestFromProto(*req, limits_, &stream); !s.ok()) return ToGrpc(s);
+  // One stream a session: each runs the session's clock, so two would run
+  // it at twice real time.
+  if (e->streaming.exchange(true))
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "name: " + e->Name() + " already has a stream (one a session)"};
+  const grpc::Status s = StreamLoop(ctx, e.get(), req->options(), stream, writer);
+  e->streaming = false;
+  return s;
+}
+
+grpc::Status HairSimulationService::StreamLoop(Ctx* ctx, SessionEntry* e,
+                                               const v1::RenderOptions& options,
+                                               const StreamRequest& stream,
+                                               grpc::ServerWriter<StreamFramesResponse>* writer) {
   // Real time: the simulation advances with the wall clock, and each frame
   // renders the latest state. A slow reader blocks Write, the clock runs on,
   // and the next frame simply shows a later state (no queue builds up).
   const auto start = Clock::now();
   double simulated = 0.0;  // s
   for (int frame = 0; stream.max_frames == 0 || frame < stream.max_frames; ++frame) {
-    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
     const auto due = start + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(frame / stream.fps));
-    std::this_thread::sleep_until(due);
+    if (auto s = WaitUntil(ctx, *e, due); !s.ok()) return s;
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     int steps = 0;
-    if (auto s = CatchUp(ctx, e.get(), stream.step, stream.catch_up, wall, &simulated, &steps);
-        !s.ok())
+    if (auto s = CatchUp(ctx, e, stream.step, stream.catch_up, wall, &simulated, &steps); !s.ok())
       return s;
     StreamFramesResponse out;
-    if (auto s = Render(e.get(), req->options(), out.mutable_image()); !s.ok()) return s;
+    if (auto s = Render(ctx, e, options, out.mutable_image()); !s.ok()) return s;
     StreamFrameToProto(frame, steps, &out);
     if (!writer->Write(out)) return {grpc::StatusCode::CANCELLED, "stream reader went away"};
   }
   return grpc::Status::OK;
+}
+
+grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
+                                              Clock::time_point due) {
+  std::unique_lock<std::mutex> lock(shutdown_mu_);
+  for (;;) {
+    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
+    if (e.removed) return Gone(e);
+    if (shutting_down_)
+      return {grpc::StatusCode::UNAVAILABLE, "server: shutting down; open the stream again"};
+    const auto now = Clock::now();
+    if (now >= due) return grpc::Status::OK;
+    shutdown_cv_.wait_until(lock, std::min(due, now + kWaitPoll));
+  }
+}
+
+grpc::Status HairSimulationService::Gone(const SessionEntry& e) {
+  return {grpc::StatusCode::NOT_FOUND, "name: " + e.Name() + " was deleted"};
+}
+
+void HairSimulationService::BeginShutdown() {
+  {
+    std::lock_guard<std::mutex> lock(shutdown_mu_);
+    shutting_down_ = true;
+  }
+  shutdown_cv_.notify_all();
 }
 
 grpc::Status HairSimulationService::ExportSnapshot(Ctx*, const v1::ExportSnapshotRequest* req,
@@ -254,14 +301,28 @@ grpc::Status HairSimulationService::ExportSnapshot(Ctx*, const v1::ExportSnapsho
 grpc::Status HairSimulationService::ImportSnapshot(Ctx*, const v1::ImportSnapshotRequest* req,
                                                    v1::ImportSnapshotResponse* resp) {
   if (req->snapshot().size() > limits_.max_snapshot_bytes)
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED, "snapshot: larger than the server accepts"};
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "snapshot: " + std::to_string(req->snapshot().size()) + " bytes, over the " +
+                std::to_string(limits_.max_snapshot_bytes) + " the largest legal one takes"};
+  // The declared groom must fit before its model is built.
+  GroomDef groom;
+  if (auto s = ReadSnapshotGroom(req->snapshot(), &groom); !s.ok()) return ToGrpc(s);
+  if (auto s = sessions_->CheckFits(groom); !s.ok()) return ToGrpc(s);
+  // A few imports at a time: each builds a model beside the sessions.
+  if (imports_.fetch_add(1) >= limits_.max_concurrent_imports) {
+    --imports_;
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "snapshot: " + std::to_string(limits_.max_concurrent_imports) +
+                " imports are in progress; retry"};
+  }
   HairModel m;
   HairState st;
-  if (auto s = DeserializeSnapshot(req->snapshot(), &m, &st); !s.ok()) return ToGrpc(s);
+  const Status read = DeserializeSnapshot(req->snapshot(), &m, &st);
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Import(std::move(m), std::move(st), req->session_id(), &e); !s.ok())
-    return ToGrpc(s);
-  std::lock_guard<std::mutex> lock(e->mu);
+  const Status added =
+      read.ok() ? sessions_->Import(std::move(m), std::move(st), req->session_id(), &e) : read;
+  --imports_;
+  if (!added.ok()) return ToGrpc(added);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }

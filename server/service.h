@@ -2,8 +2,13 @@
 // (convert.h), calls the core under the session's lock and converts back.
 #pragma once
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 
+#include "convert.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
 #include "render_cache.h"
@@ -41,10 +46,27 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   grpc::Status ImportSnapshot(Ctx*, const v1::ImportSnapshotRequest*,
                               v1::ImportSnapshotResponse*) override;
 
+  // Streams end (UNAVAILABLE) at their next wait: called before the server
+  // drains its calls, so a stream does not hold up shutdown.
+  void BeginShutdown();
+  // How often a stream's wait between frames looks at its call, its
+  // session and the server.
+  static constexpr std::chrono::milliseconds kWaitPoll{50};
+
  private:
+  using Clock = std::chrono::steady_clock;
   // Renders a session's current state (geometry under its lock, drawing after).
-  grpc::Status Render(SessionEntry* e, const v1::RenderOptions& options,
+  grpc::Status Render(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
                       v1::RenderFrameResponse* out);
+  // The frames of a stream that holds the session's clock.
+  grpc::Status StreamLoop(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
+                          const StreamRequest& stream,
+                          grpc::ServerWriter<v1::StreamFramesResponse>* writer);
+  // Until `due`, or sooner with the status that ends the call: cancelled,
+  // the session deleted, the server shutting down.
+  grpc::Status WaitUntil(Ctx* ctx, const SessionEntry& e, Clock::time_point due);
+  // NOT_FOUND for a session deleted while a call ran on it.
+  static grpc::Status Gone(const SessionEntry& e);
   // Advances the session `steps` steps (its lock held), stopping between
   // steps on cancellation or a passed deadline; *taken counts the steps made.
   grpc::Status StepFor(Ctx* ctx, SessionEntry* e, const StepOptions& options, int steps, int* taken,
@@ -57,7 +79,11 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   SessionManager* sessions_;
   RenderPool* renderer_;
   ServiceLimits limits_;
-  RenderCache render_cache_;  // the sessions' render buffers
+  RenderCache render_cache_;     // the sessions' render buffers
+  std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
+  std::mutex shutdown_mu_;
+  std::condition_variable shutdown_cv_;
+  bool shutting_down_ = false;  // guarded by shutdown_mu_
 };
 
 }  // namespace hairsim

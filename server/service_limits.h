@@ -14,10 +14,18 @@ struct ServiceLimits {
   // Steps one call may take (duration / dt): 100 s at dt = 1/300 s. A
   // duration over a tiny dt would otherwise hold the session for days.
   int max_steps_per_call = 30000;
+  // Work one call may ask: steps x nodes. 25M is ~3,000 figure-5 steps
+  // (100 s of simulation, ~30 s on one thread): a large groom cannot hold
+  // its session's lock for minutes.
+  int64_t max_node_steps_per_call = 25'000'000;
   // Touching section pairs a session's step or fixative may hold (memory).
   size_t max_hair_pairs = kMaxSectionPairs;
   int max_nodes_per_response = 200000;
+  // Snapshots: at most this many bytes (set from the session limits by
+  // main: the largest legal snapshot), and this many imports at once (each
+  // builds a model beside the sessions).
   size_t max_snapshot_bytes = 256u << 20;
+  int max_concurrent_imports = 2;
 };
 
 }  // namespace hairsim

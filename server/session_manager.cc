@@ -1,12 +1,60 @@
 #include "session_manager.h"
 
+#include <sys/random.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
+
+#include "echo.h"
 
 namespace hairsim {
 
+SessionSummary Summarize(const HairModel& model, const HairState& state) {
+  SessionSummary s;
+  s.time = state.time;
+  s.steps = state.steps;
+  s.bonds = static_cast<int>(state.bonds.size());
+  double f = 0, g = 0;
+  for (int n = 0; n < model.NodeCount(); ++n) f += state.wetness[n], g += state.fixative[n];
+  s.mean_wetness = f / std::max(1, model.NodeCount());
+  s.mean_fixative = g / std::max(1, model.NodeCount());
+  s.env = state.env;
+  return s;
+}
+
 SessionManager::SessionManager(std::string pod, SessionLimits limits)
-    : pod_(std::move(pod)), limits_(limits), rng_(std::random_device{}()) {}
+    : pod_(std::move(pod)), limits_(limits) {}
+
+namespace {
+
+// 128 bits from the OS as 32 hex digits: ids no one can guess from others.
+bool RandomSuffix(std::string* out) {
+  unsigned char bytes[16];
+  size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    got += static_cast<size_t>(n);
+  }
+  char hex[33];
+  for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", bytes[i]);
+  *out = std::string(hex, 32);
+  return true;
+}
+
+bool ValidRequestId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '~' ||
+          c == '-'))
+      return false;
+  return true;
+}
+
+}  // namespace
 
 static bool ValidClientId(const std::string& id) {
   if (id.empty() || id.size() > 40) return false;
@@ -26,32 +74,67 @@ Status SessionManager::NewId(const std::string& client_id, std::string* id) {
     return Status::Ok();
   }
   do {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(rng_()));
-    *id = pod_ + "." + std::string(buf, 12);
+    std::string suffix;
+    if (!RandomSuffix(&suffix))
+      return {StatusCode::kUnavailable, "sessions: the system's random numbers are unavailable"};
+    *id = pod_ + "." + suffix;
   } while (sessions_.count(*id));
   return Status::Ok();
 }
 
-Status SessionManager::Add(std::shared_ptr<SessionEntry> e) {
+Status SessionManager::CheckTotal(int64_t nodes) const {
   if (static_cast<int>(sessions_.size()) >= limits_.max_sessions)
     return {StatusCode::kResourceExhausted,
             "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
-  int64_t nodes = e->model.NodeCount();
   for (const auto& [id, other] : sessions_) nodes += other->model.NodeCount();
   if (nodes > limits_.max_total_nodes)
     return {StatusCode::kResourceExhausted,
             "sessions: with this one the server's sessions would hold " + std::to_string(nodes) +
                 " nodes, over its limit of " + std::to_string(limits_.max_total_nodes)};
+  return Status::Ok();
+}
+
+Status SessionManager::CheckFits(const GroomDef& g) {
+  if (Status s = CheckSize(g.wisp_count, g.nodes_per_skeleton, g.strands_per_wisp); !s.ok())
+    return s;
+  std::lock_guard<std::mutex> lock(mu_);
+  return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton);
+}
+
+Status SessionManager::Add(std::shared_ptr<SessionEntry> e) {
+  if (Status s = CheckTotal(e->model.NodeCount()); !s.ok()) return s;
   e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
   e->last_used = std::chrono::steady_clock::now();
+  e->Publish();
   sessions_[e->id] = std::move(e);
+  return Status::Ok();
+}
+
+void SessionManager::Remove(std::map<std::string, std::shared_ptr<SessionEntry>>::iterator it) {
+  it->second->removed = true;
+  if (!it->second->request_key.empty()) by_request_.erase(it->second->request_key);
+  sessions_.erase(it);
+}
+
+Status SessionManager::FindRequest(const RequestKey& key, std::shared_ptr<SessionEntry>* out) {
+  *out = nullptr;
+  if (key.request_id.empty()) return Status::Ok();
+  auto it = by_request_.find(key.scope + "\n" + key.request_id);
+  if (it == by_request_.end()) return Status::Ok();
+  auto s = sessions_.find(it->second);
+  if (s == sessions_.end()) return Status::Ok();
+  if (s->second->request_fingerprint != key.fingerprint)
+    return {StatusCode::kAlreadyExists,
+            "request_id: already used by a different request (for " + s->second->Name() + ")"};
+  *out = s->second;
   return Status::Ok();
 }
 
 Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
                               const Environment& env, const std::string& client_id,
-                              const std::string& request_id, std::shared_ptr<SessionEntry>* out) {
+                              const RequestKey& key, std::shared_ptr<SessionEntry>* out) {
+  if (!key.request_id.empty() && !ValidRequestId(key.request_id))
+    return InvalidArgument("request_id: must match [A-Za-z0-9._~-]{1,64}");
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
   if (Status s = CheckSize(groom.wisp_count, groom.nodes_per_skeleton, groom.strands_per_wisp);
       !s.ok())
@@ -59,16 +142,10 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   if (Status s = ValidateEnvironment(env); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (!request_id.empty()) {
-      auto it = by_request_.find(request_id);
-      if (it != by_request_.end() && sessions_.count(it->second)) {
-        *out = sessions_[it->second];
-        return Status::Ok();
-      }
-    }
-    if (static_cast<int>(sessions_.size()) >= limits_.max_sessions)
-      return {StatusCode::kResourceExhausted,
-              "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
+    if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
+    if (Status s = CheckTotal(static_cast<int64_t>(groom.wisp_count) * groom.nodes_per_skeleton);
+        !s.ok())
+      return s;
   }
   // Build outside the table lock: building the model is the slow part of a
   // create, and every other call needs the table.
@@ -77,18 +154,14 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   e->state = MakeRestState(e->model);
   e->state.env = env;
   e->preset = preset;
-  e->request_id = request_id;
+  if (!key.request_id.empty()) e->request_key = key.scope + "\n" + key.request_id;
+  e->request_fingerprint = key.fingerprint;
   std::lock_guard<std::mutex> lock(mu_);
-  if (!request_id.empty()) {  // a concurrent retry may have won
-    auto it = by_request_.find(request_id);
-    if (it != by_request_.end() && sessions_.count(it->second)) {
-      *out = sessions_[it->second];
-      return Status::Ok();
-    }
-  }
+  // A concurrent retry may have won.
+  if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
   if (Status s = NewId(client_id, &e->id); !s.ok()) return s;
   if (Status s = Add(e); !s.ok()) return s;
-  if (!request_id.empty()) by_request_[request_id] = e->id;
+  if (!e->request_key.empty()) by_request_[e->request_key] = e->id;
   *out = e;
   return Status::Ok();
 }
@@ -120,10 +193,11 @@ Status SessionManager::Import(HairModel model, HairState state, const std::strin
 Status SessionManager::Get(const std::string& name, std::shared_ptr<SessionEntry>* out) {
   static const std::string kPrefix = "sessions/";
   if (name.compare(0, kPrefix.size(), kPrefix) != 0 || name.size() == kPrefix.size())
-    return InvalidArgument("name: must be sessions/{id}, got '" + name + "'");
+    return InvalidArgument("name: must be sessions/{id}, got " + Echo(name, kEchoedNameChars));
   std::lock_guard<std::mutex> lock(mu_);
   auto it = sessions_.find(name.substr(kPrefix.size()));
-  if (it == sessions_.end()) return {StatusCode::kNotFound, "name: no session " + name};
+  if (it == sessions_.end())
+    return {StatusCode::kNotFound, "name: no session " + Echo(name, kEchoedNameChars)};
   it->second->last_used = std::chrono::steady_clock::now();
   *out = it->second;
   return Status::Ok();
@@ -134,8 +208,10 @@ Status SessionManager::Delete(const std::string& name) {
   if (Status s = Get(name, &e); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    sessions_.erase(e->id);
-    if (!e->request_id.empty()) by_request_.erase(e->request_id);
+    auto it = sessions_.find(e->id);
+    if (it == sessions_.end() || it->second != e)  // a concurrent delete won
+      return {StatusCode::kNotFound, "name: no session " + Echo(name, kEchoedNameChars)};
+    Remove(it);
   }
   TellRemoved({e->id});
   return Status::Ok();
@@ -160,9 +236,8 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::duration idle) {
     for (auto it = sessions_.begin(); it != sessions_.end();) {
       // use_count 1: only the table holds it, no call is using it.
       if (now - it->second->last_used > idle && it->second.use_count() == 1) {
-        if (!it->second->request_id.empty()) by_request_.erase(it->second->request_id);
         reaped.push_back(it->first);
-        it = sessions_.erase(it);
+        Remove(it++);
       } else {
         ++it;
       }

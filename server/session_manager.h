@@ -3,11 +3,12 @@
 // session, so sessions step and render concurrently.
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -17,16 +18,48 @@
 
 namespace hairsim {
 
+// What GetSession and ListSessions tell of a session's state.
+struct SessionSummary {
+  double time = 0;  // simulated, s
+  int64_t steps = 0;
+  int bonds = 0;
+  double mean_wetness = 0, mean_fixative = 0;
+  Environment env;
+};
+SessionSummary Summarize(const HairModel& model, const HairState& state);
+
 struct SessionEntry {
-  std::string id;          // "{pod}.{suffix}"
-  std::string request_id;  // idempotency key it was created with, if any
+  std::string id;                    // "{pod}.{suffix}"
+  std::string request_key;           // "{scope}\n{request_id}" it was made with, if any
+  uint64_t request_fingerprint = 0;  // of the request that key came with
   std::string preset;
-  HairModel model;
+  HairModel model;  // not changed after the session is made: read without `mu`
   HairState state;
   std::unique_ptr<StepWorkspace> workspace;
-  std::mutex mu;  // held while the session is read or changed
+  std::mutex mu;  // held while the state is read or changed
   std::chrono::steady_clock::time_point last_used;
+  // Set when the session leaves the table (deleted or reaped): calls still
+  // running on it (a stream, a long step) end at their next check.
+  std::atomic<bool> removed{false};
+  // A StreamFrames call runs the session's clock: one at a time.
+  std::atomic<bool> streaming{false};
   std::string Name() const { return "sessions/" + id; }
+
+  // The summary of the state, published (with `mu` held) after each change
+  // and read under its own lock alone, so listing never waits for a step.
+  void Publish() {
+    SessionSummary s = Summarize(model, state);
+    std::lock_guard<std::mutex> lock(summary_mu_);
+    summary_ = std::move(s);
+  }
+  SessionSummary summary() const {
+    std::lock_guard<std::mutex> lock(summary_mu_);
+    return summary_;
+  }
+
+ private:
+  mutable std::mutex summary_mu_;
+  SessionSummary summary_;
 };
 
 struct SessionLimits {
@@ -52,16 +85,28 @@ class SessionManager {
  public:
   SessionManager(std::string pod, SessionLimits limits);
 
+  // An idempotency key: a client's request_id ([A-Za-z0-9._~-]{1,64}),
+  // scoped to `scope` (the caller), and a fingerprint of the request it
+  // came with. A repeated key returns the first session; a repeated key
+  // with another fingerprint is refused (ALREADY_EXISTS).
+  struct RequestKey {
+    std::string scope, request_id;
+    uint64_t fingerprint = 0;
+  };
   // Creates a session from a groom; `client_id` (optional) must match
-  // [a-z0-9-]{1,40}. A repeated non-empty request_id returns the first session.
+  // [a-z0-9-]{1,40}.
   Status Create(const GroomDef& groom, const std::string& preset, const Environment& env,
-                const std::string& client_id, const std::string& request_id,
+                const std::string& client_id, const RequestKey& key,
                 std::shared_ptr<SessionEntry>* out);
+  // Whether a session of this groom would fit the limits now (per session,
+  // and the nodes of all sessions together), before anything is built.
+  Status CheckFits(const GroomDef& groom);
   // Adds a session restored from a snapshot.
   Status Import(HairModel model, HairState state, const std::string& client_id,
                 std::shared_ptr<SessionEntry>* out);
-  // `name` is "sessions/{id}".
+  // `name` is "sessions/{id}". Messages quote at most kEchoedNameChars of it.
   Status Get(const std::string& name, std::shared_ptr<SessionEntry>* out);
+  static constexpr size_t kEchoedNameChars = 96;
   Status Delete(const std::string& name);
   // Sessions with id > after, in id order, at most `limit`; *more when others follow.
   std::vector<std::shared_ptr<SessionEntry>> List(const std::string& after, int limit, bool* more);
@@ -80,15 +125,21 @@ class SessionManager {
  private:
   Status NewId(const std::string& client_id, std::string* id);
   Status CheckSize(int wisps, int nodes, int strands) const;
+  Status CheckTotal(int64_t nodes) const;  // mu_ held
+  // The session an idempotency key made, if any (mu_ held): *out set and
+  // OK, or ALREADY_EXISTS for another fingerprint; OK with *out null when
+  // the key is new.
+  Status FindRequest(const RequestKey& key, std::shared_ptr<SessionEntry>* out);
   Status Add(std::shared_ptr<SessionEntry> entry);
+  void Remove(std::map<std::string, std::shared_ptr<SessionEntry>>::iterator it);  // mu_ held
   void TellRemoved(const std::vector<std::string>& ids);
 
   const std::string pod_;
   const SessionLimits limits_;
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<SessionEntry>> sessions_;
-  std::map<std::string, std::string> by_request_;  // request_id -> session id
-  std::mt19937_64 rng_;
+  // "{scope}\n{request_id}" -> session id
+  std::map<std::string, std::string> by_request_;
   std::mutex listeners_mu_;  // held while listeners are told, never with mu_
   std::vector<SessionListener*> listeners_;
 };

@@ -23,6 +23,7 @@ hairsim_test(hair_shading_test LABEL gl LIBS hairsim::renderer_internals hairsim
 hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)
 target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
+hairsim_test(service_bounds_test LABEL service LIBS hairsim_service SOURCES service_bounds_test.cc)
 # The service's parts without a server or GL.
 foreach(t convert session_manager render_cache)
   hairsim_test(${t}_test LABEL unit LIBS hairsim_service SOURCES ${t}_test.cc)

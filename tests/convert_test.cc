@@ -178,6 +178,9 @@ TEST(ConvertTest, SessionCarriesItsGroomStateAndPod) {
   for (double& f : e.state.wetness) f = 0.5;
   pb::Session s;
   SessionToProto(e, "pod-7", &s);
+  EXPECT_EQ(s.mean_wetness(), 0.0);  // the state is told only once published
+  e.Publish();
+  SessionToProto(e, "pod-7", &s);
   EXPECT_EQ(s.name(), "sessions/pod-7.abc");
   EXPECT_EQ(s.pod(), "pod-7");
   EXPECT_EQ(s.groom().preset(), "straight-short");

@@ -17,7 +17,7 @@ class RenderCacheTest : public ::testing::Test {
     EXPECT_TRUE(GroomPreset("straight-short", 1, &groom).ok());
     groom.wisp_count = 10;
     std::shared_ptr<SessionEntry> e;
-    EXPECT_TRUE(sessions_.Create(groom, "straight-short", Environment{}, id, "", &e).ok());
+    EXPECT_TRUE(sessions_.Create(groom, "straight-short", Environment{}, id, {}, &e).ok());
     return e;
   }
 

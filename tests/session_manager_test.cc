@@ -29,14 +29,14 @@ TEST(SessionManagerTest, NodesOfAllSessionsStayWithinTheServersLimit) {
   groom.wisp_count = 30;
   groom.nodes_per_skeleton = 16;  // 480 nodes a session
   std::shared_ptr<SessionEntry> a, b, c;
-  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &a).ok());
-  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &b).ok());
-  const Status full = sessions.Create(groom, "straight-short", Environment{}, "", "", &c);
+  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", {}, &a).ok());
+  ASSERT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", {}, &b).ok());
+  const Status full = sessions.Create(groom, "straight-short", Environment{}, "", {}, &c);
   EXPECT_EQ(full.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(full.message().find("1440 nodes"), std::string::npos) << full.message();
   EXPECT_EQ(sessions.Count(), 2);
   ASSERT_TRUE(sessions.Delete("sessions/" + a->id).ok());
-  EXPECT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", "", &c).ok());
+  EXPECT_TRUE(sessions.Create(groom, "straight-short", Environment{}, "", {}, &c).ok());
 }
 
 // Records the ids it is told of.
@@ -51,8 +51,8 @@ TEST(SessionManagerTest, ListenersHearOfDeletedAndReapedSessionsOnly) {
   Recorder recorder;
   sessions.AddListener(&recorder);
   std::shared_ptr<SessionEntry> a, b, kept;
-  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "a", "", &a).ok());
-  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "b", "", &b).ok());
+  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "a", {}, &a).ok());
+  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "b", {}, &b).ok());
   EXPECT_TRUE(sessions.Holds(*a));
   ASSERT_TRUE(sessions.Delete(a->Name()).ok());
   EXPECT_FALSE(sessions.Holds(*a));
@@ -62,7 +62,7 @@ TEST(SessionManagerTest, ListenersHearOfDeletedAndReapedSessionsOnly) {
   EXPECT_EQ(recorder.removed.size(), 1u);
 
   // Reaping takes idle sessions that no call holds: b, not `kept`.
-  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "c", "", &kept).ok());
+  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "c", {}, &kept).ok());
   const std::string b_name = b->Name();
   b.reset();
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -82,10 +82,10 @@ TEST(SessionManagerTest, HoldsTellsASessionFromItsNamesake) {
   SessionManager sessions("pod-h", SessionLimits{});
   std::shared_ptr<SessionEntry> first, second;
   ASSERT_TRUE(
-      sessions.Create(SmallGroom(), "straight-short", Environment{}, "same", "", &first).ok());
+      sessions.Create(SmallGroom(), "straight-short", Environment{}, "same", {}, &first).ok());
   ASSERT_TRUE(sessions.Delete(first->Name()).ok());
   ASSERT_TRUE(
-      sessions.Create(SmallGroom(), "straight-short", Environment{}, "same", "", &second).ok());
+      sessions.Create(SmallGroom(), "straight-short", Environment{}, "same", {}, &second).ok());
   EXPECT_EQ(first->id, second->id);
   EXPECT_FALSE(sessions.Holds(*first));
   EXPECT_TRUE(sessions.Holds(*second));

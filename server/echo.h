@@ -1,0 +1,17 @@
+// Client-given text quoted in an error message: at most `max` characters,
+// the rest elided, so a megabyte name is not sent back a megabyte long.
+#pragma once
+
+#include <algorithm>
+#include <string>
+
+namespace hairsim {
+
+inline std::string Echo(const std::string& s, size_t max = 64) {
+  std::string out(1, '\'');
+  out.append(s, 0, std::min(s.size(), max));
+  if (s.size() <= max) return out.append(1, '\'');
+  return out.append("...' (").append(std::to_string(s.size())).append(" characters)");
+}
+
+}  // namespace hairsim
