@@ -28,6 +28,7 @@ struct Flags {
   int threads = 1;                // simulation threads of each session
   int render_contexts = 2;        // EGL contexts rendering at once
   int idle_timeout = 0;           // s; 0 keeps idle sessions forever
+  int memory_budget = 4608;       // MiB the sessions, their scratch and frames may hold
   std::string render_platform = "auto";
   std::string pod;  // default: $HAIRSIM_POD, else the host name
 };
@@ -92,6 +93,13 @@ const Flag kFlags[] = {
      .lo = 0,
      .hi = 1 << 30,
      .range = "seconds >= 0"},
+    {.name = "--memory-budget",
+     .value = "MIB",
+     .help = "memory for sessions, their scratch and frames (default 4608; docs/DEPLOY.md)",
+     .number = &Flags::memory_budget,
+     .lo = 64,
+     .hi = 1 << 24,
+     .range = "MiB >= 64"},
     {.name = "--render-platform",
      .value = "PLATFORM",
      .help = "EGL platform: auto|device|surfaceless (default auto)",
@@ -249,7 +257,8 @@ int main(int argc, char** argv) {
   limits.max_sessions = f.max_sessions;
   limits.max_total_nodes = f.max_total_nodes;
   limits.step_threads = f.threads;
-  hairsim::SessionManager sessions(f.pod, limits);
+  hairsim::MemoryBudget budget(static_cast<int64_t>(f.memory_budget) << 20);
+  hairsim::SessionManager sessions(f.pod, limits, &budget);
   hairsim::ServiceLimits service_limits;
   service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(limits.max_nodes);
   hairsim::HairSimulationService service(&sessions, pool.get(), service_limits);

@@ -22,6 +22,28 @@ std::shared_ptr<RenderCache::Buffers> RenderCache::Get(const SessionEntry& e) {
   return buffers;
 }
 
+namespace {
+
+template <typename T>
+int64_t Bytes(const std::vector<T>& v) {
+  return static_cast<int64_t>(v.capacity() * sizeof(T));
+}
+
+}  // namespace
+
+void RenderCache::Keep(Buffers* b) {
+  const StrandGeometry& g = b->strands;
+  const int64_t bytes = Bytes(g.position) + Bytes(g.wetness) + Bytes(g.radius) + Bytes(g.color) +
+                        Bytes(b->image.rgba);
+  MemoryBudget* budget = sessions_->budget();
+  if (budget == nullptr) return;
+  if (b->memory.Resize(bytes)) return;
+  if (b->memory.bytes() == 0 && bytes > 0 && budget->Reserve(bytes, &b->memory)) return;
+  b->memory.Release();
+  b->strands = StrandGeometry{};
+  b->image = Image{};
+}
+
 int RenderCache::size() {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(buffers_.size());

@@ -25,6 +25,7 @@ class RenderCache final : public SessionListener {
     std::mutex mu;  // held from building the strands until the frame is encoded
     StrandGeometry strands;
     Image image;
+    MemoryBudget::Reservation memory;  // what keeping them holds of the budget
   };
 
   // Listens to `sessions` (which must outlive the cache) for sessions that leave.
@@ -36,6 +37,9 @@ class RenderCache final : public SessionListener {
   // Session `e`'s buffers, made on its first render. A session no longer in
   // the table gets buffers that are not kept: they go with the caller's.
   std::shared_ptr<Buffers> Get(const SessionEntry& e);
+  // After a frame (with buffers->mu held): keeps the buffers for the next
+  // frame if the memory budget holds them, else gives their memory back.
+  void Keep(Buffers* buffers);
   int size();  // sessions holding buffers
 
   void SessionRemoved(const std::string& id) override;

@@ -80,11 +80,13 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx*, const v1::ApplySubstanc
   if (req->substance() != v1::WATER && req->substance() != v1::FIXATIVE)
     return Invalid("substance: must be WATER or FIXATIVE");
   std::lock_guard<std::mutex> lock(e->mu);
+  if (req->substance() == v1::FIXATIVE && !e->ReserveForStep()) return NoRoomToStep(*e, 0);
   ApplyResult r;
   const Status s = req->substance() == v1::WATER
                        ? ApplyWater(e->model, region, req->amount(), &e->state, &r)
                        : ApplyFixative(e->model, region, req->amount(), req->strength(), &e->state,
                                        e->workspace.get(), &r, limits_.max_hair_pairs);
+  e->KeepScratchWithinBudget();
   if (!s.ok()) return ToGrpc(s);
   e->Publish();
   ApplyResultToProto(r, static_cast<int>(e->state.bonds.size()), resp);
@@ -125,9 +127,11 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
       return {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed after " +
                                                        std::to_string(*taken) + " of " +
                                                        std::to_string(steps) + " steps"};
+    if (!e->ReserveForStep()) return NoRoomToStep(*e, *taken);
     StepProfile p;
-    if (auto s = Step(e->model, options, e->workspace.get(), &e->state, &p); !s.ok())
-      return ToGrpc(s);
+    const Status st = Step(e->model, options, e->workspace.get(), &e->state, &p);
+    e->KeepScratchWithinBudget();
+    if (!st.ok()) return ToGrpc(st);
     e->Publish();
     total->Accumulate(p);
     // Contacts are those of the last step.
@@ -174,14 +178,32 @@ grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
   rr.scene.strands = &buffers->strands;
   const double geometry_ms = MsSince(t0);
   RenderTimings rt;
-  if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30),
-                                 [ctx] { return ctx->IsCancelled(); });
-      !s.ok())
-    return ToGrpc(s);
+  {
+    MemoryBudget::Reservation frame;
+    if (auto s = ReserveFrame(rr.scene, &frame); !s.ok()) return s;
+    if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30),
+                                   [ctx] { return ctx->IsCancelled(); });
+        !s.ok())
+      return ToGrpc(s);
+  }
   const auto t1 = Clock::now();
-  if (auto s = ImageToProto(buffers->image, rr, out); !s.ok()) return ToGrpc(s);
+  const Status encoded = ImageToProto(buffers->image, rr, out);
+  render_cache_.Keep(buffers.get());
+  if (!encoded.ok()) return ToGrpc(encoded);
   RenderTimingsToProto(geometry_ms, rt, MsSince(t1), out->mutable_timings());
   return grpc::Status::OK;
+}
+
+grpc::Status HairSimulationService::ReserveFrame(const RenderScene& scene,
+                                                 MemoryBudget::Reservation* frame) {
+  MemoryBudget* budget = sessions_->budget();
+  const int64_t bytes = static_cast<int64_t>(scene.width) * scene.height * kRenderBytesPerPixel;
+  if (budget == nullptr || budget->Reserve(bytes, frame)) return grpc::Status::OK;
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+          "render: a " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+              " frame needs ~" + std::to_string(bytes >> 20) +
+              " MB while it renders, more than the server's memory budget has free; retry, or "
+              "ask for a smaller frame"};
 }
 
 grpc::Status HairSimulationService::RenderFrame(Ctx* ctx, const v1::RenderFrameRequest* req,
@@ -212,8 +234,10 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
   while (*simulated + options.dt <= wall + 1e-9 && *steps < catch_up) {
     if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
     if (e->removed) return Gone(*e);
-    if (auto s = Step(e->model, options, e->workspace.get(), &e->state, nullptr); !s.ok())
-      return ToGrpc(s);
+    if (!e->ReserveForStep()) return NoRoomToStep(*e, *steps);
+    const Status st = Step(e->model, options, e->workspace.get(), &e->state, nullptr);
+    e->KeepScratchWithinBudget();
+    if (!st.ok()) return ToGrpc(st);
     e->Publish();
     *simulated += options.dt;
     ++*steps;
@@ -275,6 +299,12 @@ grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
     if (now >= due) return grpc::Status::OK;
     shutdown_cv_.wait_until(lock, std::min(due, now + kWaitPoll));
   }
+}
+
+grpc::Status HairSimulationService::NoRoomToStep(const SessionEntry& e, int taken) {
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+          "step: the server's memory budget has no room for " + e.Name() +
+              "'s step scratch now (after " + std::to_string(taken) + " steps); retry"};
 }
 
 grpc::Status HairSimulationService::Gone(const SessionEntry& e) {

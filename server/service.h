@@ -65,6 +65,10 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // Until `due`, or sooner with the status that ends the call: cancelled,
   // the session deleted, the server shutting down.
   grpc::Status WaitUntil(Ctx* ctx, const SessionEntry& e, Clock::time_point due);
+  // The budget's bytes for a frame while it renders, or RESOURCE_EXHAUSTED.
+  grpc::Status ReserveFrame(const RenderScene& scene, MemoryBudget::Reservation* frame);
+  // RESOURCE_EXHAUSTED for a step the memory budget has no room for.
+  static grpc::Status NoRoomToStep(const SessionEntry& e, int taken);
   // NOT_FOUND for a session deleted while a call ran on it.
   static grpc::Status Gone(const SessionEntry& e);
   // Advances the session `steps` steps (its lock held), stopping between

@@ -24,8 +24,33 @@ SessionSummary Summarize(const HairModel& model, const HairState& state) {
   return s;
 }
 
-SessionManager::SessionManager(std::string pod, SessionLimits limits)
-    : pod_(std::move(pod)), limits_(limits) {}
+SessionManager::SessionManager(std::string pod, SessionLimits limits, MemoryBudget* budget)
+    : pod_(std::move(pod)), limits_(limits), budget_(budget) {}
+
+bool SessionEntry::ReserveForStep() {
+  if (memory.bytes() == 0) return true;  // no budget
+  const int64_t nodes = model.NodeCount();
+  const int64_t scratch = static_cast<int64_t>(workspace->ScratchBytes());
+  const int64_t want =
+      nodes * kSessionBytesPerNode + std::max(scratch + scratch / 2, nodes * kScratchBytesPerNode);
+  return memory.bytes() >= want || memory.Resize(want);
+}
+
+void SessionEntry::KeepScratchWithinBudget() {
+  if (memory.bytes() == 0) return;  // no budget
+  const int64_t base = static_cast<int64_t>(model.NodeCount()) * kSessionBytesPerNode;
+  if (memory.Resize(base + static_cast<int64_t>(workspace->ScratchBytes()))) return;
+  workspace->Trim();
+  memory.Resize(base + static_cast<int64_t>(workspace->ScratchBytes()));  // shrinks: fits
+}
+
+namespace {
+
+std::string Megabytes(int64_t bytes) {
+  return std::to_string((bytes + (1 << 19)) >> 20) + " MB";
+}
+
+}  // namespace
 
 namespace {
 
@@ -86,11 +111,16 @@ Status SessionManager::CheckTotal(int64_t nodes) const {
   if (static_cast<int>(sessions_.size()) >= limits_.max_sessions)
     return {StatusCode::kResourceExhausted,
             "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
+  const int64_t bytes = nodes * kSessionBytesPerNode;
   for (const auto& [id, other] : sessions_) nodes += other->model.NodeCount();
   if (nodes > limits_.max_total_nodes)
     return {StatusCode::kResourceExhausted,
             "sessions: with this one the server's sessions would hold " + std::to_string(nodes) +
                 " nodes, over its limit of " + std::to_string(limits_.max_total_nodes)};
+  if (budget_ != nullptr && budget_->used() + bytes > budget_->limit())
+    return {StatusCode::kResourceExhausted,
+            "sessions: this session's ~" + Megabytes(bytes) + " do not fit the server's memory (" +
+                Megabytes(budget_->used()) + " of " + Megabytes(budget_->limit()) + " in use)"};
   return Status::Ok();
 }
 
@@ -103,6 +133,10 @@ Status SessionManager::CheckFits(const GroomDef& g) {
 
 Status SessionManager::Add(std::shared_ptr<SessionEntry> e) {
   if (Status s = CheckTotal(e->model.NodeCount()); !s.ok()) return s;
+  if (budget_ != nullptr &&
+      !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
+                        &e->memory))
+    return {StatusCode::kResourceExhausted, "sessions: the server's memory budget is in use"};
   e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
   e->last_used = std::chrono::steady_clock::now();
   e->Publish();

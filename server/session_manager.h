@@ -15,6 +15,7 @@
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/step.h"
+#include "memory_budget.h"
 
 namespace hairsim {
 
@@ -43,6 +44,16 @@ struct SessionEntry {
   std::atomic<bool> removed{false};
   // A StreamFrames call runs the session's clock: one at a time.
   std::atomic<bool> streaming{false};
+  // What it holds of the server's memory budget: its model and state, and
+  // its workspace's scratch as last measured.
+  MemoryBudget::Reservation memory;
+  // Before a step (with `mu` held): room for the scratch to grow, by half
+  // what it holds (kScratchBytesPerNode a node before the first step);
+  // false when the budget cannot hold it.
+  bool ReserveForStep();
+  // After a step (with `mu` held): the reservation follows the scratch,
+  // and scratch the budget cannot hold is given back.
+  void KeepScratchWithinBudget();
   std::string Name() const { return "sessions/" + id; }
 
   // The summary of the state, published (with `mu` held) after each change
@@ -83,7 +94,9 @@ class SessionListener {
 
 class SessionManager {
  public:
-  SessionManager(std::string pod, SessionLimits limits);
+  // `budget` (may be null: no budget) must outlive the manager.
+  SessionManager(std::string pod, SessionLimits limits, MemoryBudget* budget = nullptr);
+  MemoryBudget* budget() const { return budget_; }
 
   // An idempotency key: a client's request_id ([A-Za-z0-9._~-]{1,64}),
   // scoped to `scope` (the caller), and a fingerprint of the request it
@@ -136,6 +149,7 @@ class SessionManager {
 
   const std::string pod_;
   const SessionLimits limits_;
+  MemoryBudget* const budget_;
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<SessionEntry>> sessions_;
   // "{scope}\n{request_id}" -> session id

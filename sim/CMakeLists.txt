@@ -19,6 +19,7 @@ add_library(hairsim_sim
   src/step.cc
   src/substances.cc
   src/thread_pool.cc
+  src/workspace.cc
 )
 add_library(hairsim::sim ALIAS hairsim_sim)
 target_include_directories(hairsim_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -25,7 +25,7 @@ target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_C
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
 hairsim_test(service_bounds_test LABEL service LIBS hairsim_service SOURCES service_bounds_test.cc)
 # The service's parts without a server or GL.
-foreach(t convert session_manager render_cache)
+foreach(t convert session_manager render_cache memory_budget)
   hairsim_test(${t}_test LABEL unit LIBS hairsim_service SOURCES ${t}_test.cc)
 endforeach()
 add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh

@@ -7,7 +7,7 @@
 namespace hairsim {
 namespace {
 
-uint64_t RunScene(int threads) {
+uint64_t RunScene(int threads, bool trim = false) {
   const HairModel m = test::MakeModel(test::SmallCurly(60));
   HairState s = MakeRestState(m);
   StepWorkspace ws(threads);
@@ -15,7 +15,10 @@ uint64_t RunScene(int threads) {
   EXPECT_TRUE(ApplyWater(m, Region::Section(ScalpSection::kBack), 0.8, &s, nullptr).ok());
   EXPECT_TRUE(
       ApplyFixative(m, Region::Section(ScalpSection::kCrown), 1.0, 0.7, &s, &ws, nullptr).ok());
-  test::StepN(m, &s, 40, &ws);
+  for (int k = 0; k < 40; ++k) {
+    test::StepN(m, &s, 1, &ws);
+    if (trim && k % 3 == 0) ws.Trim();
+  }
   return StateHash(s);
 }
 
@@ -27,6 +30,21 @@ TEST(Determinism, GoldenHashForOneAndTwoThreads) {
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, three);
   EXPECT_EQ(one, kGoldenHash) << "state hash is 0x" << std::hex << one;
+}
+
+// The workspace holds scratch only: giving it back between steps changes
+// nothing, and what it holds grows with the touching pairs.
+TEST(Determinism, TrimmingTheWorkspaceChangesNoResult) {
+  EXPECT_EQ(RunScene(2, true), kGoldenHash);
+  const HairModel m = test::MakePresetModel("figure5");
+  HairState s = MakeRestState(m);
+  StepWorkspace ws(1);
+  const size_t empty = ws.ScratchBytes();
+  test::StepN(m, &s, 1, &ws);
+  // ~70k touching pairs at ~110 bytes each at the least, beside the nodes.
+  EXPECT_GT(ws.ScratchBytes(), empty + 70'000 * 40);
+  ws.Trim();
+  EXPECT_EQ(ws.ScratchBytes(), empty);
 }
 
 }  // namespace

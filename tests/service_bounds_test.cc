@@ -278,5 +278,55 @@ TEST_F(ServiceTest, ImportsAreCheckedBeforeBuildingAndBoundedInNumber) {
   EXPECT_LT(MaxSnapshotBytes(400000), 130u << 20);
 }
 
+// One memory budget covers sessions, their step scratch, their render
+// buffers and frames in flight: a session or a frame that does not fit is
+// refused, scratch follows the steps, and deleting gives everything back.
+TEST_F(ServiceTest, OneMemoryBudgetCoversSessionsScratchAndFrames) {
+  MemoryBudget budget(64 << 20);
+  TestServer server("pod-5", SessionLimits{}, pool_.get(), ServiceLimits{}, &budget);
+  auto create = [&](int wisps, pb::CreateSessionResponse* resp) {
+    pb::CreateSessionRequest req;
+    req.mutable_groom()->set_preset("figure5");
+    req.mutable_groom()->set_wisp_count(wisps);
+    req.mutable_groom()->set_strands_per_wisp(wisps > 1000 ? 1 : 20);
+    grpc::ClientContext ctx;
+    return server.stub()->CreateSession(&ctx, req, resp);
+  };
+  pb::CreateSessionResponse big, small;
+  // 20,000 wisps of 16 nodes: ~384 MB of model and state.
+  ExpectError(create(20000, &big), grpc::StatusCode::RESOURCE_EXHAUSTED, "memory");
+  ASSERT_TRUE(create(484, &small).ok());
+  const int64_t held = budget.used();
+  EXPECT_GE(held, small.session().nodes() * kSessionBytesPerNode);
+  {
+    pb::StepSessionRequest req;
+    req.set_name(small.session().name());
+    req.set_frames(3);
+    pb::StepSessionResponse resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(server.stub()->StepSession(&ctx, req, &resp).ok());
+  }
+  EXPECT_GT(budget.used(), held + (4 << 20));  // the step's scratch (~19 MB for figure 5)
+  auto render = [&](int w, int h) {
+    pb::RenderFrameRequest req;
+    req.set_name(small.session().name());
+    req.mutable_options()->set_width(w);
+    req.mutable_options()->set_height(h);
+    req.mutable_options()->set_encoding(pb::JPEG);
+    pb::RenderFrameResponse resp;
+    grpc::ClientContext ctx;
+    return server.stub()->RenderFrame(&ctx, req, &resp);
+  };
+  // 1024x1024 needs ~130 MB while it renders: over the whole budget.
+  ExpectError(render(1024, 1024), grpc::StatusCode::RESOURCE_EXHAUSTED, "render");
+  ASSERT_TRUE(render(64, 48).ok());
+  pb::DeleteSessionRequest dr;
+  dr.set_name(small.session().name());
+  pb::DeleteSessionResponse dresp;
+  grpc::ClientContext dctx;
+  ASSERT_TRUE(server.stub()->DeleteSession(&dctx, dr, &dresp).ok());
+  EXPECT_EQ(budget.used(), 0);
+}
+
 }  // namespace
 }  // namespace hairsim

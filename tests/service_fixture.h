@@ -21,8 +21,8 @@ class TestServer {
                       ServiceLimits limits = {})
       : TestServer(pod, Limits(max_sessions), pool, limits) {}
   TestServer(const std::string& pod, SessionLimits session_limits, RenderPool* pool,
-             ServiceLimits limits)
-      : sessions_(pod, session_limits), service_(&sessions_, pool, limits) {
+             ServiceLimits limits, MemoryBudget* budget = nullptr)
+      : sessions_(pod, session_limits, budget), service_(&sessions_, pool, limits) {
     grpc::ServerBuilder b;
     b.RegisterService(&service_);
     server_ = b.BuildAndStart();

@@ -70,6 +70,13 @@ class StepWorkspace {
   struct Scratch;
   Scratch* scratch() { return scratch_.get(); }
 
+  // Bytes the scratch holds now: it grows with the hair's touching pairs
+  // (~110 bytes each) and is kept from step to step.
+  size_t ScratchBytes() const;
+  // Gives the scratch back to the system; the next step allocates afresh.
+  // Changes no result.
+  void Trim();
+
  private:
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Scratch> scratch_;
