@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "echo.h"
 #include "hairsim/renderer/encode.h"
 
 namespace hairsim {
@@ -67,6 +68,8 @@ std::string PresetFromProto(const pb::Groom& in) {
 }
 
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out) {
+  if (in.preset().size() > kMaxNameChars)
+    return InvalidArgument("groom.preset: unknown groom preset " + Echo(in.preset()));
   Status s = GroomPreset(PresetFromProto(in), seed, out);
   if (!s.ok()) return InvalidArgument("groom." + s.message());
   if (in.has_wisp_count()) out->wisp_count = in.wisp_count();
@@ -205,8 +208,8 @@ Status RegionFromProto(const pb::Region& in, Region* out) {
     case pb::Region::kSection: {
       ScalpSection s;
       if (!ParseScalpSection(in.section(), &s))
-        return InvalidArgument("region.section: unknown section '" + in.section() +
-                               "' (fringe, crown, left, right, back, nape)");
+        return InvalidArgument("region.section: unknown section " + Echo(in.section()) +
+                               " (fringe, crown, left, right, back, nape)");
       r = Region::Section(s);
       break;
     }
@@ -387,8 +390,8 @@ Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
     case pb::Camera::kView: {
       NamedView v;
       if (!ParseNamedView(c.view(), &v))
-        return InvalidArgument("options.camera.view: unknown view '" + c.view() +
-                               "' (front, back, left, right, three-quarter)");
+        return InvalidArgument("options.camera.view: unknown view " + Echo(c.view()) +
+                               " (front, back, left, right, three-quarter)");
       sc.camera = NamedCamera(v, target, distance);
       break;
     }

@@ -7,6 +7,10 @@
 
 namespace hairsim {
 
+// Names the API takes (presets, sections, views) are short; longer is
+// refused without being quoted whole.
+inline constexpr size_t kMaxNameChars = 64;
+
 inline std::string Echo(const std::string& s, size_t max = 64) {
   std::string out(1, '\'');
   out.append(s, 0, std::min(s.size(), max));

@@ -233,6 +233,34 @@ TEST_F(ServiceTest, SessionIdsAreLongAndRandomAndNamesAreEchoedShort) {
     EXPECT_LT(s.error_message().size(), 300u);
     EXPECT_NE(s.error_message().find("characters"), std::string::npos) << s.error_message();
   }
+  // And the other names a request carries: a preset, a region's section, a
+  // camera's view.
+  const std::string long_name(1 << 20, 'z');
+  pb::CreateSessionRequest cr;
+  cr.mutable_groom()->set_preset(long_name);
+  pb::CreateSessionResponse cresp;
+  grpc::ClientContext cctx;
+  const grpc::Status preset = stub()->CreateSession(&cctx, cr, &cresp);
+  const std::string session = Create("straight-short", 5);
+  pb::ApplySubstanceRequest ar;
+  ar.set_name(session);
+  ar.set_substance(pb::WATER);
+  ar.set_amount(1);
+  ar.mutable_region()->set_section(long_name);
+  pb::ApplySubstanceResponse aresp;
+  grpc::ClientContext actx;
+  const grpc::Status section = stub()->ApplySubstance(&actx, ar, &aresp);
+  pb::RenderFrameRequest rr;
+  rr.set_name(session);
+  rr.mutable_options()->mutable_camera()->set_view(long_name);
+  pb::RenderFrameResponse rresp;
+  grpc::ClientContext rctx;
+  const grpc::Status view = stub()->RenderFrame(&rctx, rr, &rresp);
+  for (const grpc::Status& s : {preset, section, view}) {
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << s.error_message().substr(0, 80);
+    EXPECT_LT(s.error_message().size(), 300u);
+  }
 }
 
 // An import is checked against the server's limits on the groom its header
