@@ -131,17 +131,57 @@ void ParseRegion(const std::string& spec, pb::Region* r) {
   }
 }
 
+std::string ReadFile(const std::string& path);
+
+// How to reach the server: its address, TLS (a CA to trust; a certificate
+// and key of our own where it asks for one) and the tenant's token.
+struct Connection {
+  std::string addr = "127.0.0.1:50051";
+  std::string tls_ca, tls_cert, tls_key;  // PEM files; none: plaintext
+  std::string tls_server_name;            // the name to check the certificate for, if not addr's
+  std::string token;                      // sent as authorization: Bearer
+  bool json = false;
+};
+
+Connection ConnectionFromArgs(const Args& a) {
+  Connection c;
+  c.addr = a.Get("--server", c.addr);
+  c.tls_ca = a.Get("--tls-ca");
+  c.tls_cert = a.Get("--tls-cert");
+  c.tls_key = a.Get("--tls-key");
+  c.tls_server_name = a.Get("--tls-server-name");
+  if (c.tls_cert.empty() != c.tls_key.empty()) Die("--tls-cert and --tls-key go together");
+  if (!c.tls_cert.empty() && c.tls_ca.empty()) Die("--tls-cert needs --tls-ca");
+  const char* env = std::getenv("HAIRSIM_TOKEN");
+  c.token = a.Get("--token", env != nullptr ? env : "");
+  c.json = a.Has("--json");
+  return c;
+}
+
+std::shared_ptr<grpc::ChannelCredentials> Credentials(const Connection& c) {
+  if (c.tls_ca.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions o;
+  o.pem_root_certs = ReadFile(c.tls_ca);
+  if (!c.tls_cert.empty()) {
+    o.pem_cert_chain = ReadFile(c.tls_cert);
+    o.pem_private_key = ReadFile(c.tls_key);
+  }
+  return grpc::SslCredentials(o);
+}
+
 class Client {
  public:
-  Client(const std::string& addr, bool json)
-      : channel_(grpc::CreateCustomChannel(addr, grpc::InsecureChannelCredentials(), Args())),
+  explicit Client(const Connection& c)
+      : channel_(grpc::CreateCustomChannel(c.addr, Credentials(c), Args(c))),
         stub_(pb::HairSimulation::NewStub(channel_)),
-        json_(json),
-        addr_(addr) {}
+        json_(c.json),
+        addr_(c.addr),
+        token_(c.token) {}
 
   // Large frames and snapshots: the server allows 256 MiB messages.
-  static grpc::ChannelArguments Args() {
+  static grpc::ChannelArguments Args(const Connection& c) {
     grpc::ChannelArguments a;
+    if (!c.tls_server_name.empty()) a.SetSslTargetNameOverride(c.tls_server_name);
     a.SetMaxReceiveMessageSize(256 << 20);
     a.SetMaxSendMessageSize(256 << 20);
     return a;
@@ -152,11 +192,12 @@ class Client {
     auto c = std::make_unique<grpc::ClientContext>();
     c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
     if (!name.empty()) c->AddMetadata("x-session-id", name.substr(name.find('/') + 1));
+    if (!token_.empty()) c->AddMetadata("authorization", "Bearer " + token_);
     return c;
   }
   void Check(const grpc::Status& s, const std::string& what) {
     if (!s.ok())
-      Die(what + " failed: " + std::to_string(s.error_code()) + " " + s.error_message() +
+      Die(what + " failed: " + CodeName(s.error_code()) + ": " + s.error_message() +
           (s.error_code() == grpc::StatusCode::UNAVAILABLE
                ? " (is hairsimd running on " + addr_ + "?)"
                : ""));
@@ -172,6 +213,27 @@ class Client {
       std::cout << text << "\n";
     }
   }
+  static std::string CodeName(grpc::StatusCode code) {
+    static const char* const kNames[] = {"OK",
+                                         "CANCELLED",
+                                         "UNKNOWN",
+                                         "INVALID_ARGUMENT",
+                                         "DEADLINE_EXCEEDED",
+                                         "NOT_FOUND",
+                                         "ALREADY_EXISTS",
+                                         "PERMISSION_DENIED",
+                                         "RESOURCE_EXHAUSTED",
+                                         "FAILED_PRECONDITION",
+                                         "ABORTED",
+                                         "OUT_OF_RANGE",
+                                         "UNIMPLEMENTED",
+                                         "INTERNAL",
+                                         "UNAVAILABLE",
+                                         "DATA_LOSS",
+                                         "UNAUTHENTICATED"};
+    const int k = static_cast<int>(code);
+    return k >= 0 && k < 17 ? kNames[k] : "code " + std::to_string(k);
+  }
   pb::HairSimulation::Stub* stub() { return stub_.get(); }
   std::shared_ptr<grpc::Channel> channel() { return channel_; }
   bool json() const { return json_; }
@@ -181,6 +243,7 @@ class Client {
   std::unique_ptr<pb::HairSimulation::Stub> stub_;
   bool json_;
   std::string addr_;
+  std::string token_;
 };
 
 // A progress bar on stderr, shown once an operation has taken over a second.
@@ -638,10 +701,16 @@ const Command kCommands[] = {
 
 std::string Usage() {
   std::string u =
-      "usage: hairctl [--server ADDR] [--json] COMMAND\n"
-      "  --server ADDR  hairsimd's address (default 127.0.0.1:50051)\n"
-      "  --json         print the response as JSON\n"
-      "  --help         this list\n"
+      "usage: hairctl [--server ADDR] [--tls-ca FILE [--tls-cert FILE --tls-key FILE]]\n"
+      "               [--token TOKEN] [--json] COMMAND\n"
+      "  --server ADDR    hairsimd's address (default 127.0.0.1:50051)\n"
+      "  --tls-ca FILE    TLS, trusting this CA (PEM); without it, plaintext\n"
+      "  --tls-cert FILE  our certificate, for a server that asks for one (mTLS)\n"
+      "  --tls-key FILE   its key\n"
+      "  --tls-server-name NAME  the name the server's certificate is for, if not ADDR's\n"
+      "  --token TOKEN    the tenant's token (default $HAIRSIM_TOKEN)\n"
+      "  --json           print the response as JSON\n"
+      "  --help           this list\n"
       "every flag takes --flag value or --flag=value; commands:\n";
   for (const Command& c : kCommands) {
     u += std::string("  ") + c.name;
@@ -687,7 +756,7 @@ int main(int argc, char** argv) {
   const std::string& name = a.positional[0];
   for (const Command& cmd : kCommands) {
     if (name != cmd.name) continue;
-    Client c(a.Get("--server", "127.0.0.1:50051"), a.Has("--json"));
+    Client c(ConnectionFromArgs(a));
     return cmd.run(c, a);
   }
   std::cerr << "hairctl: unknown command '" << name << "'\n" << Usage();

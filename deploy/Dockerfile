@@ -33,6 +33,7 @@ COPY --from=build /build/server/hairsimd /build/client/hairctl /usr/local/bin/
 USER 10001
 EXPOSE 50051
 # HAIRSIM_POD (the pod's name, from the downward API) prefixes session ids.
-# Kubernetes' args replace CMD and follow the ENTRYPOINT.
+# Kubernetes' args replace CMD and follow the ENTRYPOINT. Off loopback
+# hairsimd serves only TLS: mount a certificate and key there.
 ENTRYPOINT ["/usr/local/bin/hairsimd"]
-CMD ["--listen", "0.0.0.0:50051"]
+CMD ["--listen", "0.0.0.0:50051", "--tls-cert", "/var/run/secrets/hairsim/tls/tls.crt", "--tls-key", "/var/run/secrets/hairsim/tls/tls.key"]

@@ -18,6 +18,7 @@
 #include "hairsim/sim/cpu_check.h"
 #include "hairsim/sim/snapshot.h"
 #include "service.h"
+#include "tls.h"
 
 namespace {
 
@@ -30,7 +31,8 @@ struct Flags {
   int idle_timeout = 0;           // s; 0 keeps idle sessions forever
   int memory_budget = 4608;       // MiB the sessions, their scratch and frames may hold
   std::string render_platform = "auto";
-  std::string pod;  // default: $HAIRSIM_POD, else the host name
+  std::string pod;                               // default: $HAIRSIM_POD, else the host name
+  std::string tls_cert, tls_key, tls_client_ca;  // PEM files (hairsim::TlsFiles)
 };
 
 bool ParseInt(const std::string& s, int lo, int hi, int* out) {
@@ -104,6 +106,15 @@ const Flag kFlags[] = {
      .value = "PLATFORM",
      .help = "EGL platform: auto|device|surfaceless (default auto)",
      .text = &Flags::render_platform},
+    {.name = "--tls-cert",
+     .value = "FILE",
+     .help = "TLS certificate chain, PEM (plaintext only on loopback without it)",
+     .text = &Flags::tls_cert},
+    {.name = "--tls-key", .value = "FILE", .help = "its private key, PEM", .text = &Flags::tls_key},
+    {.name = "--tls-client-ca",
+     .value = "FILE",
+     .help = "require client certificates signed by this CA, PEM (mTLS)",
+     .text = &Flags::tls_client_ca},
     {.name = "--pod",
      .value = "NAME",
      .help = "prefix of session ids (default $HAIRSIM_POD, else the host name)",
@@ -192,8 +203,15 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::Service
                                           grpc::Service* service, int* port) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  if (const hairsim::Status s = hairsim::ServerCredentialsFor(
+          f.listen, {f.tls_cert, f.tls_key, f.tls_client_ca}, &credentials);
+      !s.ok()) {
+    std::cerr << "hairsimd: " << s.message() << "\n";
+    return nullptr;
+  }
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(f.listen, grpc::InsecureServerCredentials(), port);
+  builder.AddListeningPort(f.listen, credentials, port);
   builder.RegisterService(service);
   BoundServer(limits, &builder);
   return builder.BuildAndStart();

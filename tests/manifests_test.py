@@ -5,13 +5,14 @@
 
 - hairsimd starts with the container's command line as Kubernetes builds it
   (the Dockerfile's ENTRYPOINT, then the StatefulSet's args verbatim, the
-  pod's environment) and serves gRPC health on the probes' port; the
-  image's own default (ENTRYPOINT + CMD) does too. Each runs in a network
-  namespace of its own, so the manifest's 0.0.0.0:PORT binds nothing on the
-  host.
+  pod's environment) and each probe's own command answers SERVING; the
+  image's own default (ENTRYPOINT + CMD) serves too. Each runs in network
+  and mount namespaces of its own, so the manifest's 0.0.0.0:PORT binds
+  nothing on the host and its Secrets (certificates made here with
+  make_certs.sh) are where the manifest mounts them.
 - nginx -t accepts the router's rendered config with the Deployment's
-  command line, in a mount namespace where its emptyDir and the cluster's
-  DNS name exist.
+  command line, in a mount namespace where its emptyDir, its Secrets and
+  the cluster's DNS name exist.
 - The YAML parses and agrees with itself (ports, probes, services, the
   security settings), and the Dockerfile mirrors scripts/setup.
 """
@@ -51,8 +52,10 @@ sts = docs[("StatefulSet", "hairsim")]
 pod = sts["spec"]["template"]["spec"]
 c = pod["containers"][0]
 port = c["ports"][0]["containerPort"]
-for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
-    check(c[probe]["grpc"]["port"] == port, f"{probe} is not a gRPC probe on {port}")
+probes = [c[p]["exec"]["command"] for p in ("startupProbe", "readinessProbe", "livenessProbe")]
+for cmd in probes:
+    check(cmd[0] == "/usr/local/bin/hairctl" and cmd[-1] == "health", f"probe {cmd} is not hairctl health")
+    check(f"127.0.0.1:{port}" in cmd, f"probe {cmd} does not ask port {port}")
 env = {e["name"]: e for e in c["env"]}
 check(env["HAIRSIM_POD"]["valueFrom"]["fieldRef"]["fieldPath"] == "metadata.name",
       "HAIRSIM_POD must be the pod name (session ids carry it)")
@@ -119,18 +122,46 @@ entrypoint, cmd = exec_form("ENTRYPOINT"), exec_form("CMD")
 check(entrypoint[:1] == ["/usr/local/bin/hairsimd"], "hairsimd must be the entrypoint")
 
 
-def serves_health(argv, health_port, environment):
-    """Runs argv (the image's hairsimd replaced by the build's) in a network
-    namespace of its own until hairctl's health call on 127.0.0.1:PORT
-    answers SERVING, or 60 s; returns (ok, output)."""
-    argv = [hairsimd] + argv[1:]
+def image_path(argv):
+    """argv with the image's binaries replaced by the build's."""
+    image = {"/usr/local/bin/hairsimd": hairsimd, "/usr/local/bin/hairctl": hairctl}
+    return [image.get(a, a) for a in argv]
+
+
+# Certificates for the pods' names and for the router, made here, placed
+# where the manifests mount their Secrets.
+certs = pathlib.Path(tempfile.mkdtemp())
+subprocess.run([str(root / "tests/make_certs.sh"), str(certs), "hairsim.hairsim.svc.cluster.local",
+                "*.hairsim.hairsim.svc.cluster.local", "localhost"], check=True)
+secrets = {"/var/run/secrets/hairsim/tls": {"tls.crt": "server.crt", "tls.key": "server.key",
+                                            "ca.crt": "ca.crt"},
+           "/var/run/secrets/hairsim/router": {"tls.crt": "server.crt", "tls.key": "server.key"},
+           "/var/run/secrets/hairsim/pods-ca": {"ca.crt": "ca.crt"}}
+
+
+def with_secrets():
+    """Shell lines that, in a new mount namespace, put a tmpfs on /run
+    (/var/run) and the Secrets' files where the manifests mount them."""
+    lines = ["mount --make-rprivate /", "mount -t tmpfs tmpfs /run"]
+    for path, files in secrets.items():
+        lines.append(f"mkdir -p {shlex.quote(path)}")
+        for name, src in files.items():
+            lines.append(f"cp {shlex.quote(str(certs / src))} {shlex.quote(path + '/' + name)}")
+    return "\n".join(lines)
+
+
+def serves_health(argv, probe, environment):
+    """Runs argv (the image's hairsimd replaced by the build's) in network
+    and mount namespaces of its own, its Secrets in place, until `probe` (a
+    command) answers SERVING, or 60 s; returns (ok, output)."""
     script = f"""
 set -u
+{with_secrets()}
 ip link set lo up
-env {' '.join(shlex.quote(f'{k}={v}') for k, v in environment.items())} {shlex.join(argv)} &
+env {' '.join(shlex.quote(f'{k}={v}') for k, v in environment.items())} {shlex.join(image_path(argv))} &
 pid=$!
 for i in $(seq 1 120); do
-  if {shlex.quote(hairctl)} --server 127.0.0.1:{health_port} health 2>/dev/null | grep -q SERVING; then
+  if {shlex.join(image_path(probe))} 2>/dev/null | grep -q SERVING; then
     kill -TERM $pid; wait $pid; exit 0
   fi
   kill -0 $pid 2>/dev/null || {{ wait $pid; echo "hairsimd exited with $?"; exit 1; }}
@@ -138,17 +169,22 @@ for i in $(seq 1 120); do
 done
 kill -KILL $pid; echo "hairsimd did not serve health in 60 s"; exit 1
 """
-    r = subprocess.run(["unshare", "--net", "bash", "-c", script], capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run(["unshare", "--net", "--mount", "bash", "-c", script], capture_output=True,
+                       text=True, timeout=120)
     return r.returncode == 0, (r.stdout + r.stderr).strip()
 
 
 pod_env = {"HAIRSIM_POD": "hairsim-0"}
 # Kubernetes: args replace the image's CMD and follow its ENTRYPOINT.
-ok, out = serves_health(entrypoint + c["args"], port, pod_env)
-check(ok, f"the StatefulSet's command line {entrypoint + c['args']} does not serve: {out}")
-ok, out = serves_health(entrypoint + cmd, port, pod_env)
+for probe in probes:
+    ok, out = serves_health(entrypoint + c["args"], probe, pod_env)
+    check(ok, f"the StatefulSet's command line {entrypoint + c['args']} does not answer {probe}: {out}")
+ok, out = serves_health(entrypoint + cmd, probes[0], pod_env)
 check(ok, f"the image's default command line {entrypoint + cmd} does not serve: {out}")
+mounted = {m["mountPath"]: m["name"] for m in c["volumeMounts"]}
+volumes = {v["name"]: v for v in pod["volumes"]}
+check(volumes[mounted["/var/run/secrets/hairsim/tls"]]["secret"]["secretName"] == "hairsim-tls",
+      "the pods' certificate is not the hairsim-tls Secret")
 # And a flag hairsimd does not know is refused, not ignored (the check above
 # cannot pass by accident).
 r = subprocess.run([hairsimd, "--listen=127.0.0.1:1", "--no-such-flag=1"], capture_output=True,
@@ -163,16 +199,17 @@ check(rendered == (k8s / "nginx.conf").read_text(),
 check(f":{port};" in rendered, "the router does not route to the pods' port")
 rpod = router["spec"]["template"]["spec"]
 rc = rpod["containers"][0]
-listen_router = re.search(r"listen [0-9.]+:(\d+) http2", rendered)
-check(listen_router is not None, "router config does not listen with http2")
+listen_router = re.search(r"listen [0-9.]+:(\d+) ssl http2", rendered)
+check(listen_router is not None, "router config does not listen with TLS and http2")
 check(rc["ports"][0]["containerPort"] == int(listen_router.group(1)),
       "router containerPort differs from nginx listen")
 for needle in ("client_max_body_size", "grpc_read_timeout", "x_session_id"):
     check(needle in rendered, f"router config lacks {needle}")
 
 # nginx -t with the Deployment's command: the -c file is the ConfigMap's key
-# at its mount path; the emptyDir at its mount path; the cluster's DNS name
-# for the resolver in /etc/hosts (a mount namespace: the host is untouched).
+# at its mount path; the emptyDir and the Secrets at their mount paths; the
+# cluster's DNS name for the resolver in /etc/hosts (a mount namespace: the
+# host is untouched).
 mounts = {m["name"]: m["mountPath"] for m in rc["volumeMounts"]}
 command = list(rc["command"])
 conf_path = command[command.index("-c") + 1]
@@ -183,10 +220,11 @@ nginx = shutil.which(command[0]) or "/usr/sbin/nginx"
 with tempfile.TemporaryDirectory() as tmp:
     hosts = pathlib.Path(tmp) / "hosts"
     hosts.write_text(f"127.0.0.1 localhost\n127.0.0.1 {resolver}\n")
+    for name in ("tls", "pods-ca"):
+        check(mounts[name] in secrets, f"the router mounts {name} at {mounts[name]}, not a known Secret path")
     script = f"""
 set -eu
-mount --make-rprivate /
-mount -t tmpfs tmpfs {shlex.quote(str(pathlib.Path(mounts['run']).resolve().parent))}
+{with_secrets()}
 mkdir -p {shlex.quote(mounts['run'])}
 mount --bind {shlex.quote(str(hosts))} /etc/hosts
 exec {shlex.quote(nginx)} {shlex.join(command[1:])} -t
@@ -202,6 +240,7 @@ if kubectl:
     check(r.returncode == 0, "kubectl kustomize failed: " + r.stderr.strip())
     check("kind: StatefulSet" in r.stdout and "kind: ConfigMap" in r.stdout, "kustomize output incomplete")
 
+shutil.rmtree(certs)
 if errors:
     print("\n".join("manifests: " + e for e in errors))
     sys.exit(1)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Session-affine routing on loopback: three hairsimd pods behind nginx with
-# deploy/nginx's config rendered for loopback. Every call of a session must
+# deploy/nginx's config rendered for loopback, TLS on both legs (nginx
+# terminates the client's and re-encrypts to the pods, as in the cluster). Every call of a session must
 # land on its pod; streams and large frames pass; a stopped pod gives a clear
 # error for its own sessions while the others keep working.
 # Usage: routing_test.sh HAIRSIMD HAIRCTL
@@ -20,23 +21,33 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "routing: $*"; tail -n 20 "$work"/*.log 2>/dev/null; exit 1; }
 
+"$here/make_certs.sh" "$work" localhost IP:127.0.0.1 || fail "could not make certificates"
+tls=(--tls-cert "$work/server.crt" --tls-key "$work/server.key")
 base=$(( 21000 + RANDOM % 20000 ))
 pairs=()
 for i in 0 1 2; do
   port=$(( base + i ))
-  "$hairsimd" --listen "127.0.0.1:$port" --pod "pod-$i" --render-contexts 1 >"$work/pod-$i.log" 2>&1 &
+  "$hairsimd" --listen "127.0.0.1:$port" --pod "pod-$i" --render-contexts 1 "${tls[@]}" \
+    >"$work/pod-$i.log" 2>&1 &
   pids+=($!)
   pairs+=("pod-$i=127.0.0.1:$port")
 done
 router=127.0.0.1:$(( base + 3 ))
-"$here/../deploy/nginx/render.sh" loopback "$work" "$router" "${pairs[@]}" >"$work/nginx.conf"
+"$here/../deploy/nginx/render.sh" loopback "$work" "$router" "$work" "${pairs[@]}" >"$work/nginx.conf"
 nginx -t -p "$work" -c "$work/nginx.conf" >"$work/nginx-t.log" 2>&1 || fail "nginx rejects the config"
 nginx -p "$work" -c "$work/nginx.conf" -g "daemon on;" || fail "nginx did not start"
 
-ctl() { timeout 120 "$hairctl" --server "$router" "$@"; }
+ctl() { timeout 120 "$hairctl" --server "$router" --tls-ca "$work/ca.crt" "$@"; }
 for i in 0 1 2; do
-  for _ in $(seq 50); do timeout 5 "$hairctl" --server "${pairs[$i]#*=}" health >/dev/null 2>&1 && break; sleep 0.2; done
+  for _ in $(seq 50); do
+    timeout 5 "$hairctl" --server "${pairs[$i]#*=}" --tls-ca "$work/ca.crt" health >/dev/null 2>&1 && break
+    sleep 0.2
+  done
 done
+# The router speaks only TLS to clients.
+if timeout 10 "$hairctl" --server "$router" health >/dev/null 2>&1; then
+  fail "the router answered plaintext"
+fi
 
 # Sessions created through the router land on every pod (round robin).
 names=()

@@ -30,8 +30,13 @@ spec:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities: {drop: [ALL]}
+          # TLS from the hairsim-tls Secret (tls.crt, tls.key for the names
+          # hairsim.hairsim.svc.cluster.local and *.hairsim.hairsim.svc.
+          # cluster.local; ca.crt, its CA): docs/DEPLOY.md.
           args:
             - --listen=0.0.0.0:50051
+            - --tls-cert=/var/run/secrets/hairsim/tls/tls.crt
+            - --tls-key=/var/run/secrets/hairsim/tls/tls.key
             - --max-sessions=64
             - --threads=2
             - --render-contexts=2
@@ -47,21 +52,31 @@ spec:
           # stepping and rendering on every core can be slow to schedule
           # them: timeouts of seconds, and liveness only after 30 s of
           # failures.
+          # Kubernetes' own gRPC probes speak no TLS: hairctl in the image
+          # asks the health service over TLS instead.
           startupProbe:
-            grpc: {port: 50051}
+            exec: &health
+              command: [/usr/local/bin/hairctl, --server, "127.0.0.1:50051",
+                        --tls-ca, /var/run/secrets/hairsim/tls/ca.crt,
+                        --tls-server-name, hairsim.hairsim.svc.cluster.local, health]
             periodSeconds: 2
             timeoutSeconds: 5
             failureThreshold: 30
           readinessProbe:
-            grpc: {port: 50051}
+            exec: *health
             periodSeconds: 5
             timeoutSeconds: 5
             failureThreshold: 3
           livenessProbe:
-            grpc: {port: 50051}
+            exec: *health
             periodSeconds: 10
             timeoutSeconds: 10
             failureThreshold: 3
+          volumeMounts:
+            - {name: tls, mountPath: /var/run/secrets/hairsim/tls, readOnly: true}
           resources:
             requests: {cpu: "2", memory: 2Gi}
             limits: {cpu: "4", memory: 6Gi}
+      volumes:
+        - name: tls
+          secret: {secretName: hairsim-tls, defaultMode: 0440}

@@ -35,6 +35,8 @@ spec:
           volumeMounts:
             - {name: config, mountPath: /etc/hairsim}
             - {name: run, mountPath: /var/run/hairsim}
+            - {name: tls, mountPath: /var/run/secrets/hairsim/router, readOnly: true}
+            - {name: pods-ca, mountPath: /var/run/secrets/hairsim/pods-ca, readOnly: true}
           readinessProbe:
             tcpSocket: {port: 8080}
             periodSeconds: 5
@@ -53,6 +55,14 @@ spec:
         # buffers: snapshots); the root filesystem is read-only.
         - name: run
           emptyDir: {sizeLimit: 512Mi}
+        # The router's own certificate, for the name clients use, and the
+        # pods' CA, to check the pods it re-encrypts to.
+        - name: tls
+          secret: {secretName: hairsim-router-tls}
+        - name: pods-ca
+          secret:
+            secretName: hairsim-tls
+            items: [{key: ca.crt, path: ca.crt}]
 ---
 apiVersion: v1
 kind: Service
