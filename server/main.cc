@@ -33,6 +33,7 @@ struct Flags {
   std::string render_platform = "auto";
   std::string pod;                               // default: $HAIRSIM_POD, else the host name
   std::string tls_cert, tls_key, tls_client_ca;  // PEM files (hairsim::TlsFiles)
+  std::string auth_tokens;                       // tenants' file; empty: no tenants
 };
 
 bool ParseInt(const std::string& s, int lo, int hi, int* out) {
@@ -115,6 +116,10 @@ const Flag kFlags[] = {
      .value = "FILE",
      .help = "require client certificates signed by this CA, PEM (mTLS)",
      .text = &Flags::tls_client_ca},
+    {.name = "--auth-tokens",
+     .value = "FILE",
+     .help = "tenants: SHA256-OF-TOKEN NAME QUOTA a line (SIGHUP reloads it)",
+     .text = &Flags::auth_tokens},
     {.name = "--pod",
      .value = "NAME",
      .help = "prefix of session ids (default $HAIRSIM_POD, else the host name)",
@@ -221,7 +226,8 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::Service
 // sigwait), reaping sessions idle for over idle_timeout seconds meanwhile.
 void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
                       hairsim::HairSimulationService* service, const sigset_t& signals,
-                      int idle_timeout) {
+                      int idle_timeout, hairsim::TenantRegistry* tenants,
+                      const std::string& tenants_file) {
   std::mutex stop_mu;
   std::condition_variable stop_cv;
   bool stopping = false;
@@ -233,7 +239,15 @@ void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
   // Graceful shutdown: NOT_SERVING first, then finish in-flight calls (10 s).
   std::thread waiter([&] {
     int sig = 0;
-    sigwait(&signals, &sig);
+    // SIGHUP reloads the tenants' file; a file that fails keeps the old table.
+    while (sigwait(&signals, &sig) == 0 && sig == SIGHUP) {
+      if (tenants == nullptr) continue;
+      const hairsim::Status s = tenants->Load(tenants_file);
+      std::cout << "hairsimd: SIGHUP: "
+                << (s.ok() ? std::to_string(tenants->size()) + " tenants"
+                           : s.message() + "; the tenants in force stay")
+                << std::endl;
+    }
     std::cout << "hairsimd: signal " << sig << ", shutting down" << std::endl;
     server->GetHealthCheckService()->SetServingStatus(false);
     service->BeginShutdown();  // streams end now, not at the drain's deadline
@@ -263,6 +277,7 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   std::unique_ptr<hairsim::RenderPool> pool;
@@ -279,7 +294,12 @@ int main(int argc, char** argv) {
   hairsim::SessionManager sessions(f.pod, limits, &budget);
   hairsim::ServiceLimits service_limits;
   service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(limits.max_nodes);
-  hairsim::HairSimulationService service(&sessions, pool.get(), service_limits);
+  std::unique_ptr<hairsim::TenantRegistry> tenants;
+  if (!f.auth_tokens.empty()) {
+    tenants = std::make_unique<hairsim::TenantRegistry>();
+    if (const hairsim::Status s = tenants->Load(f.auth_tokens); !s.ok()) return Usage(s.message());
+  }
+  hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get());
 
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(f, service_limits, &service, &port);
@@ -290,7 +310,8 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(true);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
-  ServeUntilSignal(server.get(), &sessions, &service, signals, f.idle_timeout);
+  ServeUntilSignal(server.get(), &sessions, &service, signals, f.idle_timeout, tenants.get(),
+                   f.auth_tokens);
   std::cout << "hairsimd: stopped" << std::endl;
   return 0;
 }

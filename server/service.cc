@@ -26,55 +26,91 @@ static grpc::Status Invalid(const std::string& m) {
 }
 
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
-                                             ServiceLimits limits)
-    : sessions_(sessions), renderer_(renderer), limits_(limits), render_cache_(sessions) {}
+                                             ServiceLimits limits, const TenantRegistry* tenants)
+    : sessions_(sessions),
+      renderer_(renderer),
+      limits_(limits),
+      tenants_(tenants),
+      render_cache_(sessions) {}
 
-grpc::Status HairSimulationService::CreateSession(Ctx*, const v1::CreateSessionRequest* req,
+grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const {
+  *caller = Caller{};
+  if (tenants_ == nullptr) return grpc::Status::OK;  // a server without tenants
+  static const std::string kBearer = "Bearer ";
+  const auto& md = ctx->client_metadata();
+  const auto it = md.find("authorization");
+  Tenant t;
+  if (it != md.end()) {
+    const std::string value(it->second.data(), it->second.size());
+    if (value.compare(0, kBearer.size(), kBearer) == 0 &&
+        tenants_->Authenticate(value.substr(kBearer.size()), &t)) {
+      *caller = Caller{t.name, t.quota};
+      return grpc::Status::OK;
+    }
+  }
+  return {grpc::StatusCode::UNAUTHENTICATED,
+          "authorization: this server needs a tenant's token (authorization: Bearer TOKEN)"};
+}
+
+grpc::Status HairSimulationService::Find(Ctx* ctx, const std::string& name,
+                                         std::shared_ptr<SessionEntry>* e) const {
+  Caller caller;
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
+  return ToGrpc(sessions_->Get(name, e, caller.tenant));
+}
+
+grpc::Status HairSimulationService::CreateSession(Ctx* ctx, const v1::CreateSessionRequest* req,
                                                   v1::CreateSessionResponse* resp) {
+  Caller caller;
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   GroomDef groom;
   if (auto s = GroomFromProto(req->groom(), req->seed(), &groom); !s.ok()) return ToGrpc(s);
   Environment env;
   if (auto s = EnvironmentFromProto(req->environment(), &env); !s.ok()) return ToGrpc(s);
   std::shared_ptr<SessionEntry> e;
-  // Idempotency keys are the caller's: scoped to its tenant once there are
-  // tenants; until then one scope for all.
-  const SessionManager::RequestKey key{"", req->request_id(), CreateRequestFingerprint(*req)};
-  if (auto s =
-          sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(), key, &e);
+  // Idempotency keys are the caller's: one tenant's key is not another's.
+  const SessionManager::RequestKey key{caller.tenant, req->request_id(),
+                                       CreateRequestFingerprint(*req)};
+  if (auto s = sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(), key,
+                                 &e, caller);
       !s.ok())
     return ToGrpc(s);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::GetSession(Ctx*, const v1::GetSessionRequest* req,
+grpc::Status HairSimulationService::GetSession(Ctx* ctx, const v1::GetSessionRequest* req,
                                                v1::GetSessionResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::ListSessions(Ctx*, const v1::ListSessionsRequest* req,
+grpc::Status HairSimulationService::ListSessions(Ctx* ctx, const v1::ListSessionsRequest* req,
                                                  v1::ListSessionsResponse* resp) {
+  Caller caller;
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   int size = 0;
   if (auto s = PageSizeFromProto(req->page_size(), &size); !s.ok()) return ToGrpc(s);
   bool more = false;
-  const auto list = sessions_->List(req->page_token(), size, &more);
+  const auto list = sessions_->List(req->page_token(), size, &more, caller.tenant);
   for (const auto& e : list) SessionToProto(*e, sessions_->pod(), resp->add_sessions());
   if (more && !list.empty()) resp->set_next_page_token(list.back()->id);
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::DeleteSession(Ctx*, const v1::DeleteSessionRequest* req,
+grpc::Status HairSimulationService::DeleteSession(Ctx* ctx, const v1::DeleteSessionRequest* req,
                                                   v1::DeleteSessionResponse*) {
-  return ToGrpc(sessions_->Delete(req->name()));
+  Caller caller;
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
+  return ToGrpc(sessions_->Delete(req->name(), caller.tenant));
 }
 
-grpc::Status HairSimulationService::ApplySubstance(Ctx*, const v1::ApplySubstanceRequest* req,
+grpc::Status HairSimulationService::ApplySubstance(Ctx* ctx, const v1::ApplySubstanceRequest* req,
                                                    v1::ApplySubstanceResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   Region region;
   if (auto s = RegionFromProto(req->region(), &region); !s.ok()) return ToGrpc(s);
   if (req->substance() != v1::WATER && req->substance() != v1::FIXATIVE)
@@ -93,10 +129,10 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx*, const v1::ApplySubstanc
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::SetEnvironment(Ctx*, const v1::SetEnvironmentRequest* req,
+grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnvironmentRequest* req,
                                                    v1::SetEnvironmentResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(e->mu);
   if (auto s = MergeEnvironment(req->environment(), &e->state.env); !s.ok()) return ToGrpc(s);
   e->Publish();
@@ -104,10 +140,10 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx*, const v1::SetEnvironmen
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::SetHeadPose(Ctx*, const v1::SetHeadPoseRequest* req,
+grpc::Status HairSimulationService::SetHeadPose(Ctx* ctx, const v1::SetHeadPoseRequest* req,
                                                 v1::SetHeadPoseResponse*) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   HeadPose pose;
   if (auto s = HeadPoseFromProto(*req, &pose); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
@@ -144,7 +180,7 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
 grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionRequest* req,
                                                 v1::StepSessionResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   StepRequest step;
   if (auto s = StepRequestFromProto(*req, limits_, &step); !s.ok()) return ToGrpc(s);
   if (auto s = CheckStepWork(step.steps, e->model.NodeCount(), limits_); !s.ok()) return ToGrpc(s);
@@ -209,14 +245,14 @@ grpc::Status HairSimulationService::ReserveFrame(const RenderScene& scene,
 grpc::Status HairSimulationService::RenderFrame(Ctx* ctx, const v1::RenderFrameRequest* req,
                                                 v1::RenderFrameResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   return Render(ctx, e.get(), req->options(), resp);
 }
 
-grpc::Status HairSimulationService::GetNodeStates(Ctx*, const v1::GetNodeStatesRequest* req,
+grpc::Status HairSimulationService::GetNodeStates(Ctx* ctx, const v1::GetNodeStatesRequest* req,
                                                   v1::GetNodeStatesResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(e->mu);
   WispRange range;
   if (auto s = WispRangeFromProto(*req, e->model, limits_.max_nodes_per_response, &range); !s.ok())
@@ -249,7 +285,7 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
 grpc::Status HairSimulationService::StreamFrames(Ctx* ctx, const v1::StreamFramesRequest* req,
                                                  grpc::ServerWriter<StreamFramesResponse>* writer) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   StreamRequest stream;
   if (auto s = StreamRequestFromProto(*req, limits_, &stream); !s.ok()) return ToGrpc(s);
   // One stream a session: each runs the session's clock, so two would run
@@ -319,17 +355,19 @@ void HairSimulationService::BeginShutdown() {
   shutdown_cv_.notify_all();
 }
 
-grpc::Status HairSimulationService::ExportSnapshot(Ctx*, const v1::ExportSnapshotRequest* req,
+grpc::Status HairSimulationService::ExportSnapshot(Ctx* ctx, const v1::ExportSnapshotRequest* req,
                                                    v1::ExportSnapshotResponse* resp) {
   std::shared_ptr<SessionEntry> e;
-  if (auto s = sessions_->Get(req->name(), &e); !s.ok()) return ToGrpc(s);
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(e->mu);
   resp->set_snapshot(SerializeSnapshot(e->model, e->state));
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::ImportSnapshot(Ctx*, const v1::ImportSnapshotRequest* req,
+grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSnapshotRequest* req,
                                                    v1::ImportSnapshotResponse* resp) {
+  Caller caller;  // the snapshot becomes a session of the caller's tenant
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   if (req->snapshot().size() > limits_.max_snapshot_bytes)
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
             "snapshot: " + std::to_string(req->snapshot().size()) + " bytes, over the " +
@@ -337,7 +375,7 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx*, const v1::ImportSnapsho
   // The declared groom must fit before its model is built.
   GroomDef groom;
   if (auto s = ReadSnapshotGroom(req->snapshot(), &groom); !s.ok()) return ToGrpc(s);
-  if (auto s = sessions_->CheckFits(groom); !s.ok()) return ToGrpc(s);
+  if (auto s = sessions_->CheckFits(groom, caller); !s.ok()) return ToGrpc(s);
   // A few imports at a time: each builds a model beside the sessions.
   if (imports_.fetch_add(1) >= limits_.max_concurrent_imports) {
     --imports_;
@@ -350,7 +388,8 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx*, const v1::ImportSnapsho
   const Status read = DeserializeSnapshot(req->snapshot(), &m, &st);
   std::shared_ptr<SessionEntry> e;
   const Status added =
-      read.ok() ? sessions_->Import(std::move(m), std::move(st), req->session_id(), &e) : read;
+      read.ok() ? sessions_->Import(std::move(m), std::move(st), req->session_id(), &e, caller)
+                : read;
   --imports_;
   if (!added.ok()) return ToGrpc(added);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());

@@ -14,13 +14,17 @@
 #include "render_cache.h"
 #include "service_limits.h"
 #include "session_manager.h"
+#include "tenants.h"
 
 namespace hairsim {
 
 class HairSimulationService final : public v1::HairSimulation::Service {
  public:
   // `renderer` may be null (no GL): rendering calls then return UNAVAILABLE.
-  HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {});
+  // `tenants` may be null: a server without tenants (every call allowed,
+  // all sessions in one scope).
+  HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {},
+                        const TenantRegistry* tenants = nullptr);
 
   using Ctx = grpc::ServerContext;
   grpc::Status CreateSession(Ctx*, const v1::CreateSessionRequest*,
@@ -55,6 +59,10 @@ class HairSimulationService final : public v1::HairSimulation::Service {
 
  private:
   using Clock = std::chrono::steady_clock;
+  // The caller's tenant from its bearer token, or UNAUTHENTICATED.
+  grpc::Status Authenticate(Ctx* ctx, Caller* caller) const;
+  // Session `name` of the caller's tenant (NOT_FOUND for another's).
+  grpc::Status Find(Ctx* ctx, const std::string& name, std::shared_ptr<SessionEntry>* e) const;
   // Renders a session's current state (geometry under its lock, drawing after).
   grpc::Status Render(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
                       v1::RenderFrameResponse* out);
@@ -83,6 +91,7 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   SessionManager* sessions_;
   RenderPool* renderer_;
   ServiceLimits limits_;
+  const TenantRegistry* tenants_;
   RenderCache render_cache_;     // the sessions' render buffers
   std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
   std::mutex shutdown_mu_;

@@ -90,10 +90,13 @@ static bool ValidClientId(const std::string& id) {
   return true;
 }
 
-Status SessionManager::NewId(const std::string& client_id, std::string* id) {
+Status SessionManager::NewId(const std::string& client_id, const std::string& tenant,
+                             std::string* id) {
   if (!client_id.empty()) {
     if (!ValidClientId(client_id)) return InvalidArgument("session_id: must match [a-z0-9-]{1,40}");
-    *id = pod_ + "." + client_id;
+    // A tenant's chosen ids are its own: two tenants may both choose
+    // "salon-42", and neither learns of the other's.
+    *id = pod_ + "." + (tenant.empty() ? "" : tenant + ".") + client_id;
     if (sessions_.count(*id))
       return {StatusCode::kAlreadyExists, "session_id: sessions/" + *id + " exists"};
     return Status::Ok();
@@ -107,10 +110,16 @@ Status SessionManager::NewId(const std::string& client_id, std::string* id) {
   return Status::Ok();
 }
 
-Status SessionManager::CheckTotal(int64_t nodes) const {
+Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
   if (static_cast<int>(sessions_.size()) >= limits_.max_sessions)
     return {StatusCode::kResourceExhausted,
             "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
+  int held = 0;
+  for (const auto& [id, other] : sessions_) held += other->tenant == caller.tenant;
+  if (held >= caller.quota)
+    return {StatusCode::kResourceExhausted, "sessions: tenant " + caller.tenant +
+                                                " holds its quota of " +
+                                                std::to_string(caller.quota) + " sessions"};
   const int64_t bytes = nodes * kSessionBytesPerNode;
   for (const auto& [id, other] : sessions_) nodes += other->model.NodeCount();
   if (nodes > limits_.max_total_nodes)
@@ -124,15 +133,16 @@ Status SessionManager::CheckTotal(int64_t nodes) const {
   return Status::Ok();
 }
 
-Status SessionManager::CheckFits(const GroomDef& g) {
+Status SessionManager::CheckFits(const GroomDef& g, const Caller& caller) {
   if (Status s = CheckSize(g.wisp_count, g.nodes_per_skeleton, g.strands_per_wisp); !s.ok())
     return s;
   std::lock_guard<std::mutex> lock(mu_);
-  return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton);
+  return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton, caller);
 }
 
-Status SessionManager::Add(std::shared_ptr<SessionEntry> e) {
-  if (Status s = CheckTotal(e->model.NodeCount()); !s.ok()) return s;
+Status SessionManager::Add(std::shared_ptr<SessionEntry> e, const Caller& caller) {
+  if (Status s = CheckTotal(e->model.NodeCount(), caller); !s.ok()) return s;
+  e->tenant = caller.tenant;
   if (budget_ != nullptr &&
       !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
                         &e->memory))
@@ -166,7 +176,8 @@ Status SessionManager::FindRequest(const RequestKey& key, std::shared_ptr<Sessio
 
 Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
                               const Environment& env, const std::string& client_id,
-                              const RequestKey& key, std::shared_ptr<SessionEntry>* out) {
+                              const RequestKey& key, std::shared_ptr<SessionEntry>* out,
+                              const Caller& caller) {
   if (!key.request_id.empty() && !ValidRequestId(key.request_id))
     return InvalidArgument("request_id: must match [A-Za-z0-9._~-]{1,64}");
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
@@ -177,7 +188,8 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
-    if (Status s = CheckTotal(static_cast<int64_t>(groom.wisp_count) * groom.nodes_per_skeleton);
+    if (Status s =
+            CheckTotal(static_cast<int64_t>(groom.wisp_count) * groom.nodes_per_skeleton, caller);
         !s.ok())
       return s;
   }
@@ -193,8 +205,8 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   std::lock_guard<std::mutex> lock(mu_);
   // A concurrent retry may have won.
   if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
-  if (Status s = NewId(client_id, &e->id); !s.ok()) return s;
-  if (Status s = Add(e); !s.ok()) return s;
+  if (Status s = NewId(client_id, caller.tenant, &e->id); !s.ok()) return s;
+  if (Status s = Add(e, caller); !s.ok()) return s;
   if (!e->request_key.empty()) by_request_[e->request_key] = e->id;
   *out = e;
   return Status::Ok();
@@ -211,35 +223,36 @@ Status SessionManager::CheckSize(int wisps, int nodes, int strands) const {
 }
 
 Status SessionManager::Import(HairModel model, HairState state, const std::string& client_id,
-                              std::shared_ptr<SessionEntry>* out) {
+                              std::shared_ptr<SessionEntry>* out, const Caller& caller) {
   if (Status s = CheckSize(model.nwisp, model.nnode, model.nstrand); !s.ok()) return s;
   auto e = std::make_shared<SessionEntry>();
   e->model = std::move(model);
   e->state = std::move(state);
   e->preset = "snapshot";
   std::lock_guard<std::mutex> lock(mu_);
-  if (Status s = NewId(client_id, &e->id); !s.ok()) return s;
-  if (Status s = Add(e); !s.ok()) return s;
+  if (Status s = NewId(client_id, caller.tenant, &e->id); !s.ok()) return s;
+  if (Status s = Add(e, caller); !s.ok()) return s;
   *out = e;
   return Status::Ok();
 }
 
-Status SessionManager::Get(const std::string& name, std::shared_ptr<SessionEntry>* out) {
+Status SessionManager::Get(const std::string& name, std::shared_ptr<SessionEntry>* out,
+                           const std::string& tenant) {
   static const std::string kPrefix = "sessions/";
   if (name.compare(0, kPrefix.size(), kPrefix) != 0 || name.size() == kPrefix.size())
     return InvalidArgument("name: must be sessions/{id}, got " + Echo(name, kEchoedNameChars));
   std::lock_guard<std::mutex> lock(mu_);
   auto it = sessions_.find(name.substr(kPrefix.size()));
-  if (it == sessions_.end())
+  if (it == sessions_.end() || it->second->tenant != tenant)
     return {StatusCode::kNotFound, "name: no session " + Echo(name, kEchoedNameChars)};
   it->second->last_used = std::chrono::steady_clock::now();
   *out = it->second;
   return Status::Ok();
 }
 
-Status SessionManager::Delete(const std::string& name) {
+Status SessionManager::Delete(const std::string& name, const std::string& tenant) {
   std::shared_ptr<SessionEntry> e;
-  if (Status s = Get(name, &e); !s.ok()) return s;
+  if (Status s = Get(name, &e, tenant); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = sessions_.find(e->id);
@@ -252,12 +265,14 @@ Status SessionManager::Delete(const std::string& name) {
 }
 
 std::vector<std::shared_ptr<SessionEntry>> SessionManager::List(const std::string& after, int limit,
-                                                                bool* more) {
+                                                                bool* more,
+                                                                const std::string& tenant) {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::shared_ptr<SessionEntry>> out;
   auto it = after.empty() ? sessions_.begin() : sessions_.upper_bound(after);
   for (; it != sessions_.end() && static_cast<int>(out.size()) < limit; ++it)
-    out.push_back(it->second);
+    if (it->second->tenant == tenant) out.push_back(it->second);
+  while (it != sessions_.end() && it->second->tenant != tenant) ++it;
   *more = it != sessions_.end();
   return out;
 }

@@ -31,6 +31,7 @@ SessionSummary Summarize(const HairModel& model, const HairState& state);
 
 struct SessionEntry {
   std::string id;                    // "{pod}.{suffix}"
+  std::string tenant;                // who made it ("" without tenants); only it sees it
   std::string request_key;           // "{scope}\n{request_id}" it was made with, if any
   uint64_t request_fingerprint = 0;  // of the request that key came with
   std::string preset;
@@ -92,6 +93,13 @@ class SessionListener {
   virtual void SessionRemoved(const std::string& id) = 0;
 };
 
+// Who calls: a tenant and its quota of sessions (a server without
+// tenants: "" and no quota).
+struct Caller {
+  std::string tenant;
+  int quota = 1 << 30;
+};
+
 class SessionManager {
  public:
   // `budget` (may be null: no budget) must outlive the manager.
@@ -110,19 +118,24 @@ class SessionManager {
   // [a-z0-9-]{1,40}.
   Status Create(const GroomDef& groom, const std::string& preset, const Environment& env,
                 const std::string& client_id, const RequestKey& key,
-                std::shared_ptr<SessionEntry>* out);
+                std::shared_ptr<SessionEntry>* out, const Caller& caller = {});
   // Whether a session of this groom would fit the limits now (per session,
   // and the nodes of all sessions together), before anything is built.
-  Status CheckFits(const GroomDef& groom);
+  Status CheckFits(const GroomDef& groom, const Caller& caller = {});
   // Adds a session restored from a snapshot.
   Status Import(HairModel model, HairState state, const std::string& client_id,
-                std::shared_ptr<SessionEntry>* out);
-  // `name` is "sessions/{id}". Messages quote at most kEchoedNameChars of it.
-  Status Get(const std::string& name, std::shared_ptr<SessionEntry>* out);
+                std::shared_ptr<SessionEntry>* out, const Caller& caller = {});
+  // `name` is "sessions/{id}", of `tenant`: another tenant's session is
+  // NOT_FOUND, as one that does not exist (never PERMISSION_DENIED, which
+  // would tell that it does). Messages quote at most kEchoedNameChars of it.
+  Status Get(const std::string& name, std::shared_ptr<SessionEntry>* out,
+             const std::string& tenant = "");
   static constexpr size_t kEchoedNameChars = 96;
-  Status Delete(const std::string& name);
-  // Sessions with id > after, in id order, at most `limit`; *more when others follow.
-  std::vector<std::shared_ptr<SessionEntry>> List(const std::string& after, int limit, bool* more);
+  Status Delete(const std::string& name, const std::string& tenant = "");
+  // Sessions of `tenant` with id > after, in id order, at most `limit`;
+  // *more when others of its follow.
+  std::vector<std::shared_ptr<SessionEntry>> List(const std::string& after, int limit, bool* more,
+                                                  const std::string& tenant = "");
   // Deletes sessions idle for longer than `idle`; returns how many.
   int ReapIdle(std::chrono::steady_clock::duration idle);
   int Count();
@@ -136,14 +149,14 @@ class SessionManager {
   void RemoveListener(SessionListener* l);
 
  private:
-  Status NewId(const std::string& client_id, std::string* id);
+  Status NewId(const std::string& client_id, const std::string& tenant, std::string* id);
   Status CheckSize(int wisps, int nodes, int strands) const;
-  Status CheckTotal(int64_t nodes) const;  // mu_ held
+  Status CheckTotal(int64_t nodes, const Caller& caller) const;  // mu_ held
   // The session an idempotency key made, if any (mu_ held): *out set and
   // OK, or ALREADY_EXISTS for another fingerprint; OK with *out null when
   // the key is new.
   Status FindRequest(const RequestKey& key, std::shared_ptr<SessionEntry>* out);
-  Status Add(std::shared_ptr<SessionEntry> entry);
+  Status Add(std::shared_ptr<SessionEntry> entry, const Caller& caller);
   void Remove(std::map<std::string, std::shared_ptr<SessionEntry>>::iterator it);  // mu_ held
   void TellRemoved(const std::vector<std::string>& ids);
 

@@ -16,6 +16,7 @@
 - The YAML parses and agrees with itself (ports, probes, services, the
   security settings), and the Dockerfile mirrors scripts/setup.
 """
+import hashlib
 import json
 import pathlib
 import re
@@ -106,7 +107,7 @@ setup = (root / "scripts/setup").read_text()
 pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
 for p in pkgs:
-    if p in ("nginx", "python3", "python3-yaml", "git"):
+    if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2"):
         continue  # test-only tools
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")
@@ -136,7 +137,10 @@ subprocess.run([str(root / "tests/make_certs.sh"), str(certs), "hairsim.hairsim.
 secrets = {"/var/run/secrets/hairsim/tls": {"tls.crt": "server.crt", "tls.key": "server.key",
                                             "ca.crt": "ca.crt"},
            "/var/run/secrets/hairsim/router": {"tls.crt": "server.crt", "tls.key": "server.key"},
-           "/var/run/secrets/hairsim/pods-ca": {"ca.crt": "ca.crt"}}
+           "/var/run/secrets/hairsim/pods-ca": {"ca.crt": "ca.crt"},
+           "/var/run/secrets/hairsim/tokens": {"tokens": "tokens"}}
+# A tenants file as the hairsim-tokens Secret holds one.
+(certs / "tokens").write_text(hashlib.sha256(b"probe-test").hexdigest() + " salon-a 4\n")
 
 
 def with_secrets():

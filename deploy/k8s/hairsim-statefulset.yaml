@@ -37,6 +37,7 @@ spec:
             - --listen=0.0.0.0:50051
             - --tls-cert=/var/run/secrets/hairsim/tls/tls.crt
             - --tls-key=/var/run/secrets/hairsim/tls/tls.key
+            - --auth-tokens=/var/run/secrets/hairsim/tokens/tokens
             - --max-sessions=64
             - --threads=2
             - --render-contexts=2
@@ -74,9 +75,14 @@ spec:
             failureThreshold: 3
           volumeMounts:
             - {name: tls, mountPath: /var/run/secrets/hairsim/tls, readOnly: true}
+            # Tenants (SHA256-OF-TOKEN NAME QUOTA a line) from the
+            # hairsim-tokens Secret; after changing it, SIGHUP reloads it.
+            - {name: tokens, mountPath: /var/run/secrets/hairsim/tokens, readOnly: true}
           resources:
             requests: {cpu: "2", memory: 2Gi}
             limits: {cpu: "4", memory: 6Gi}
       volumes:
         - name: tls
           secret: {secretName: hairsim-tls, defaultMode: 0440}
+        - name: tokens
+          secret: {secretName: hairsim-tokens, defaultMode: 0440}
