@@ -441,6 +441,19 @@ int EnvCommand(Client& c, const Args& a) {
   return 0;
 }
 
+int HeadCommand(Client& c, const Args& a) {
+  pb::SetHeadPoseRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  if (a.Has("--position"))
+    SetVec(Nums(a.Get("--position"), 3, "--position"), req.mutable_position());
+  if (a.Has("--axis")) SetVec(Nums(a.Get("--axis"), 3, "--axis"), req.mutable_rotation_axis());
+  req.set_rotation_angle(Num(a.Get("--angle", "0"), "--angle"));
+  pb::SetHeadPoseResponse resp;
+  c.Check(c.stub()->SetHeadPose(c.Ctx(req.name()).get(), req, &resp), "head");
+  c.Print(resp, "head pose set (the roots reach it over the next step)");
+  return 0;
+}
+
 int StepCommand(Client& c, const Args& a) {
   const std::string name = SessionName(Arg(a, 1, "NAME"));
   const double dt = Num(a.Get("--dt", "0"), "--dt");
@@ -686,6 +699,7 @@ const Command kCommands[] = {
      "           [--temperature C] [--gravity X,Y,Z] [--dryer on|off] [--dryer-origin X,Y,Z]\n"
      "           [--dryer-dir X,Y,Z] [--dryer-temperature C]",
      EnvCommand},
+    {"head", "NAME [--position X,Y,Z] [--axis X,Y,Z --angle RAD]", HeadCommand},
     {"step", "NAME (--frames N | --seconds S) [--dt DT]", StepCommand},
     {"render",
      "NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"

@@ -1,6 +1,6 @@
 # hairsim_service: the gRPC service over the core; hairsimd: the server binary.
 add_library(hairsim_service convert.cc memory_budget.cc render_cache.cc service.cc
-  session_manager.cc tenants.cc tls.cc)
+  session_manager.cc session_store.cc tenants.cc tls.cc)
 find_package(OpenSSL REQUIRED)
 target_include_directories(hairsim_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hairsim_service PUBLIC hairsim_proto hairsim::sim hairsim::renderer

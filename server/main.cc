@@ -34,6 +34,7 @@ struct Flags {
   std::string pod;                               // default: $HAIRSIM_POD, else the host name
   std::string tls_cert, tls_key, tls_client_ca;  // PEM files (hairsim::TlsFiles)
   std::string auth_tokens;                       // tenants' file; empty: no tenants
+  std::string state_dir;                         // sessions kept on disk; empty: memory only
 };
 
 bool ParseInt(const std::string& s, int lo, int hi, int* out) {
@@ -120,6 +121,10 @@ const Flag kFlags[] = {
      .value = "FILE",
      .help = "tenants: SHA256-OF-TOKEN NAME QUOTA a line (SIGHUP reloads it)",
      .text = &Flags::auth_tokens},
+    {.name = "--state-dir",
+     .value = "DIR",
+     .help = "keep every session on disk there; they come back at start",
+     .text = &Flags::state_dir},
     {.name = "--pod",
      .value = "NAME",
      .help = "prefix of session ids (default $HAIRSIM_POD, else the host name)",
@@ -263,6 +268,21 @@ void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
   waiter.join();
 }
 
+// Opens the state dir and restores the sessions it keeps.
+hairsim::Status OpenStore(const std::string& dir, hairsim::SessionManager* sessions,
+                          std::unique_ptr<hairsim::SessionStore>* store) {
+  if (hairsim::Status s = hairsim::SessionStore::Open(dir, store); !s.ok()) return s;
+  const int restored = (*store)->LoadAll(
+      [&](const std::string& id, const std::string& tenant, const std::string& preset,
+          hairsim::HairModel model, hairsim::HairState state) {
+        return sessions->Restore(id, tenant, preset, std::move(model), std::move(state));
+      },
+      [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; });
+  (*store)->Attach(sessions);
+  std::cout << "hairsimd: restored " << restored << " sessions from " << dir << std::endl;
+  return hairsim::Status::Ok();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -299,7 +319,13 @@ int main(int argc, char** argv) {
     tenants = std::make_unique<hairsim::TenantRegistry>();
     if (const hairsim::Status s = tenants->Load(f.auth_tokens); !s.ok()) return Usage(s.message());
   }
-  hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get());
+  std::unique_ptr<hairsim::SessionStore> store;
+  if (!f.state_dir.empty()) {
+    if (const hairsim::Status s = OpenStore(f.state_dir, &sessions, &store); !s.ok())
+      return Usage(s.message());
+  }
+  hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get(),
+                                         store.get());
 
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(f, service_limits, &service, &port);

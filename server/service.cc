@@ -1,6 +1,7 @@
 #include "service.h"
 
 #include <chrono>
+#include <iostream>
 #include <thread>
 
 #include "convert.h"
@@ -26,11 +27,13 @@ static grpc::Status Invalid(const std::string& m) {
 }
 
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
-                                             ServiceLimits limits, const TenantRegistry* tenants)
+                                             ServiceLimits limits, const TenantRegistry* tenants,
+                                             SessionStore* store)
     : sessions_(sessions),
       renderer_(renderer),
       limits_(limits),
       tenants_(tenants),
+      store_(store),
       render_cache_(sessions) {}
 
 grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const {
@@ -125,6 +128,7 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx* ctx, const v1::ApplySubs
   e->KeepScratchWithinBudget();
   if (!s.ok()) return ToGrpc(s);
   e->Publish();
+  Persist(e.get(), true);
   ApplyResultToProto(r, static_cast<int>(e->state.bonds.size()), resp);
   return grpc::Status::OK;
 }
@@ -136,6 +140,7 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnviro
   std::lock_guard<std::mutex> lock(e->mu);
   if (auto s = MergeEnvironment(req->environment(), &e->state.env); !s.ok()) return ToGrpc(s);
   e->Publish();
+  Persist(e.get(), true);
   EnvironmentToProto(e->state.env, resp->mutable_environment());
   return grpc::Status::OK;
 }
@@ -148,6 +153,7 @@ grpc::Status HairSimulationService::SetHeadPose(Ctx* ctx, const v1::SetHeadPoseR
   if (auto s = HeadPoseFromProto(*req, &pose); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   e->state.head_target = pose;
+  Persist(e.get(), true);
   return grpc::Status::OK;
 }
 
@@ -169,6 +175,7 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
     e->KeepScratchWithinBudget();
     if (!st.ok()) return ToGrpc(st);
     e->Publish();
+    Persist(e, false);
     total->Accumulate(p);
     // Contacts are those of the last step.
     total->hair_contacts = p.hair_contacts;
@@ -187,7 +194,9 @@ grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionR
   std::lock_guard<std::mutex> lock(e->mu);
   StepProfile total;
   int taken = 0;
-  if (auto s = StepFor(ctx, e.get(), step.options, step.steps, &taken, &total); !s.ok()) return s;
+  const grpc::Status s = StepFor(ctx, e.get(), step.options, step.steps, &taken, &total);
+  if (taken > 0) Persist(e.get(), true);  // the steps taken stand, whatever ended the call
+  if (!s.ok()) return s;
   StepResultToProto(e->state, taken, total, resp);
   return grpc::Status::OK;
 }
@@ -275,6 +284,7 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
     e->KeepScratchWithinBudget();
     if (!st.ok()) return ToGrpc(st);
     e->Publish();
+    Persist(e, false);
     *simulated += options.dt;
     ++*steps;
   }
@@ -337,6 +347,15 @@ grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
   }
 }
 
+void HairSimulationService::Persist(SessionEntry* e, bool force) {
+  if (store_ == nullptr || e->removed) return;
+  const auto now = Clock::now();
+  if (!force && now - e->saved_at < kSaveEvery) return;
+  e->saved_at = now;
+  if (const Status s = store_->Save(*e); !s.ok())
+    std::cerr << "hairsimd: " << e->Name() << " not kept: " << s.message() << std::endl;
+}
+
 grpc::Status HairSimulationService::NoRoomToStep(const SessionEntry& e, int taken) {
   return {grpc::StatusCode::RESOURCE_EXHAUSTED,
           "step: the server's memory budget has no room for " + e.Name() +
@@ -392,6 +411,10 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSna
                 : read;
   --imports_;
   if (!added.ok()) return ToGrpc(added);
+  {
+    std::lock_guard<std::mutex> lock(e->mu);
+    Persist(e.get(), true);
+  }
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }

@@ -14,6 +14,7 @@
 #include "render_cache.h"
 #include "service_limits.h"
 #include "session_manager.h"
+#include "session_store.h"
 #include "tenants.h"
 
 namespace hairsim {
@@ -22,9 +23,13 @@ class HairSimulationService final : public v1::HairSimulation::Service {
  public:
   // `renderer` may be null (no GL): rendering calls then return UNAVAILABLE.
   // `tenants` may be null: a server without tenants (every call allowed,
-  // all sessions in one scope).
+  // all sessions in one scope). `store` may be null: sessions live in
+  // memory only.
   HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {},
-                        const TenantRegistry* tenants = nullptr);
+                        const TenantRegistry* tenants = nullptr, SessionStore* store = nullptr);
+  // How often a session that keeps stepping (a long call, a stream) is
+  // written to the state dir; every other change is written at once.
+  static constexpr std::chrono::seconds kSaveEvery{5};
 
   using Ctx = grpc::ServerContext;
   grpc::Status CreateSession(Ctx*, const v1::CreateSessionRequest*,
@@ -77,6 +82,9 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   grpc::Status ReserveFrame(const RenderScene& scene, MemoryBudget::Reservation* frame);
   // RESOURCE_EXHAUSTED for a step the memory budget has no room for.
   static grpc::Status NoRoomToStep(const SessionEntry& e, int taken);
+  // Writes session e to the state dir (with e->mu held): at once when
+  // `force`, else only when kSaveEvery has passed since its last write.
+  void Persist(SessionEntry* e, bool force);
   // NOT_FOUND for a session deleted while a call ran on it.
   static grpc::Status Gone(const SessionEntry& e);
   // Advances the session `steps` steps (its lock held), stopping between
@@ -92,6 +100,7 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   RenderPool* renderer_;
   ServiceLimits limits_;
   const TenantRegistry* tenants_;
+  SessionStore* store_;
   RenderCache render_cache_;     // the sessions' render buffers
   std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
   std::mutex shutdown_mu_;

@@ -236,6 +236,23 @@ Status SessionManager::Import(HairModel model, HairState state, const std::strin
   return Status::Ok();
 }
 
+Status SessionManager::Restore(const std::string& id, const std::string& tenant,
+                               const std::string& preset, HairModel model, HairState state) {
+  const size_t dot = id.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == id.size() || id.size() > 200 ||
+      id.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789.-") != std::string::npos)
+    return InvalidArgument("id: not a session id: " + Echo(id));
+  if (Status s = CheckSize(model.nwisp, model.nnode, model.nstrand); !s.ok()) return s;
+  auto e = std::make_shared<SessionEntry>();
+  e->id = id;
+  e->model = std::move(model);
+  e->state = std::move(state);
+  e->preset = preset;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (sessions_.count(id)) return {StatusCode::kAlreadyExists, "id: sessions/" + id + " exists"};
+  return Add(e, Caller{tenant});
+}
+
 Status SessionManager::Get(const std::string& name, std::shared_ptr<SessionEntry>* out,
                            const std::string& tenant) {
   static const std::string kPrefix = "sessions/";

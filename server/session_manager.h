@@ -43,6 +43,8 @@ struct SessionEntry {
   // Set when the session leaves the table (deleted or reaped): calls still
   // running on it (a stream, a long step) end at their next check.
   std::atomic<bool> removed{false};
+  // When its state was last written to the state dir (with `mu` held).
+  std::chrono::steady_clock::time_point saved_at;
   // A StreamFrames call runs the session's clock: one at a time.
   std::atomic<bool> streaming{false};
   // What it holds of the server's memory budget: its model and state, and
@@ -122,6 +124,9 @@ class SessionManager {
   // Whether a session of this groom would fit the limits now (per session,
   // and the nodes of all sessions together), before anything is built.
   Status CheckFits(const GroomDef& groom, const Caller& caller = {});
+  // Puts back a session the state dir kept, under its own id and tenant.
+  Status Restore(const std::string& id, const std::string& tenant, const std::string& preset,
+                 HairModel model, HairState state);
   // Adds a session restored from a snapshot.
   Status Import(HairModel model, HairState state, const std::string& client_id,
                 std::shared_ptr<SessionEntry>* out, const Caller& caller = {});

@@ -37,6 +37,9 @@ set_tests_properties(e2e.tls PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.tenants COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tenants_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.tenants PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME e2e.durability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/durability_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(e2e.durability PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)

@@ -6,32 +6,10 @@
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() { echo "e2e: $*"; tail -n 20 "$work"/*.log || true; exit 1; }
+test=e2e
+# shellcheck source=tests/lib.sh
+source "$(dirname "$0")/lib.sh"
 
-# Starts hairsimd with flags $2... (its output in $1); sets pid and port
-# once it listens (at most 30 s: rendering starts first).
-start() {
-  local log=$1
-  shift
-  "$hairsimd" "$@" >"$log" 2>&1 &
-  pid=$!
-  pids+=("$pid")
-  port=
-  for _ in $(seq 300); do
-    port=$(sed -n 's/.*listening on .* (port \([0-9]*\)).*/\1/p' "$log")
-    [ -n "$port" ] && return 0
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  fail "hairsimd $* did not start"
-}
 # Stops server $1 with SIGTERM (at most 10 s) and expects a clean exit.
 stop() {
   kill -TERM "$1"
@@ -84,7 +62,7 @@ if "$hairsimd" --max-sessions=0 2>"$work/err"; then fail "--max-sessions=0 accep
 grep -q -- "--max-sessions: 1..100000" "$work/err" || fail "--max-sessions=0: $(cat "$work/err")"
 # --help lists every command and flag, on stdout, and succeeds.
 "$hairctl" --help >"$work/help" || fail "hairctl --help exited non-zero"
-for word in create list get delete apply env step render nodes stream snapshot health demo --server --json; do
+for word in create list get delete apply env head step render nodes stream snapshot health demo --server --json --tls-ca --token; do
   grep -q -- "$word" "$work/help" || fail "hairctl --help does not list $word"
 done
 "$hairsimd" --help >"$work/help" || fail "hairsimd --help exited non-zero"

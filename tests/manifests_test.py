@@ -146,7 +146,9 @@ secrets = {"/var/run/secrets/hairsim/tls": {"tls.crt": "server.crt", "tls.key": 
 def with_secrets():
     """Shell lines that, in a new mount namespace, put a tmpfs on /run
     (/var/run) and the Secrets' files where the manifests mount them."""
-    lines = ["mount --make-rprivate /", "mount -t tmpfs tmpfs /run"]
+    lines = ["mount --make-rprivate /", "mount -t tmpfs tmpfs /run",
+             # The pods' state volume (a volumeClaimTemplate) at its mount path.
+             "mount -t tmpfs tmpfs /var/lib", "mkdir -p /var/lib/hairsim"]
     for path, files in secrets.items():
         lines.append(f"mkdir -p {shlex.quote(path)}")
         for name, src in files.items():
@@ -186,6 +188,12 @@ for probe in probes:
 ok, out = serves_health(entrypoint + cmd, probes[0], pod_env)
 check(ok, f"the image's default command line {entrypoint + cmd} does not serve: {out}")
 mounted = {m["mountPath"]: m["name"] for m in c["volumeMounts"]}
+state_dir = next(a.split("=", 1)[1] for a in c["args"] if a.startswith("--state-dir="))
+claims = {t["metadata"]["name"] for t in sts["spec"].get("volumeClaimTemplates", [])}
+check(any(state_dir.startswith(path + "/") and name in claims for path, name in mounted.items()),
+      f"--state-dir {state_dir} is not on a volume of the pod's own (volumeClaimTemplates)")
+check(pod["securityContext"].get("fsGroup") == pod["securityContext"]["runAsUser"],
+      "the state volume must be writable by the pod's user (fsGroup)")
 volumes = {v["name"]: v for v in pod["volumes"]}
 check(volumes[mounted["/var/run/secrets/hairsim/tls"]]["secret"]["secretName"] == "hairsim-tls",
       "the pods' certificate is not the hairsim-tls Secret")

@@ -7,15 +7,9 @@
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
-work=$(mktemp -d)
-pid=
-cleanup() {
-  [ -n "$pid" ] && kill -9 "$pid" 2>/dev/null
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() { echo "tenants: $*"; tail -n 20 "$work"/server.log 2>/dev/null || true; exit 1; }
-sha() { printf '%s' "$1" | sha256sum | cut -d' ' -f1; }
+test=tenants
+# shellcheck source=tests/lib.sh
+source "$(dirname "$0")/lib.sh"
 tok_a=token-of-salon-a-3f9c
 tok_b=token-of-salon-b-77d1
 tok_c=token-of-salon-c-0a2e
@@ -25,17 +19,7 @@ tok_c=token-of-salon-c-0a2e
   echo "$(sha $tok_b) salon-b 5"
 } >"$work/tokens"
 
-"$hairsimd" --listen 127.0.0.1:0 --render-contexts 0 --auth-tokens "$work/tokens" \
-  >"$work/server.log" 2>&1 &
-pid=$!
-port=
-for _ in $(seq 300); do
-  port=$(sed -n 's/.*listening on .* (port \([0-9]*\)).*/\1/p' "$work/server.log")
-  [ -n "$port" ] && break
-  kill -0 "$pid" 2>/dev/null || fail "hairsimd did not start"
-  sleep 0.1
-done
-[ -n "$port" ] || fail "hairsimd did not start"
+start "$work/server.log" --listen 127.0.0.1:0 --render-contexts 0 --auth-tokens "$work/tokens"
 ctl() { timeout 30 "$hairctl" --server "127.0.0.1:$port" "$@"; }
 as() { local t=$1; shift; HAIRSIM_TOKEN=$t ctl "$@"; }
 # Expects command $2... to fail with status name $1.

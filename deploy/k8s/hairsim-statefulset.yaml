@@ -21,6 +21,7 @@ spec:
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        fsGroup: 10001  # the state volume is writable by hairsimd
         seccompProfile: {type: RuntimeDefault}
       automountServiceAccountToken: false
       containers:
@@ -38,6 +39,7 @@ spec:
             - --tls-cert=/var/run/secrets/hairsim/tls/tls.crt
             - --tls-key=/var/run/secrets/hairsim/tls/tls.key
             - --auth-tokens=/var/run/secrets/hairsim/tokens/tokens
+            - --state-dir=/var/lib/hairsim/state
             - --max-sessions=64
             - --threads=2
             - --render-contexts=2
@@ -78,6 +80,9 @@ spec:
             # Tenants (SHA256-OF-TOKEN NAME QUOTA a line) from the
             # hairsim-tokens Secret; after changing it, SIGHUP reloads it.
             - {name: tokens, mountPath: /var/run/secrets/hairsim/tokens, readOnly: true}
+            # Every session as a file, so a pod restarted (or rescheduled
+            # onto another node with its volume) brings its sessions back.
+            - {name: state, mountPath: /var/lib/hairsim}
           resources:
             requests: {cpu: "2", memory: 2Gi}
             limits: {cpu: "4", memory: 6Gi}
@@ -86,3 +91,13 @@ spec:
           secret: {secretName: hairsim-tls, defaultMode: 0440}
         - name: tokens
           secret: {secretName: hairsim-tokens, defaultMode: 0440}
+  # One volume a pod, kept across restarts and rescheduling (hairsim-N
+  # always gets its own back). A session is its snapshot: ~0.6-1.3 MB for
+  # figure 5, up to ~125 MB for the largest a session may be.
+  volumeClaimTemplates:
+    - metadata:
+        name: state
+      spec:
+        accessModes: [ReadWriteOnce]
+        resources:
+          requests: {storage: 10Gi}

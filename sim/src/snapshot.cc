@@ -42,6 +42,7 @@ std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
   BodyDef b = model.body;
   VisitDefs(g, m, b, [&](auto& v) { put(v); });
   const std::string s = SerializeState(state);
+  out.reserve(out.size() + 8 + s.size());
   put(static_cast<uint64_t>(s.size()));
   out += s;
   return out;

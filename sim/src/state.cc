@@ -108,6 +108,9 @@ bool GetPose(Reader& r, HeadPose* p) {
 
 std::string SerializeState(const HairState& s) {
   Writer w;
+  // The whole size up front (a header of under 512 bytes): appends never
+  // reallocate.
+  w.out.reserve(512 + s.x.size() * kStateBytesPerNode + s.bonds.size() * kStateBytesPerBond);
   w.out.append(kMagic, 4);
   w.Put(kVersion);
   w.Put(s.time);

@@ -1,0 +1,180 @@
+#include "session_store.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "hairsim/sim/snapshot.h"
+
+namespace hairsim {
+namespace {
+
+constexpr char kMagic[4] = {'H', 'S', 'S', 'F'};
+constexpr uint32_t kVersion = 1;
+
+uint64_t Fnv1a(const char* p, size_t n) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 0x100000001b3ull;
+  return h;
+}
+
+void PutString(std::string* out, const std::string& s) {
+  const uint32_t n = static_cast<uint32_t>(s.size());
+  out->append(reinterpret_cast<const char*>(&n), 4);
+  *out += s;
+}
+
+bool GetString(const std::string& in, size_t* pos, std::string* s) {
+  uint32_t n = 0;
+  if (*pos + 4 > in.size()) return false;
+  std::memcpy(&n, in.data() + *pos, 4);
+  *pos += 4;
+  if (n > 4096 || *pos + n > in.size()) return false;
+  *s = in.substr(*pos, n);
+  *pos += n;
+  return true;
+}
+
+Status Errno(const std::string& what) {
+  return {StatusCode::kInternal, what + ": " + std::strerror(errno)};
+}
+
+// Writes `bytes` to `path` crash-safely: temporary file, fsync, rename,
+// fsync of the directory.
+Status WriteAtomically(const std::string& dir, const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) return Errno("state-dir: cannot write " + tmp);
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const Status s = Errno("state-dir: writing " + tmp);
+      ::close(fd);
+      return s;
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const Status s = Errno("state-dir: fsync " + tmp);
+    ::close(fd);
+    return s;
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return Errno("state-dir: rename to " + path);
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) return Errno("state-dir: open " + dir);
+  const int r = ::fsync(dfd);
+  ::close(dfd);
+  return r == 0 ? Status::Ok() : Errno("state-dir: fsync " + dir);
+}
+
+struct Stored {
+  std::string id, tenant, preset, snapshot;
+};
+
+Status Parse(const std::string& bytes, Stored* out) {
+  auto bad = [](const std::string& why) { return InvalidArgument(why); };
+  if (bytes.size() < 4 + 4 + 8 || std::memcmp(bytes.data(), kMagic, 4) != 0)
+    return bad("not a hairsim session file");
+  uint64_t sum = 0;
+  std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
+  if (sum != Fnv1a(bytes.data(), bytes.size() - 8)) return bad("checksum mismatch");
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 4, 4);
+  if (version != kVersion) return bad("unsupported version " + std::to_string(version));
+  size_t pos = 8;
+  if (!GetString(bytes, &pos, &out->id) || !GetString(bytes, &pos, &out->tenant) ||
+      !GetString(bytes, &pos, &out->preset))
+    return bad("truncated header");
+  out->snapshot = bytes.substr(pos, bytes.size() - 8 - pos);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status SessionStore::Open(const std::string& dir, std::unique_ptr<SessionStore>* out) {
+  for (const std::string& d : {dir, dir + "/rejected"})
+    if (::mkdir(d.c_str(), 0700) != 0 && errno != EEXIST)
+      return Errno("--state-dir: cannot create " + d);
+  const std::string probe = dir + "/.probe";
+  if (Status s = WriteAtomically(dir, probe, "ok"); !s.ok()) return s;
+  ::unlink(probe.c_str());
+  out->reset(new SessionStore(dir));
+  return Status::Ok();
+}
+
+SessionStore::~SessionStore() {
+  if (sessions_ != nullptr) sessions_->RemoveListener(this);
+}
+
+void SessionStore::Attach(SessionManager* sessions) {
+  sessions_ = sessions;
+  sessions_->AddListener(this);
+}
+
+Status SessionStore::Save(const SessionEntry& e) {
+  const std::string snapshot = SerializeSnapshot(e.model, e.state);
+  std::string bytes(kMagic, 4);
+  bytes.reserve(64 + e.id.size() + e.tenant.size() + e.preset.size() + snapshot.size());
+  bytes.append(reinterpret_cast<const char*>(&kVersion), 4);
+  PutString(&bytes, e.id);
+  PutString(&bytes, e.tenant);
+  PutString(&bytes, e.preset);
+  bytes += snapshot;
+  const uint64_t sum = Fnv1a(bytes.data(), bytes.size());
+  bytes.append(reinterpret_cast<const char*>(&sum), 8);
+  return WriteAtomically(dir_, PathOf(e.id), bytes);
+}
+
+void SessionStore::SessionRemoved(const std::string& id) {
+  ::unlink(PathOf(id).c_str());
+}
+
+int SessionStore::LoadAll(
+    const std::function<Status(const std::string&, const std::string&, const std::string&,
+                               HairModel, HairState)>& restore,
+    const std::function<void(const std::string&)>& log) {
+  std::vector<std::string> names;
+  if (DIR* d = ::opendir(dir_.c_str())) {
+    while (const dirent* ent = ::readdir(d)) {
+      const std::string n = ent->d_name;
+      if (n.size() > 8 && n.compare(n.size() - 8, 8, ".session") == 0) names.push_back(n);
+    }
+    ::closedir(d);
+  }
+  int restored = 0;
+  for (const std::string& name : names) {
+    const std::string path = dir_ + "/" + name;
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    Stored s;
+    HairModel model;
+    HairState state;
+    Status st = Parse(ss.str(), &s);
+    if (st.ok() && s.id + ".session" != name) st = InvalidArgument("its id is " + s.id);
+    if (st.ok()) st = DeserializeSnapshot(s.snapshot, &model, &state);
+    if (!st.ok()) {
+      ::rename(path.c_str(), (dir_ + "/rejected/" + name).c_str());
+      log("state-dir: " + name + " moved to rejected/: " + st.message());
+      continue;
+    }
+    if (st = restore(s.id, s.tenant, s.preset, std::move(model), std::move(state)); !st.ok()) {
+      log("state-dir: " + name + " not restored (kept): " + st.message());
+      continue;
+    }
+    ++restored;
+  }
+  return restored;
+}
+
+}  // namespace hairsim

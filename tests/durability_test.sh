@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Sessions that survive a crash: hairsimd --state-dir takes the same calls
+# as a twin without one (sessions with water, fixative and its bonds, wind,
+# a turned head, of two tenants), is killed with SIGKILL and started
+# again; every session must come back under its name and tenant with the
+# twin's bits, and step on to the twin's bits. A file that fails its checks
+# is moved aside and the rest load; deleting a session deletes its file.
+# Usage: durability_test.sh HAIRSIMD HAIRCTL
+set -euo pipefail
+hairsimd=$1
+hairctl=$2
+test=durability
+# shellcheck source=tests/lib.sh
+source "$(dirname "$0")/lib.sh"
+printf '%s salon-a 8\n%s salon-b 8\n' "$(sha tok-a)" "$(sha tok-b)" >"$work/tokens"
+
+common=(--listen 127.0.0.1:0 --render-contexts 0 --pod pod-0 --auth-tokens "$work/tokens")
+mkdir "$work/state"
+start "$work/kept.log" "${common[@]}" --state-dir "$work/state"
+kept=$port
+kept_pid=$pid
+start "$work/twin.log" "${common[@]}"
+twin=$port
+
+# The same calls on both servers.
+both() {
+  local tok=$1
+  shift
+  for p in $kept $twin; do
+    HAIRSIM_TOKEN=$tok timeout 60 "$hairctl" --server "127.0.0.1:$p" "$@" >/dev/null ||
+      fail "$* on port $p"
+  done
+}
+both tok-a create --preset curly-medium --wisps 60 --id wet
+both tok-a apply water sessions/pod-0.salon-a.wet --region section:fringe
+both tok-a apply fixative sessions/pod-0.salon-a.wet --region all --strength 0.8
+both tok-a env sessions/pod-0.salon-a.wet --wind-speed 5 --gusts 0.5
+both tok-a step sessions/pod-0.salon-a.wet --frames 12
+both tok-b create --preset straight-long --wisps 40 --id turned
+both tok-b head sessions/pod-0.salon-b.turned --axis 0,1,0 --angle 0.4 --position 0,0.01,0
+both tok-b step sessions/pod-0.salon-b.turned --frames 7
+both tok-b create --preset straight-short --wisps 10 --id gone
+both tok-b delete sessions/pod-0.salon-b.gone
+[ -e "$work/state/pod-0.salon-b.gone.session" ] && fail "a deleted session's file is still there"
+
+# Crash, a damaged file beside the good ones, and a restart.
+kill -9 "$kept_pid"
+wait "$kept_pid" 2>/dev/null || true
+printf 'HSSF garbage' >"$work/state/pod-0.broken.session"
+start "$work/kept2.log" "${common[@]}" --state-dir "$work/state"
+kept=$port
+grep -q "restored 2 sessions" "$work/kept2.log" || fail "not 2 sessions restored: $(cat "$work/kept2.log")"
+grep -q "pod-0.broken.session moved to rejected/" "$work/kept2.log" || fail "damaged file not reported"
+[ -e "$work/state/rejected/pod-0.broken.session" ] || fail "damaged file not moved aside"
+
+# Same names, same tenants, same bits; and the same bits after more steps.
+compare() {
+  local tok=$1 name=$2 what=$3
+  for p in $kept $twin; do
+    HAIRSIM_TOKEN=$tok timeout 60 "$hairctl" --server "127.0.0.1:$p" snapshot export "$name" \
+      -o "$work/$p.snap" >/dev/null || fail "export $name from $p ($what)"
+  done
+  cmp -s "$work/$kept.snap" "$work/$twin.snap" || fail "$name differs from its twin $what"
+}
+compare tok-a sessions/pod-0.salon-a.wet "after the restart"
+compare tok-b sessions/pod-0.salon-b.turned "after the restart"
+if HAIRSIM_TOKEN=tok-b "$hairctl" --server "127.0.0.1:$kept" get sessions/pod-0.salon-a.wet \
+  >/dev/null 2>&1; then
+  fail "the restored session changed tenant"
+fi
+both tok-a step sessions/pod-0.salon-a.wet --frames 5
+both tok-b step sessions/pod-0.salon-b.turned --frames 5
+compare tok-a sessions/pod-0.salon-a.wet "5 steps after the restart"
+compare tok-b sessions/pod-0.salon-b.turned "5 steps after the restart"
+echo "durability: ok"
