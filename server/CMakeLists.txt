@@ -1,10 +1,12 @@
 # hairsim_service: the gRPC service over the core; hairsimd: the server binary.
 add_library(hairsim_service convert.cc memory_budget.cc render_cache.cc service.cc
-  session_manager.cc session_store.cc tenants.cc tls.cc)
+  observer.cc session_manager.cc session_store.cc tenants.cc tls.cc)
+find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)
 target_include_directories(hairsim_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hairsim_service PUBLIC hairsim_proto hairsim::sim hairsim::renderer
-  PRIVATE OpenSSL::Crypto hairsim_warnings)
+  prometheus-cpp::core PRIVATE OpenSSL::Crypto hairsim_warnings)
 
 add_executable(hairsimd main.cc)
-target_link_libraries(hairsimd PRIVATE hairsim_service gRPC::grpc++_reflection hairsim_warnings)
+target_link_libraries(hairsimd PRIVATE hairsim_service gRPC::grpc++_reflection prometheus-cpp::pull
+  hairsim_warnings)

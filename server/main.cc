@@ -15,8 +15,13 @@
 #include <optional>
 #include <thread>
 
+#include <prometheus/exposer.h>
+
+#include <functional>
+
 #include "hairsim/sim/cpu_check.h"
 #include "hairsim/sim/snapshot.h"
+#include "observer.h"
 #include "service.h"
 #include "tls.h"
 
@@ -35,6 +40,8 @@ struct Flags {
   std::string tls_cert, tls_key, tls_client_ca;  // PEM files (hairsim::TlsFiles)
   std::string auth_tokens;                       // tenants' file; empty: no tenants
   std::string state_dir;                         // sessions kept on disk; empty: memory only
+  std::string metrics_listen;                    // Prometheus /metrics; empty: none
+  std::string log_format = "text";               // text|json, one line a call to stderr
 };
 
 bool ParseInt(const std::string& s, int lo, int hi, int* out) {
@@ -125,6 +132,14 @@ const Flag kFlags[] = {
      .value = "DIR",
      .help = "keep every session on disk there; they come back at start",
      .text = &Flags::state_dir},
+    {.name = "--metrics-listen",
+     .value = "ADDR",
+     .help = "serve Prometheus metrics at http://ADDR/metrics (default: none)",
+     .text = &Flags::metrics_listen},
+    {.name = "--log-format",
+     .value = "text|json",
+     .help = "a line a call to stderr (default text)",
+     .text = &Flags::log_format},
     {.name = "--pod",
      .value = "NAME",
      .help = "prefix of session ids (default $HAIRSIM_POD, else the host name)",
@@ -210,7 +225,8 @@ void BoundServer(const hairsim::ServiceLimits& limits, grpc::ServerBuilder* buil
 }
 
 std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::ServiceLimits& limits,
-                                          grpc::Service* service, int* port) {
+                                          grpc::Service* service, int* port,
+                                          std::unique_ptr<hairsim::CallObserverFactory> observer) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   std::shared_ptr<grpc::ServerCredentials> credentials;
@@ -224,22 +240,25 @@ std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::Service
   builder.AddListeningPort(f.listen, credentials, port);
   builder.RegisterService(service);
   BoundServer(limits, &builder);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> observers;
+  observers.push_back(std::move(observer));
+  builder.experimental().SetInterceptorCreators(std::move(observers));
   return builder.BuildAndStart();
 }
 
 // Serves until SIGINT or SIGTERM (blocked in every thread, taken here by
-// sigwait), reaping sessions idle for over idle_timeout seconds meanwhile.
-void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
-                      hairsim::HairSimulationService* service, const sigset_t& signals,
-                      int idle_timeout, hairsim::TenantRegistry* tenants,
-                      const std::string& tenants_file) {
+// sigwait), running `housekeeping` every 5 s meanwhile (idle reaping, the
+// sessions' gauges) and reloading the tenants on SIGHUP.
+void ServeUntilSignal(grpc::Server* server, hairsim::HairSimulationService* service,
+                      const sigset_t& signals, const std::function<void()>& housekeeping,
+                      hairsim::TenantRegistry* tenants, const std::string& tenants_file) {
   std::mutex stop_mu;
   std::condition_variable stop_cv;
   bool stopping = false;
   std::thread reaper([&] {
     std::unique_lock<std::mutex> lock(stop_mu);
     while (!stop_cv.wait_for(lock, std::chrono::seconds(5), [&] { return stopping; }))
-      if (idle_timeout > 0) sessions->ReapIdle(std::chrono::seconds(idle_timeout));
+      housekeeping();
   });
   // Graceful shutdown: NOT_SERVING first, then finish in-flight calls (10 s).
   std::thread waiter([&] {
@@ -268,6 +287,14 @@ void ServeUntilSignal(grpc::Server* server, hairsim::SessionManager* sessions,
   waiter.join();
 }
 
+hairsim::SessionLimits SessionLimitsOf(const Flags& f) {
+  hairsim::SessionLimits limits;
+  limits.max_sessions = f.max_sessions;
+  limits.max_total_nodes = f.max_total_nodes;
+  limits.step_threads = f.threads;
+  return limits;
+}
+
 // Opens the state dir and restores the sessions it keeps.
 hairsim::Status OpenStore(const std::string& dir, hairsim::SessionManager* sessions,
                           std::unique_ptr<hairsim::SessionStore>* store) {
@@ -285,50 +312,69 @@ hairsim::Status OpenStore(const std::string& dir, hairsim::SessionManager* sessi
 
 }  // namespace
 
+// The metrics' HTTP server on --metrics-listen (none when it is empty);
+// the message names the flag when it cannot listen.
+hairsim::Status StartMetrics(const std::string& addr, hairsim::Metrics* metrics,
+                             hairsim::SessionManager* sessions,
+                             std::unique_ptr<prometheus::Exposer>* exposer) {
+  if (addr.empty()) return hairsim::Status::Ok();
+  try {
+    *exposer = std::make_unique<prometheus::Exposer>(addr);
+  } catch (const std::exception& e) {
+    return hairsim::InvalidArgument("--metrics-listen " + addr + ": " + e.what());
+  }
+  (*exposer)->RegisterCollectable(
+      metrics->Scraped([sessions] { return sessions->CountByTenant(); }));
+  return hairsim::Status::Ok();
+}
+
 int main(int argc, char** argv) {
   if (!hairsim::CpuRunsThisBuild()) return 1;
   Flags f;
   if (std::optional<int> exit_code = ParseFlags(argc, argv, &f)) return *exit_code;
   if (f.pod.empty()) f.pod = DefaultPod();
+  if (f.log_format != "text" && f.log_format != "json") return Usage("--log-format: text or json");
 
   // Signals are taken by one thread with sigwait; block them in every
   // thread started from here on.
   sigset_t signals;
   sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGHUP);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&signals, sig);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  hairsim::Metrics metrics;
   std::unique_ptr<hairsim::RenderPool> pool;
   if (f.render_contexts > 0) {
     const hairsim::Status s =
         hairsim::RenderPool::Create(f.render_contexts, f.render_platform, &pool);
     if (!s.ok()) std::cerr << "hairsimd: rendering disabled: " << s.message() << "\n";
   }
-  hairsim::SessionLimits limits;
-  limits.max_sessions = f.max_sessions;
-  limits.max_total_nodes = f.max_total_nodes;
-  limits.step_threads = f.threads;
   hairsim::MemoryBudget budget(static_cast<int64_t>(f.memory_budget) << 20);
-  hairsim::SessionManager sessions(f.pod, limits, &budget);
+  hairsim::SessionManager sessions(f.pod, SessionLimitsOf(f), &budget);
+  std::unique_ptr<prometheus::Exposer> exposer;
+  if (const hairsim::Status s = StartMetrics(f.metrics_listen, &metrics, &sessions, &exposer);
+      !s.ok())
+    return Usage(s.message());
   hairsim::ServiceLimits service_limits;
-  service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(limits.max_nodes);
+  service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(SessionLimitsOf(f).max_nodes);
   std::unique_ptr<hairsim::TenantRegistry> tenants;
   if (!f.auth_tokens.empty()) {
     tenants = std::make_unique<hairsim::TenantRegistry>();
     if (const hairsim::Status s = tenants->Load(f.auth_tokens); !s.ok()) return Usage(s.message());
   }
   std::unique_ptr<hairsim::SessionStore> store;
-  if (!f.state_dir.empty()) {
+  if (!f.state_dir.empty())
     if (const hairsim::Status s = OpenStore(f.state_dir, &sessions, &store); !s.ok())
       return Usage(s.message());
-  }
   hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get(),
-                                         store.get());
+                                         store.get(), &metrics);
 
   int port = 0;
-  std::unique_ptr<grpc::Server> server = StartServer(f, service_limits, &service, &port);
+  std::unique_ptr<grpc::Server> server = StartServer(
+      f, service_limits, &service, &port,
+      std::make_unique<hairsim::CallObserverFactory>(
+          f.log_format == "json" ? hairsim::LogFormat::kJson : hairsim::LogFormat::kText,
+          &std::cerr, &metrics, tenants.get()));
   if (!server || port == 0) {
     std::cerr << "hairsimd: cannot listen on " << f.listen << "\n";
     return 1;
@@ -336,8 +382,10 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(true);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
-  ServeUntilSignal(server.get(), &sessions, &service, signals, f.idle_timeout, tenants.get(),
-                   f.auth_tokens);
+  auto housekeeping = [&] {
+    if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
+  };
+  ServeUntilSignal(server.get(), &service, signals, housekeeping, tenants.get(), f.auth_tokens);
   std::cout << "hairsimd: stopped" << std::endl;
   return 0;
 }

@@ -28,12 +28,13 @@ static grpc::Status Invalid(const std::string& m) {
 
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
                                              ServiceLimits limits, const TenantRegistry* tenants,
-                                             SessionStore* store)
+                                             SessionStore* store, Metrics* metrics)
     : sessions_(sessions),
       renderer_(renderer),
       limits_(limits),
       tenants_(tenants),
       store_(store),
+      metrics_(metrics),
       render_cache_(sessions) {}
 
 grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const {
@@ -176,6 +177,7 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
     if (!st.ok()) return ToGrpc(st);
     e->Publish();
     Persist(e, false);
+    if (metrics_ != nullptr) metrics_->Step(p);
     total->Accumulate(p);
     // Contacts are those of the last step.
     total->hair_contacts = p.hair_contacts;
@@ -226,10 +228,14 @@ grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
   {
     MemoryBudget::Reservation frame;
     if (auto s = ReserveFrame(rr.scene, &frame); !s.ok()) return s;
+    const auto asked = Clock::now();
     if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30),
                                    [ctx] { return ctx->IsCancelled(); });
         !s.ok())
       return ToGrpc(s);
+    if (metrics_ != nullptr)  // what the call waited beyond the frame's own passes
+      metrics_->Render(
+          rt, std::chrono::duration<double>(Clock::now() - asked).count() - rt.total_ms / 1000.0);
   }
   const auto t1 = Clock::now();
   const Status encoded = ImageToProto(buffers->image, rr, out);
@@ -280,7 +286,9 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
     if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
     if (e->removed) return Gone(*e);
     if (!e->ReserveForStep()) return NoRoomToStep(*e, *steps);
-    const Status st = Step(e->model, options, e->workspace.get(), &e->state, nullptr);
+    StepProfile p;
+    const Status st = Step(e->model, options, e->workspace.get(), &e->state, &p);
+    if (st.ok() && metrics_ != nullptr) metrics_->Step(p);
     e->KeepScratchWithinBudget();
     if (!st.ok()) return ToGrpc(st);
     e->Publish();

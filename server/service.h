@@ -14,6 +14,7 @@
 #include "render_cache.h"
 #include "service_limits.h"
 #include "session_manager.h"
+#include "observer.h"
 #include "session_store.h"
 #include "tenants.h"
 
@@ -26,7 +27,8 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // all sessions in one scope). `store` may be null: sessions live in
   // memory only.
   HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {},
-                        const TenantRegistry* tenants = nullptr, SessionStore* store = nullptr);
+                        const TenantRegistry* tenants = nullptr, SessionStore* store = nullptr,
+                        Metrics* metrics = nullptr);
   // How often a session that keeps stepping (a long call, a stream) is
   // written to the state dir; every other change is written at once.
   static constexpr std::chrono::seconds kSaveEvery{5};
@@ -101,6 +103,7 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   ServiceLimits limits_;
   const TenantRegistry* tenants_;
   SessionStore* store_;
+  Metrics* metrics_;  // may be null
   RenderCache render_cache_;     // the sessions' render buffers
   std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
   std::mutex shutdown_mu_;

@@ -313,6 +313,17 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::duration idle) {
   return static_cast<int>(reaped.size());
 }
 
+std::map<std::string, std::pair<int, int64_t>> SessionManager::CountByTenant() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::map<std::string, std::pair<int, int64_t>> out;
+  for (const auto& [id, e] : sessions_) {
+    auto& c = out[e->tenant];
+    ++c.first;
+    c.second += e->model.NodeCount();
+  }
+  return out;
+}
+
 int SessionManager::Count() {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(sessions_.size());

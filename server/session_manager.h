@@ -144,6 +144,8 @@ class SessionManager {
   // Deletes sessions idle for longer than `idle`; returns how many.
   int ReapIdle(std::chrono::steady_clock::duration idle);
   int Count();
+  // Sessions and nodes of each tenant.
+  std::map<std::string, std::pair<int, int64_t>> CountByTenant();
   // Whether `e` is still in the table (neither deleted nor reaped).
   bool Holds(const SessionEntry& e);
   const std::string& pod() const { return pod_; }

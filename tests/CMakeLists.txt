@@ -25,7 +25,7 @@ target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_C
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
 hairsim_test(service_bounds_test LABEL service LIBS hairsim_service SOURCES service_bounds_test.cc)
 # The service's parts without a server or GL.
-foreach(t convert session_manager render_cache memory_budget tenants)
+foreach(t convert session_manager render_cache memory_budget tenants observer)
   hairsim_test(${t}_test LABEL unit LIBS hairsim_service SOURCES ${t}_test.cc)
 endforeach()
 add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh
@@ -40,6 +40,9 @@ set_tests_properties(e2e.tenants PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.durability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/durability_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.durability PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME e2e.observability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/observability_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(e2e.observability PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)

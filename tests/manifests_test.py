@@ -88,9 +88,18 @@ check(np is not None, "no NetworkPolicy for the pods")
 if np:
     check(np["spec"]["podSelector"]["matchLabels"] == {"app": "hairsim"}, "pods' policy selects other pods")
     ingress = np["spec"]["ingress"]
-    check(len(ingress) == 1 and ingress[0]["from"] == [{"podSelector": {"matchLabels": {"app": "hairsim-router"}}}]
-          and ingress[0]["ports"] == [{"protocol": "TCP", "port": port}],
+    to_api = [r for r in ingress if {"protocol": "TCP", "port": port} in r["ports"]]
+    check(len(to_api) == 1 and to_api[0]["from"] == [{"podSelector": {"matchLabels": {"app": "hairsim-router"}}}]
+          and to_api[0]["ports"] == [{"protocol": "TCP", "port": port}],
           "the pods' port must be open to the router only")
+    metrics_args = [a for a in c["args"] if a.startswith("--metrics-listen=")]
+    check(len(metrics_args) == 1, "the pods serve no metrics")
+    if metrics_args:
+        mport = int(metrics_args[0].rsplit(":", 1)[1])
+        annotations = sts["spec"]["template"]["metadata"].get("annotations", {})
+        check(annotations.get("prometheus.io/port") == str(mport), "scrape annotations name another port")
+        check(any({"protocol": "TCP", "port": mport} in r["ports"] for r in ingress),
+              "the NetworkPolicy does not let Prometheus scrape")
 ignore = (root / ".dockerignore").read_text().split() if (root / ".dockerignore").exists() else []
 check(".git" in ignore and "build" in ignore, ".dockerignore must leave out .git and build trees")
 
@@ -107,7 +116,7 @@ setup = (root / "scripts/setup").read_text()
 pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
 for p in pkgs:
-    if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2"):
+    if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2", "prometheus"):
         continue  # test-only tools
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")

@@ -15,6 +15,10 @@ spec:
   template:
     metadata:
       labels: {app: hairsim}
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9090"
+        prometheus.io/path: /metrics
     spec:
       # SIGTERM: health goes NOT_SERVING, in-flight calls finish (10 s), exit.
       terminationGracePeriodSeconds: 30
@@ -40,6 +44,8 @@ spec:
             - --tls-key=/var/run/secrets/hairsim/tls/tls.key
             - --auth-tokens=/var/run/secrets/hairsim/tokens/tokens
             - --state-dir=/var/lib/hairsim/state
+            - --metrics-listen=0.0.0.0:9090
+            - --log-format=json
             - --max-sessions=64
             - --threads=2
             - --render-contexts=2
@@ -51,6 +57,8 @@ spec:
           ports:
             - name: grpc
               containerPort: 50051
+            - name: metrics
+              containerPort: 9090
           # Health is answered by the server's own threads, but a pod busy
           # stepping and rendering on every core can be slow to schedule
           # them: timeouts of seconds, and liveness only after 30 s of

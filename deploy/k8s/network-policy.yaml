@@ -15,6 +15,11 @@ spec:
             matchLabels: {app: hairsim-router}
       ports:
         - {protocol: TCP, port: 50051}
+    # Prometheus, from any namespace, scrapes the metrics port.
+    - from:
+        - namespaceSelector: {}
+      ports:
+        - {protocol: TCP, port: 9090}
   egress: []
 ---
 # The router takes client traffic on its port, and reaches the pods and the
