@@ -23,6 +23,7 @@
 #include "hairsim/renderer/encode.h"
 #include "hairsim/sim/cpu_check.h"
 #include "hairsim/sim/scenes.h"
+#include "hairsim/status_name.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
 
 namespace pb = hairsim::v1;
@@ -197,7 +198,8 @@ class Client {
   }
   void Check(const grpc::Status& s, const std::string& what) {
     if (!s.ok())
-      Die(what + " failed: " + CodeName(s.error_code()) + ": " + s.error_message() +
+      Die(what + " failed: " + std::string(hairsim::StatusCodeName(s.error_code())) + ": " +
+          s.error_message() +
           (s.error_code() == grpc::StatusCode::UNAVAILABLE
                ? " (is hairsimd running on " + addr_ + "?)"
                : ""));
@@ -212,27 +214,6 @@ class Client {
     } else {
       std::cout << text << "\n";
     }
-  }
-  static std::string CodeName(grpc::StatusCode code) {
-    static const char* const kNames[] = {"OK",
-                                         "CANCELLED",
-                                         "UNKNOWN",
-                                         "INVALID_ARGUMENT",
-                                         "DEADLINE_EXCEEDED",
-                                         "NOT_FOUND",
-                                         "ALREADY_EXISTS",
-                                         "PERMISSION_DENIED",
-                                         "RESOURCE_EXHAUSTED",
-                                         "FAILED_PRECONDITION",
-                                         "ABORTED",
-                                         "OUT_OF_RANGE",
-                                         "UNIMPLEMENTED",
-                                         "INTERNAL",
-                                         "UNAVAILABLE",
-                                         "DATA_LOSS",
-                                         "UNAUTHENTICATED"};
-    const int k = static_cast<int>(code);
-    return k >= 0 && k < 17 ? kNames[k] : "code " + std::to_string(k);
   }
   pb::HairSimulation::Stub* stub() { return stub_.get(); }
   std::shared_ptr<grpc::Channel> channel() { return channel_; }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "hairsim/status_name.h"
 #include "tenants.h"
 
 namespace hairsim {
@@ -22,28 +23,6 @@ Histogram::BucketBoundaries CallBuckets() {
 Histogram::BucketBoundaries PartBuckets() {
   return {0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
           0.01,    0.025,  0.05,    0.1,    0.25,  0.5,    1};
-}
-
-const char* CodeName(grpc::StatusCode c) {
-  static const char* const kNames[] = {"OK",
-                                       "CANCELLED",
-                                       "UNKNOWN",
-                                       "INVALID_ARGUMENT",
-                                       "DEADLINE_EXCEEDED",
-                                       "NOT_FOUND",
-                                       "ALREADY_EXISTS",
-                                       "PERMISSION_DENIED",
-                                       "RESOURCE_EXHAUSTED",
-                                       "FAILED_PRECONDITION",
-                                       "ABORTED",
-                                       "OUT_OF_RANGE",
-                                       "UNIMPLEMENTED",
-                                       "INTERNAL",
-                                       "UNAVAILABLE",
-                                       "DATA_LOSS",
-                                       "UNAUTHENTICATED"};
-  const int k = static_cast<int>(c);
-  return k >= 0 && k < 17 ? kNames[k] : "UNKNOWN";
 }
 
 // A JSON string: quotes, backslashes and control characters escaped.
@@ -96,7 +75,7 @@ class CallObserver : public grpc::experimental::Interceptor {
           static_cast<const google::protobuf::Message*>(m->GetSendMessage())->ByteSizeLong());
     if (m->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
       call_.peer = info_->server_context()->peer();
-      call_.code = CodeName(m->GetSendStatus().error_code());
+      call_.code = StatusCodeName(m->GetSendStatus().error_code());
       call_.ms = std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
       factory_->Write(call_, bytes_);
     }
