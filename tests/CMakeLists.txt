@@ -43,6 +43,21 @@ set_tests_properties(e2e.durability PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.observability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/observability_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.observability PROPERTIES LABELS service TIMEOUT 300)
+# Load: 16 clients of mixed calls, 20 s in every run; HAIRSIM_SOAK_SECONDS
+# (e.g. 600) adds a long soak under the slow label.
+add_executable(hairsim_load load.cc)
+target_link_libraries(hairsim_load PRIVATE hairsim_proto hairsim_warnings)
+add_test(NAME e2e.load COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> $<TARGET_FILE:hairsim_load> 20)
+set_tests_properties(e2e.load PROPERTIES LABELS service TIMEOUT 300)
+set(HAIRSIM_SOAK_SECONDS 0 CACHE STRING "seconds of the soak test (0: none)")
+if(HAIRSIM_SOAK_SECONDS GREATER 0)
+  add_test(NAME e2e.soak COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh
+    $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> $<TARGET_FILE:hairsim_load>
+    ${HAIRSIM_SOAK_SECONDS})
+  math(EXPR HAIRSIM_SOAK_TIMEOUT "${HAIRSIM_SOAK_SECONDS} + 300")
+  set_tests_properties(e2e.soak PROPERTIES LABELS slow TIMEOUT ${HAIRSIM_SOAK_TIMEOUT})
+endif()
 add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)
