@@ -116,8 +116,9 @@ setup = (root / "scripts/setup").read_text()
 pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
 for p in pkgs:
-    if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2", "prometheus"):
-        continue  # test-only tools
+    if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2", "prometheus",
+             "clang-14", "libfuzzer-14-dev"):
+        continue  # test-only tools (and the fuzz build)
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")
 

@@ -81,6 +81,25 @@ TEST(State, RejectsBytesThatAreNotAStateOfThisModel) {
   EXPECT_FALSE(DeserializeState(m, bytes + "x", &r).ok());
 }
 
+// Every byte of a state has one reading: a dryer flag of 2 read as on
+// would be written back as 1, and the snapshot would not round-trip (found
+// by snapshot_fuzz; tests/fuzz/corpus keeps the input).
+TEST(State, AFlagByteOtherThanZeroOrOneIsRefused) {
+  const HairModel m = test::MakeModel(test::SmallCurly(10));
+  HairState s = MakeRestState(m);
+  const std::string off = SerializeState(s);
+  s.env.dryer.on = true;
+  std::string on = SerializeState(s);
+  size_t at = 0;
+  while (at < on.size() && on[at] == off[at]) ++at;
+  ASSERT_LT(at, on.size());
+  on[at] = 2;
+  HairState r;
+  const Status st = DeserializeState(m, on, &r);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("dryer.on"), std::string::npos) << st.message();
+}
+
 // A header's counts are checked against the bytes that remain before
 // anything is sized by them: a state claiming 64 bonds a node (the most
 // allowed) with no bond bytes used to reserve them all (~12 MB here for a

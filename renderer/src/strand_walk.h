@@ -48,8 +48,10 @@ inline void ProjectStrand(const StrandView& v, const float* __restrict p, int n,
     float c[4];
     m.Apply(px, py, pz, c);
     constexpr float kMax = std::numeric_limits<float>::max();
-    ok[i] = (c[3] > 1e-4f) & (std::abs(c[0]) <= kMax) & (std::abs(c[1]) <= kMax) &
-            (std::abs(c[2]) <= kMax);  // & not &&: no branch in the vector loop
+    // & of ints, not &&: no branch in the vector loop.
+    ok[i] = static_cast<int32_t>(c[3] > 1e-4f) & static_cast<int32_t>(std::abs(c[0]) <= kMax) &
+            static_cast<int32_t>(std::abs(c[1]) <= kMax) &
+            static_cast<int32_t>(std::abs(c[2]) <= kMax);
     x[i] = (c[0] / c[3] * 0.5f + 0.5f) * fw;
     y[i] = (c[1] / c[3] * 0.5f + 0.5f) * fh;
     z[i] = c[2] / c[3];

@@ -174,6 +174,9 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
             r.GetVec(&e.dryer.direction) && r.Get(&e.dryer.half_angle) && r.Get(&e.dryer.range) &&
             r.Get(&e.dryer.speed) && r.Get(&e.dryer.temperature) && r.Get(&nn);
   if (!ok) return bad("truncated header, or a head pose that is not one");
+  // 0 or 1 only: any other byte would read as on and be written back as 1,
+  // so the snapshot would not round-trip bit for bit.
+  if (dryer_on > 1) return bad("environment.dryer.on: must be 0 or 1");
   e.dryer.on = dryer_on != 0;
   if (!std::isfinite(s.time) || s.time < 0) return bad("time: must be finite and >= 0");
   if (Status st = ValidateEnvironment(e); !st.ok()) return bad(st.message());
