@@ -1,3 +1,8 @@
-# hairctl: the command-line client of hairsimd.
+# hairctl: the command-line client of hairsimd; hairctl_spec: the parts of
+# its command line a fuzz target runs on their own (the --region spec).
+add_library(hairctl_spec region_spec.cc)
+target_include_directories(hairctl_spec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hairctl_spec PUBLIC hairsim_proto PRIVATE hairsim_warnings)
 add_executable(hairctl hairctl.cc)
-target_link_libraries(hairctl PRIVATE hairsim_proto hairsim_health_proto hairsim_image hairsim_warnings)
+target_link_libraries(hairctl PRIVATE hairctl_spec hairsim_proto hairsim_health_proto hairsim_image
+  hairsim_warnings)

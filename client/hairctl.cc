@@ -25,6 +25,7 @@
 #include "hairsim/sim/scenes.h"
 #include "hairsim/status_name.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "region_spec.h"
 
 namespace pb = hairsim::v1;
 using Clock = std::chrono::steady_clock;
@@ -96,40 +97,9 @@ std::string SessionName(const std::string& s) {
   return s.rfind("sessions/", 0) == 0 ? s : "sessions/" + s;
 }
 
-// --region all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |
-//          cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...
 void ParseRegion(const std::string& spec, pb::Region* r) {
-  const size_t colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon),
-                    rest = colon == std::string::npos ? "" : spec.substr(colon + 1);
-  if (kind == "all") {
-    r->mutable_all();
-  } else if (kind == "sphere") {
-    auto v = Nums(rest, 4, "--region sphere");
-    SetVec({v[0], v[1], v[2]}, r->mutable_sphere()->mutable_center());
-    r->mutable_sphere()->set_radius(v[3]);
-  } else if (kind == "box") {
-    auto v = Nums(rest, 6, "--region box");
-    SetVec({v[0], v[1], v[2]}, r->mutable_box()->mutable_min());
-    SetVec({v[3], v[4], v[5]}, r->mutable_box()->mutable_max());
-  } else if (kind == "half") {
-    auto v = Nums(rest, 6, "--region half");
-    SetVec({v[0], v[1], v[2]}, r->mutable_half_space()->mutable_point());
-    SetVec({v[3], v[4], v[5]}, r->mutable_half_space()->mutable_normal());
-  } else if (kind == "cone") {
-    auto v = Nums(rest, 8, "--region cone");
-    SetVec({v[0], v[1], v[2]}, r->mutable_cone()->mutable_origin());
-    SetVec({v[3], v[4], v[5]}, r->mutable_cone()->mutable_direction());
-    r->mutable_cone()->set_half_angle(v[6]);
-    r->mutable_cone()->set_range(v[7]);
-  } else if (kind == "section") {
-    r->set_section(rest);
-  } else if (kind == "wisps") {
-    for (double d : Nums(rest, 0, "--region wisps"))
-      r->mutable_wisps()->add_ids(static_cast<int>(d));
-  } else {
-    Die("--region: unknown kind '" + kind + "' (all, sphere, box, half, cone, section, wisps)");
-  }
+  std::string error;
+  if (!hairsim::ParseRegionSpec(spec, r, &error)) Die(error);
 }
 
 std::string ReadFile(const std::string& path);

@@ -1,5 +1,5 @@
 # hairsim_service: the gRPC service over the core; hairsimd: the server binary.
-add_library(hairsim_service convert.cc memory_budget.cc render_cache.cc service.cc
+add_library(hairsim_service convert.cc flags.cc memory_budget.cc render_cache.cc service.cc
   observer.cc session_manager.cc session_store.cc tenants.cc tls.cc)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)

@@ -16,4 +16,7 @@ endfunction()
 hairsim_fuzz(snapshot_fuzz LIBS hairsim::sim)
 hairsim_fuzz(requests_fuzz LIBS hairsim_service)
 hairsim_fuzz(tenants_fuzz LIBS hairsim_service)
-add_custom_target(fuzz_targets DEPENDS snapshot_fuzz requests_fuzz tenants_fuzz)
+hairsim_fuzz(flags_fuzz LIBS hairsim_service)
+hairsim_fuzz(region_fuzz LIBS hairctl_spec)
+add_custom_target(fuzz_targets DEPENDS snapshot_fuzz requests_fuzz tenants_fuzz flags_fuzz
+  region_fuzz)
