@@ -1,0 +1,28 @@
+// A brush on the picture: what a ray from the eye through a point of the
+// image meets first. Hair when a section of a local skeleton (its capsule
+// of the current radius) comes within `radius` of the ray; else, through
+// a gap in the hair, the scalp (the posed head ellipsoid); else nothing.
+// The front-end's "spray here" applies its substance in a sphere of
+// `radius` at the point hit.
+#pragma once
+
+#include "hairsim/sim/math.h"
+
+namespace hairsim {
+
+struct HairModel;
+struct HairState;
+
+struct BrushHit {
+  enum class What { kNone, kHair, kScalp };
+  What what = What::kNone;
+  Vec3 point = Vec3::Zero();  // on the hair's axis or the scalp, m
+  double distance = 0.0;      // from the ray's origin along it, m
+};
+const char* BrushHitName(BrushHit::What what);
+
+// `direction` need not be unit; `radius` (m) > 0.
+BrushHit CastBrush(const HairModel& model, const HairState& state, const Vec3& origin,
+                   const Vec3& direction, double radius);
+
+}  // namespace hairsim

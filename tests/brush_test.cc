@@ -1,0 +1,63 @@
+// Brush ray picking (brush.h): the first hair within the brush's radius of
+// the ray, or the scalp through a gap, or nothing; on a turned head too.
+// Label: unit.
+#include "hairsim/sim/brush.h"
+
+#include <gtest/gtest.h>
+
+#include "hairsim/sim/state.h"
+#include "sim_fixture.h"
+
+namespace hairsim {
+namespace {
+
+// (q / r)^2 summed for world point p in the posed head's frame: 1 on the scalp.
+double OnHead(const HairModel& m, const HairState& s, const Vec3& p) {
+  const Vec3 q = s.head_pose.rotation.conjugate() * (p - s.head_pose.position) - m.body.head_center;
+  return q.cwiseQuotient(m.body.head_radii).squaredNorm();
+}
+
+TEST(BrushTest, ARayThroughTheHairHitsTheFirstHairOnIt) {
+  const HairModel m = test::MakeModel(test::SmallCurly());
+  const HairState s = MakeRestState(m);
+  const Vec3 target = s.local[m.Node(3, m.nnode / 2)];
+  const Vec3 origin = target + Vec3(0, 0, 2.0);
+  const BrushHit hit = CastBrush(m, s, origin, Vec3(0, 0, -1), 0.01);
+  ASSERT_EQ(hit.what, BrushHit::What::kHair) << BrushHitName(hit.what);
+  EXPECT_LE(hit.distance, 2.0 + 1e-9);  // this hair, or one in front of it
+  // The hit lies on a hair within reach of the ray.
+  const Vec3 on_ray = origin + hit.distance * Vec3(0, 0, -1);
+  EXPECT_LT((hit.point - on_ray).norm(), 0.01 + 0.02);
+}
+
+TEST(BrushTest, ARayPastEverythingMisses) {
+  const HairModel m = test::MakeModel(test::SmallCurly());
+  const HairState s = MakeRestState(m);
+  EXPECT_EQ(CastBrush(m, s, Vec3(1, 1, 1), Vec3(1, 1, 1), 0.02).what, BrushHit::What::kNone);
+  EXPECT_EQ(CastBrush(m, s, Vec3(0, 0, 1), Vec3(0, 0, -1), 0.0).what, BrushHit::What::kNone);
+}
+
+TEST(BrushTest, ThroughAGapTheScalpIsHit) {
+  GroomDef g = test::SmallCurly(1);  // one wisp: the face is bare
+  const HairModel m = test::MakeModel(g);
+  const HairState s = MakeRestState(m);
+  const BrushHit hit = CastBrush(m, s, Vec3(0, -0.02, 1.0), Vec3(0, 0, -1), 0.005);
+  ASSERT_EQ(hit.what, BrushHit::What::kScalp) << BrushHitName(hit.what);
+  EXPECT_NEAR(OnHead(m, s, hit.point), 1.0, 1e-9);
+  EXPECT_GT(hit.point.z(), 0.05);  // the front of the head, facing +z
+}
+
+TEST(BrushTest, TheScalpFollowsATurnedHead) {
+  const HairModel m = test::MakeModel(test::SmallCurly(1));
+  HairState s = MakeRestState(m);
+  s.head_pose.position = Vec3(0.05, 0, 0);
+  s.head_pose.rotation = Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()));
+  const BrushHit hit = CastBrush(m, s, Vec3(0.05, -0.02, 1.0), Vec3(0, 0, -1), 0.005);
+  ASSERT_EQ(hit.what, BrushHit::What::kScalp) << BrushHitName(hit.what);
+  EXPECT_NEAR(OnHead(m, s, hit.point), 1.0, 1e-9);
+  // Turned a quarter, the head shows its side (x radius) to +z.
+  EXPECT_NEAR(hit.distance, 1.0 - m.body.head_radii.x() * std::sqrt(1 - 0.04), 2e-3);
+}
+
+}  // namespace
+}  // namespace hairsim
