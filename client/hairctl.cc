@@ -354,9 +354,17 @@ int ApplyCommand(Client& c, const Args& a) {
   req.set_strength(Num(a.Get("--strength", "1"), "--strength"));
   pb::ApplySubstanceResponse resp;
   c.Check(c.stub()->ApplySubstance(c.Ctx(req.name()).get(), req, &resp), "apply");
+  std::string hit;
+  if (resp.has_brush()) {
+    char at[96] = "";
+    if (resp.brush().hit() != "none")
+      std::snprintf(at, sizeof at, " at (%.3f, %.3f, %.3f)", resp.brush().point().x(),
+                    resp.brush().point().y(), resp.brush().point().z());
+    hit = " (brush hit " + resp.brush().hit() + at + ")";
+  }
   c.Print(resp, what + ": " + std::to_string(resp.nodes_touched()) + " nodes, " +
                     std::to_string(resp.bonds_formed()) + " bonds formed, " +
-                    std::to_string(resp.bonds()) + " bonds");
+                    std::to_string(resp.bonds()) + " bonds" + hit);
   return 0;
 }
 
@@ -643,7 +651,8 @@ const Command kCommands[] = {
     {"apply",
      "water|fixative NAME --region SPEC [--amount A] [--strength S] [--falloff F]\n"
      "      SPEC: all | sphere:X,Y,Z,R | box:X0,Y0,Z0,X1,Y1,Z1 | half:PX,PY,PZ,NX,NY,NZ |\n"
-     "            cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,...",
+     "            cone:OX,OY,OZ,DX,DY,DZ,ANGLE,RANGE | section:NAME | wisps:I,J,... |\n"
+     "            brush:VIEW,X,Y,R (the point X,Y in [0,1] of a 640x480 frame of VIEW)",
      ApplyCommand},
     {"env",
      "NAME [--wind-speed S] [--wind-dir X,Y,Z] [--gusts A] [--turbulence T] [--humidity H]\n"

@@ -67,6 +67,17 @@ bool ParseRegionSpec(const std::string& spec, v1::Region* r, std::string* error)
     r->mutable_cone()->set_range(v[7]);
   } else if (kind == "section") {
     r->set_section(rest);
+  } else if (kind == "brush") {
+    const size_t comma = rest.find(',');
+    if (comma == std::string::npos || comma == 0) {
+      *error = "--region brush: VIEW,X,Y,R";
+      return false;
+    }
+    if (!Numbers(rest.substr(comma + 1), 3, "--region brush", &v, error)) return false;
+    r->mutable_brush()->mutable_camera()->set_view(rest.substr(0, comma));
+    r->mutable_brush()->set_x(v[0]);
+    r->mutable_brush()->set_y(v[1]);
+    r->mutable_brush()->set_radius(v[2]);
   } else if (kind == "wisps") {
     if (!Numbers(rest, 0, "--region wisps", &v, error)) return false;
     for (double d : v) {
@@ -79,7 +90,7 @@ bool ParseRegionSpec(const std::string& spec, v1::Region* r, std::string* error)
     }
   } else {
     *error = "--region: unknown kind '" + kind.substr(0, 32) +
-             "' (all, sphere, box, half, cone, section, wisps)";
+             "' (all, sphere, box, half, cone, section, wisps, brush)";
     return false;
   }
   return true;

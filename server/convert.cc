@@ -205,6 +205,8 @@ Status RegionFromProto(const pb::Region& in, Region* out) {
       r = Region::Cone(V(in.cone().origin()), V(in.cone().direction()), in.cone().half_angle(),
                        in.cone().range());
       break;
+    case pb::Region::kBrush:
+      return InvalidArgument("region.brush: resolved against a session (ApplySubstance)");
     case pb::Region::kSection: {
       ScalpSection s;
       if (!ParseScalpSection(in.section(), &s))
@@ -370,6 +372,61 @@ void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange
 
 // ----- Rendering -----
 
+Status BrushFromProto(const pb::Region& in, BrushRay* out) {
+  const pb::Region::Brush& b = in.brush();
+  Camera camera;
+  if (Status s = CameraFromProto(b.camera(), "region.brush.camera", &camera); !s.ok()) return s;
+  const int w = b.width() == 0 ? 640 : b.width(), h = b.height() == 0 ? 480 : b.height();
+  if (w < 1 || h < 1 || w > 4096 || h > 4096)
+    return InvalidArgument("region.brush.width, height: must be in [1, 4096]");
+  if (!(b.x() >= 0 && b.x() <= 1 && b.y() >= 0 && b.y() <= 1))
+    return InvalidArgument("region.brush.x, y: must be in [0, 1]");
+  if (!(b.radius() > 0 && b.radius() <= 0.2))
+    return InvalidArgument("region.brush.radius: must be in (0, 0.2] m");
+  if (!(in.falloff() >= 0 && in.falloff() <= 1))
+    return InvalidArgument("region.falloff: must be in [0, 1]");
+  CameraRay(camera, static_cast<double>(w) / h, b.x(), b.y(), &out->origin, &out->direction);
+  out->radius = b.radius();
+  out->falloff = in.falloff();
+  return Status::Ok();
+}
+
+void BrushHitToProto(const BrushHit& hit, pb::ApplySubstanceResponse* out) {
+  out->mutable_brush()->set_hit(BrushHitName(hit.what));
+  if (hit.what != BrushHit::What::kNone) V(hit.point, out->mutable_brush()->mutable_point());
+}
+
+Status CameraFromProto(const pb::Camera& c, const std::string& field, Camera* out) {
+  const double distance = c.distance() == 0 ? 1.2 : c.distance();
+  if (!std::isfinite(distance) || distance < 0.1 || distance > 20)
+    return InvalidArgument(field + ".distance: must be in [0.1, 20] m");
+  const Vec3 target(0.0, -0.1, 0.0);
+  switch (c.kind_case()) {
+    case pb::Camera::KIND_NOT_SET:
+      *out = NamedCamera(NamedView::kFront, target, distance);
+      break;
+    case pb::Camera::kView: {
+      NamedView v;
+      if (!ParseNamedView(c.view(), &v))
+        return InvalidArgument(field + ".view: unknown view " + Echo(c.view()) +
+                               " (front, back, left, right, three-quarter)");
+      *out = NamedCamera(v, target, distance);
+      break;
+    }
+    case pb::Camera::kLookAt: {
+      const auto& l = c.look_at();
+      out->eye = V(l.eye());
+      out->target = V(l.target());
+      out->up = l.has_up() ? V(l.up()) : Vec3::UnitY();
+      out->fov_y = l.fov_y() == 0 ? 0.6 : l.fov_y();
+      for (auto [v, f] : {std::pair{out->eye, "eye"}, {out->target, "target"}, {out->up, "up"}})
+        if (Status s = Finite(v, field + ".look_at." + f); !s.ok()) return s;
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
 Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
   RenderScene& sc = out->scene;
   sc.width = in.width() == 0 ? 640 : in.width();
@@ -378,35 +435,7 @@ Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
   if (in.height() < 0) return InvalidArgument("options.height: must be positive");
   if (in.has_shadows()) sc.shadows = in.shadows();
   if (in.has_max_strand_stride()) sc.max_strand_stride = in.max_strand_stride();
-  const pb::Camera& c = in.camera();
-  const double distance = c.distance() == 0 ? 1.2 : c.distance();
-  if (!std::isfinite(distance) || distance < 0.1 || distance > 20)
-    return InvalidArgument("options.camera.distance: must be in [0.1, 20] m");
-  const Vec3 target(0.0, -0.1, 0.0);
-  switch (c.kind_case()) {
-    case pb::Camera::KIND_NOT_SET:
-      sc.camera = NamedCamera(NamedView::kFront, target, distance);
-      break;
-    case pb::Camera::kView: {
-      NamedView v;
-      if (!ParseNamedView(c.view(), &v))
-        return InvalidArgument("options.camera.view: unknown view " + Echo(c.view()) +
-                               " (front, back, left, right, three-quarter)");
-      sc.camera = NamedCamera(v, target, distance);
-      break;
-    }
-    case pb::Camera::kLookAt: {
-      const auto& l = c.look_at();
-      sc.camera.eye = V(l.eye());
-      sc.camera.target = V(l.target());
-      sc.camera.up = l.has_up() ? V(l.up()) : Vec3::UnitY();
-      sc.camera.fov_y = l.fov_y() == 0 ? 0.6 : l.fov_y();
-      for (auto [v, f] :
-           {std::pair{sc.camera.eye, "eye"}, {sc.camera.target, "target"}, {sc.camera.up, "up"}})
-        if (Status s = Finite(v, std::string("options.camera.look_at.") + f); !s.ok()) return s;
-      break;
-    }
-  }
+  if (Status s = CameraFromProto(in.camera(), "options.camera", &sc.camera); !s.ok()) return s;
   out->encoding = in.encoding() == pb::ENCODING_UNSPECIFIED ? pb::PNG : in.encoding();
   if (!pb::Encoding_IsValid(out->encoding))
     return InvalidArgument("options.encoding: unknown encoding");

@@ -12,6 +12,7 @@
 #include "hairsim/renderer/gl_renderer.h"
 #include "hairsim/renderer/scene.h"
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/brush.h"
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/groom.h"
 #include "hairsim/sim/model.h"
@@ -59,9 +60,20 @@ Status PageSizeFromProto(int page_size, int* out);
 
 // ----- Substances and the head -----
 
+// Every region but a brush, which needs the session (BrushFromProto).
 Status RegionFromProto(const pb::Region& in, Region* out);
+// A brush region's ray and radius, from its camera and point.
+struct BrushRay {
+  Vec3 origin, direction;  // m; unit
+  double radius = 0;       // m
+  double falloff = 0;      // m
+};
+Status BrushFromProto(const pb::Region& in, BrushRay* out);
+// The camera of a frame or a brush (`field` names it in errors).
+Status CameraFromProto(const pb::Camera& in, const std::string& field, Camera* out);
 // `bonds`: the session's bonds after the call.
 void ApplyResultToProto(const ApplyResult& r, int bonds, pb::ApplySubstanceResponse* out);
+void BrushHitToProto(const BrushHit& hit, pb::ApplySubstanceResponse* out);
 // Position within 2 m of the origin; rotation_angle (rad) about a non-zero
 // rotation_axis, or no rotation when the axis is zero.
 Status HeadPoseFromProto(const pb::SetHeadPoseRequest& in, HeadPose* out);

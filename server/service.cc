@@ -115,11 +115,25 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx* ctx, const v1::ApplySubs
                                                    v1::ApplySubstanceResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
+  const bool brush = req->region().has_brush();
   Region region;
-  if (auto s = RegionFromProto(req->region(), &region); !s.ok()) return ToGrpc(s);
+  BrushRay ray;
+  if (auto s =
+          brush ? BrushFromProto(req->region(), &ray) : RegionFromProto(req->region(), &region);
+      !s.ok())
+    return ToGrpc(s);
   if (req->substance() != v1::WATER && req->substance() != v1::FIXATIVE)
     return Invalid("substance: must be WATER or FIXATIVE");
   std::lock_guard<std::mutex> lock(e->mu);
+  if (brush) {  // where the ray meets the hair now; a miss touches nothing
+    const BrushHit hit = CastBrush(e->model, e->state, ray.origin, ray.direction, ray.radius);
+    BrushHitToProto(hit, resp);
+    if (hit.what == BrushHit::What::kNone || hit.what == BrushHit::What::kBody) {
+      ApplyResultToProto(ApplyResult{}, static_cast<int>(e->state.bonds.size()), resp);
+      return grpc::Status::OK;
+    }
+    region = Region::Sphere(hit.point, ray.radius, ray.falloff);
+  }
   if (req->substance() == v1::FIXATIVE && !e->ReserveForStep()) return NoRoomToStep(*e, 0);
   ApplyResult r;
   const Status s = req->substance() == v1::WATER

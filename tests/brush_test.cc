@@ -47,6 +47,16 @@ TEST(BrushTest, ThroughAGapTheScalpIsHit) {
   EXPECT_GT(hit.point.z(), 0.05);  // the front of the head, facing +z
 }
 
+// The shoulders stop the ray: a spray there does not wet the hair behind.
+TEST(BrushTest, TheBodyStopsTheRay) {
+  const HairModel m = test::MakePresetModel("figure5");
+  const HairState s = MakeRestState(m);
+  const Vec3 shoulder = 0.5 * (m.body.shoulders.a + m.body.shoulders.b) + Vec3(0.12, 0, 0);
+  const BrushHit hit = CastBrush(m, s, shoulder + Vec3(0, 0, 1), Vec3(0, 0, -1), 0.01);
+  ASSERT_EQ(hit.what, BrushHit::What::kBody) << BrushHitName(hit.what);
+  EXPECT_NEAR(hit.distance, 1.0 - m.body.shoulders.radius, 1e-6);
+}
+
 TEST(BrushTest, TheScalpFollowsATurnedHead) {
   const HairModel m = test::MakeModel(test::SmallCurly(1));
   HairState s = MakeRestState(m);

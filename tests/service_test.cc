@@ -172,6 +172,48 @@ TEST_F(ServiceTest, ApplySubstanceToRegionsAndItsErrors) {
       grpc::StatusCode::INVALID_ARGUMENT, "region.half_space");
 }
 
+// "Spray here": a brush at a point of the front view wets the hair where
+// its ray meets it (every wet node within the brush of the hit), a point
+// past the head touches nothing and says so, and bad brushes name the field.
+TEST_F(ServiceTest, ABrushWetsTheHairWhereItsRayHits) {
+  const std::string name = Create("curly-medium", 120);
+  auto brush = [&](double x, double y, double radius, pb::ApplySubstanceResponse* resp) {
+    pb::ApplySubstanceRequest req;
+    req.set_name(name);
+    req.set_substance(pb::WATER);
+    req.set_amount(1);
+    auto* b = req.mutable_region()->mutable_brush();
+    b->mutable_camera()->set_view("front");
+    b->set_x(x);
+    b->set_y(y);
+    b->set_radius(radius);
+    grpc::ClientContext ctx;
+    return stub()->ApplySubstance(&ctx, req, resp);
+  };
+  pb::ApplySubstanceResponse hit;
+  ASSERT_TRUE(brush(0.5, 0.3, 0.04, &hit).ok());
+  ASSERT_EQ(hit.brush().hit(), "hair");
+  EXPECT_GT(hit.nodes_touched(), 0);
+  const Vec3 at(hit.brush().point().x(), hit.brush().point().y(), hit.brush().point().z());
+  const pb::GetNodeStatesResponse nodes = Nodes(stub(), name);
+  int wet = 0;
+  for (int n = 0; n < nodes.wetness_size(); ++n) {
+    if (nodes.wetness(n) <= 0) continue;
+    ++wet;
+    const Vec3 p(nodes.local_positions(3 * n), nodes.local_positions(3 * n + 1),
+                 nodes.local_positions(3 * n + 2));
+    EXPECT_LE((p - at).norm(), 0.04 + 1e-4) << "node " << n;
+  }
+  EXPECT_EQ(wet, hit.nodes_touched());
+  pb::ApplySubstanceResponse miss;
+  ASSERT_TRUE(brush(0.01, 0.01, 0.04, &miss).ok());
+  EXPECT_EQ(miss.brush().hit(), "none");
+  EXPECT_EQ(miss.nodes_touched(), 0);
+  ExpectError(brush(0.5, 0.3, 0.5, &miss), grpc::StatusCode::INVALID_ARGUMENT,
+              "region.brush.radius");
+  ExpectError(brush(1.5, 0.3, 0.04, &miss), grpc::StatusCode::INVALID_ARGUMENT, "region.brush.x");
+}
+
 TEST_F(ServiceTest, EnvironmentMergesOnlySetFieldsAndHeadPoseMovesRoots) {
   const std::string name = Create();
   pb::SetEnvironmentRequest req;

@@ -59,6 +59,17 @@ Camera NamedCamera(NamedView view, const Vec3& target, double distance) {
   return c;
 }
 
+void CameraRay(const Camera& c, double aspect, double x, double y, Vec3* origin, Vec3* direction) {
+  // The view's axes as the renderer's LookAt builds them.
+  const Vec3 f = (c.target - c.eye).normalized();
+  const Vec3 s = f.cross(c.up).normalized();
+  const Vec3 u = s.cross(f);
+  const double t = std::tan(0.5 * c.fov_y);
+  const double ndc_x = 2.0 * x - 1.0, ndc_y = 1.0 - 2.0 * y;  // image rows run down
+  *origin = c.eye;
+  *direction = (f + ndc_x * t * aspect * s + ndc_y * t * u).normalized();
+}
+
 Status ValidateScene(const RenderScene& s) {
   if (s.width < 1 || s.width > 4096) return InvalidArgument("width: must be in [1, 4096]");
   if (s.height < 1 || s.height > 4096) return InvalidArgument("height: must be in [1, 4096]");

@@ -47,6 +47,14 @@ double RayHead(const HairModel& model, const HairState& state, const Vec3& o, co
   return t1 >= 0.0 ? 0.0 : std::numeric_limits<double>::infinity();  // inside: at once
 }
 
+// First t >= 0 at which the ray enters capsule c (the entry of the
+// sphere at the closest approach: exact at the ends, close along the side).
+double RayCapsule(const Capsule& c, const Vec3& o, const Vec3& d) {
+  const Approach a = RaySegment(o, d, c.a, c.b);
+  if (a.distance > c.radius) return std::numeric_limits<double>::infinity();
+  return std::max(0.0, a.t - std::sqrt(c.radius * c.radius - a.distance * a.distance));
+}
+
 }  // namespace
 
 const char* BrushHitName(BrushHit::What what) {
@@ -55,6 +63,8 @@ const char* BrushHitName(BrushHit::What what) {
       return "hair";
     case BrushHit::What::kScalp:
       return "scalp";
+    case BrushHit::What::kBody:
+      return "body";
     case BrushHit::What::kNone:
       break;
   }
@@ -78,7 +88,10 @@ BrushHit CastBrush(const HairModel& model, const HairState& state, const Vec3& o
       }
     }
   const double t_head = RayHead(model, state, origin, d);
-  if (t_head < best) hit = {BrushHit::What::kScalp, origin + t_head * d, t_head};
+  if (t_head < best) hit = {BrushHit::What::kScalp, origin + t_head * d, t_head}, best = t_head;
+  for (const Capsule* c : {&model.body.neck, &model.body.shoulders})
+    if (const double t = RayCapsule(*c, origin, d); t < best)
+      hit = {BrushHit::What::kBody, origin + t * d, t}, best = t;
   return hit;
 }
 

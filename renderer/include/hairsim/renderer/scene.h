@@ -27,6 +27,11 @@ const char* NamedViewName(NamedView v);
 // A camera looking at `target` from `distance` metres, for a named view of a
 // head facing +z (left is the person's left, +x).
 Camera NamedCamera(NamedView view, const Vec3& target, double distance);
+// The ray from the eye through point (x, y) of the picture (in [0, 1] from
+// the top left) that `camera` draws at width / height `aspect`: the
+// inverse of the renderer's view and projection. *direction is unit.
+void CameraRay(const Camera& camera, double aspect, double x, double y, Vec3* origin,
+               Vec3* direction);
 
 struct Light {
   Vec3 direction = Vec3(0.4, 0.8, 0.6);  // towards the light (normalised when drawn)

@@ -1,7 +1,8 @@
 // A brush on the picture: what a ray from the eye through a point of the
 // image meets first. Hair when a section of a local skeleton (its capsule
 // of the current radius) comes within `radius` of the ray; else, through
-// a gap in the hair, the scalp (the posed head ellipsoid); else nothing.
+// a gap in the hair, the scalp (the posed head ellipsoid); the neck and
+// shoulders stop the ray (a spray there reaches no hair behind them).
 // The front-end's "spray here" applies its substance in a sphere of
 // `radius` at the point hit.
 #pragma once
@@ -14,7 +15,7 @@ struct HairModel;
 struct HairState;
 
 struct BrushHit {
-  enum class What { kNone, kHair, kScalp };
+  enum class What { kNone, kHair, kScalp, kBody };
   What what = What::kNone;
   Vec3 point = Vec3::Zero();  // on the hair's axis or the scalp, m
   double distance = 0.0;      // from the ray's origin along it, m
