@@ -9,6 +9,7 @@
 
 #include "echo.h"
 #include "hairsim/renderer/encode.h"
+#include "hairsim/sim/hash.h"
 
 namespace hairsim {
 
@@ -173,9 +174,7 @@ uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in) {
     coded.SetSerializationDeterministic(true);
     r.SerializeToCodedStream(&coded);
   }
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ull;
-  return h;
+  return Fnv1a64(bytes);
 }
 
 Status PageSizeFromProto(int page_size, int* out) {

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "hairsim/sim/hash.h"
 #include "hairsim/sim/snapshot.h"
 
 namespace hairsim {
@@ -18,12 +19,6 @@ namespace {
 
 constexpr char kMagic[4] = {'H', 'S', 'S', 'F'};
 constexpr uint32_t kVersion = 1;
-
-uint64_t Fnv1a(const char* p, size_t n) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 0x100000001b3ull;
-  return h;
-}
 
 void PutString(std::string* out, const std::string& s) {
   const uint32_t n = static_cast<uint32_t>(s.size());
@@ -87,7 +82,8 @@ Status Parse(const std::string& bytes, Stored* out) {
     return bad("not a hairsim session file");
   uint64_t sum = 0;
   std::memcpy(&sum, bytes.data() + bytes.size() - 8, 8);
-  if (sum != Fnv1a(bytes.data(), bytes.size() - 8)) return bad("checksum mismatch");
+  if (sum != Fnv1a64(std::string_view(bytes).substr(0, bytes.size() - 8)))
+    return bad("checksum mismatch");
   uint32_t version = 0;
   std::memcpy(&version, bytes.data() + 4, 4);
   if (version != kVersion) return bad("unsupported version " + std::to_string(version));
@@ -130,7 +126,7 @@ Status SessionStore::Save(const SessionEntry& e) {
   PutString(&bytes, e.tenant);
   PutString(&bytes, e.preset);
   bytes += snapshot;
-  const uint64_t sum = Fnv1a(bytes.data(), bytes.size());
+  const uint64_t sum = Fnv1a64(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), 8);
   return WriteAtomically(dir_, PathOf(e.id), bytes);
 }

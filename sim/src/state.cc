@@ -5,6 +5,7 @@
 #include <string>
 
 #include "hairsim/sim/environment.h"
+#include "hairsim/sim/hash.h"
 #include "hairsim/sim/model.h"
 #include "skeleton.h"
 
@@ -226,13 +227,7 @@ Status DeserializeState(const HairModel& model, const std::string& bytes, HairSt
 }
 
 uint64_t StateHash(const HairState& state) {
-  const std::string bytes = SerializeState(state);
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
+  return Fnv1a64(SerializeState(state));
 }
 
 }  // namespace hairsim
