@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "echo.h"
+#include "names.h"
 #include "hairsim/renderer/encode.h"
 #include "hairsim/sim/hash.h"
 

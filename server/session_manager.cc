@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 
-#include "echo.h"
+#include "names.h"
 
 namespace hairsim {
 
@@ -81,19 +81,10 @@ bool ValidRequestId(const std::string& id) {
 
 }  // namespace
 
-static bool ValidClientId(const std::string& id) {
-  if (id.empty() || id.size() > 40) return false;
-  for (char c : id)
-    if (!(std::islower(static_cast<unsigned char>(c)) ||
-          std::isdigit(static_cast<unsigned char>(c)) || c == '-'))
-      return false;
-  return true;
-}
-
 Status SessionManager::NewId(const std::string& client_id, const std::string& tenant,
                              std::string* id) {
   if (!client_id.empty()) {
-    if (!ValidClientId(client_id)) return InvalidArgument("session_id: must match [a-z0-9-]{1,40}");
+    if (!IsShortName(client_id)) return InvalidArgument("session_id: must match [a-z0-9-]{1,40}");
     // A tenant's chosen ids are its own: two tenants may both choose
     // "salon-42", and neither learns of the other's.
     *id = pod_ + "." + (tenant.empty() ? "" : tenant + ".") + client_id;

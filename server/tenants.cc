@@ -8,17 +8,10 @@
 #include <set>
 #include <sstream>
 
+#include "names.h"
+
 namespace hairsim {
 namespace {
-
-bool ValidName(const std::string& n) {
-  if (n.empty() || n.size() > 40) return false;
-  for (char c : n)
-    if (!(std::islower(static_cast<unsigned char>(c)) ||
-          std::isdigit(static_cast<unsigned char>(c)) || c == '-'))
-      return false;
-  return true;
-}
 
 bool HexDigest(const std::string& hex, TenantRegistry::Digest* out) {
   if (hex.size() != 64) return false;
@@ -58,7 +51,7 @@ Status TenantRegistry::Parse(const std::string& text, std::vector<std::pair<Dige
     Digest d;
     if (!HexDigest(hex, &d))
       return InvalidArgument(at + "the token's SHA-256 must be 64 hex digits");
-    if (!ValidName(name)) return InvalidArgument(at + "the name must match [a-z0-9-]{1,40}");
+    if (!IsShortName(name)) return InvalidArgument(at + "the name must match [a-z0-9-]{1,40}");
     if (!names.insert(name).second) return InvalidArgument(at + "tenant " + name + " twice");
     char* end = nullptr;
     const long q = std::strtol(quota.c_str(), &end, 10);
