@@ -184,19 +184,25 @@ grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const Ste
       return {grpc::StatusCode::DEADLINE_EXCEEDED, "deadline passed after " +
                                                        std::to_string(*taken) + " of " +
                                                        std::to_string(steps) + " steps"};
-    if (!e->ReserveForStep()) return NoRoomToStep(*e, *taken);
     StepProfile p;
-    const Status st = Step(e->model, options, e->workspace.get(), &e->state, &p);
-    e->KeepScratchWithinBudget();
-    if (!st.ok()) return ToGrpc(st);
-    e->Publish();
-    Persist(e, false);
-    if (metrics_ != nullptr) metrics_->Step(p);
+    if (auto s = StepOnce(e, options, *taken, &p); !s.ok()) return s;
     total->Accumulate(p);
     // Contacts are those of the last step.
     total->hair_contacts = p.hair_contacts;
     total->body_contacts = p.body_contacts;
   }
+  return grpc::Status::OK;
+}
+
+grpc::Status HairSimulationService::StepOnce(SessionEntry* e, const StepOptions& options, int taken,
+                                             StepProfile* p) {
+  if (!e->ReserveForStep()) return NoRoomToStep(*e, taken);
+  const Status st = Step(e->model, options, e->workspace.get(), &e->state, p);
+  e->KeepScratchWithinBudget();
+  if (!st.ok()) return ToGrpc(st);
+  e->Publish();
+  Persist(e, false);
+  if (metrics_ != nullptr) metrics_->Step(*p);
   return grpc::Status::OK;
 }
 
@@ -299,14 +305,8 @@ grpc::Status HairSimulationService::CatchUp(Ctx* ctx, SessionEntry* e, const Ste
   while (*simulated + options.dt <= wall + 1e-9 && *steps < catch_up) {
     if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "stream cancelled"};
     if (e->removed) return Gone(*e);
-    if (!e->ReserveForStep()) return NoRoomToStep(*e, *steps);
     StepProfile p;
-    const Status st = Step(e->model, options, e->workspace.get(), &e->state, &p);
-    if (st.ok() && metrics_ != nullptr) metrics_->Step(p);
-    e->KeepScratchWithinBudget();
-    if (!st.ok()) return ToGrpc(st);
-    e->Publish();
-    Persist(e, false);
+    if (auto s = StepOnce(e, options, *steps, &p); !s.ok()) return s;
     *simulated += options.dt;
     ++*steps;
   }

@@ -11,10 +11,10 @@
 #include "convert.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "observer.h"
 #include "render_cache.h"
 #include "service_limits.h"
 #include "session_manager.h"
-#include "observer.h"
 #include "session_store.h"
 #include "tenants.h"
 
@@ -93,6 +93,10 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // steps on cancellation or a passed deadline; *taken counts the steps made.
   grpc::Status StepFor(Ctx* ctx, SessionEntry* e, const StepOptions& options, int steps, int* taken,
                        StepProfile* total);
+  // One step of session e (its lock held) with what every step owes: room
+  // in the memory budget for its scratch, then the summary, the state dir
+  // and the metrics. `taken`: the call's steps so far, for the message.
+  grpc::Status StepOnce(SessionEntry* e, const StepOptions& options, int taken, StepProfile* p);
   // Steps the session to the wall clock's `wall` seconds since the stream
   // began (*simulated: its time so far), at most `catch_up` steps.
   grpc::Status CatchUp(Ctx* ctx, SessionEntry* e, const StepOptions& options, int catch_up,
@@ -103,7 +107,7 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   ServiceLimits limits_;
   const TenantRegistry* tenants_;
   SessionStore* store_;
-  Metrics* metrics_;  // may be null
+  Metrics* metrics_;             // may be null
   RenderCache render_cache_;     // the sessions' render buffers
   std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
   std::mutex shutdown_mu_;
