@@ -36,7 +36,6 @@ class SessionStore final : public SessionListener {
   void SessionRemoved(const std::string& id) override;
   // Listens to `sessions` for sessions that leave (it must outlive the store).
   void Attach(SessionManager* sessions);
-  const std::string& dir() const { return dir_; }
 
  private:
   explicit SessionStore(std::string dir) : dir_(std::move(dir)) {}
