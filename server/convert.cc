@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "names.h"
 #include "hairsim/renderer/encode.h"
 #include "hairsim/sim/hash.h"
+#include "names.h"
 
 namespace hairsim {
 
