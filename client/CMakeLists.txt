@@ -6,3 +6,8 @@ target_link_libraries(hairctl_spec PUBLIC hairsim_proto PRIVATE hairsim_warnings
 add_executable(hairctl hairctl.cc)
 target_link_libraries(hairctl PRIVATE hairctl_spec hairsim_proto hairsim_health_proto hairsim_image
   hairsim_warnings)
+if(NOT HAIRSIM_FUZZ)
+  add_subdirectory(web)
+  set(HAIRSIM_GATEWAY ${HAIRSIM_GATEWAY} PARENT_SCOPE)
+  set(HAIRSIM_WEB_OUT ${HAIRSIM_WEB_OUT} PARENT_SCOPE)
+endif()

@@ -99,7 +99,7 @@ Status EnvironmentFromProto(const pb::Environment& in, Environment* out) {
   return MergeEnvironment(in, out);
 }
 
-Status MergeEnvironment(const pb::Environment& in, Environment* env) {
+Status MergeEnvironment(const pb::Environment& in, Environment* env, const DryerAim* aim) {
   Environment e = *env;
   if (in.has_gravity()) e.gravity = V(in.gravity());
   if (in.has_humidity()) e.humidity = in.humidity();
@@ -120,6 +120,13 @@ Status MergeEnvironment(const pb::Environment& in, Environment* env) {
   if (d.has_range()) e.dryer.range = d.range();
   if (d.has_speed()) e.dryer.speed = d.speed();
   if (d.has_temperature()) e.dryer.temperature = d.temperature();
+  if (d.has_aim()) {
+    if (aim == nullptr)
+      return InvalidArgument(
+          "environment.dryer.aim: only SetEnvironment aims (at the session's hair)");
+    e.dryer.origin = aim->origin;
+    e.dryer.direction = aim->direction;
+  }
   if (Status s = ValidateEnvironment(e); !s.ok()) return s;
   *env = e;
   return Status::Ok();
@@ -371,22 +378,45 @@ void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange
 
 // ----- Rendering -----
 
+// The ray through (x, y) of a frame drawn by `camera` at w x h (0: the
+// default 640 x 480); `field` names the message in errors.
+static Status ImageRayFromProto(const pb::Camera& camera, int width, int height, double x, double y,
+                                const std::string& field, BrushRay* out) {
+  Camera c;
+  if (Status s = CameraFromProto(camera, field + ".camera", &c); !s.ok()) return s;
+  const int w = width == 0 ? 640 : width, h = height == 0 ? 480 : height;
+  if (w < 1 || h < 1 || w > 4096 || h > 4096)
+    return InvalidArgument(field + ".width, height: must be in [1, 4096]");
+  if (!(x >= 0 && x <= 1 && y >= 0 && y <= 1))
+    return InvalidArgument(field + ".x, y: must be in [0, 1]");
+  CameraRay(c, static_cast<double>(w) / h, x, y, &out->origin, &out->direction);
+  return Status::Ok();
+}
+
 Status BrushFromProto(const pb::Region& in, BrushRay* out) {
   const pb::Region::Brush& b = in.brush();
-  Camera camera;
-  if (Status s = CameraFromProto(b.camera(), "region.brush.camera", &camera); !s.ok()) return s;
-  const int w = b.width() == 0 ? 640 : b.width(), h = b.height() == 0 ? 480 : b.height();
-  if (w < 1 || h < 1 || w > 4096 || h > 4096)
-    return InvalidArgument("region.brush.width, height: must be in [1, 4096]");
-  if (!(b.x() >= 0 && b.x() <= 1 && b.y() >= 0 && b.y() <= 1))
-    return InvalidArgument("region.brush.x, y: must be in [0, 1]");
+  if (Status s =
+          ImageRayFromProto(b.camera(), b.width(), b.height(), b.x(), b.y(), "region.brush", out);
+      !s.ok())
+    return s;
   if (!(b.radius() > 0 && b.radius() <= 0.2))
     return InvalidArgument("region.brush.radius: must be in (0, 0.2] m");
   if (!(in.falloff() >= 0 && in.falloff() <= 1))
     return InvalidArgument("region.falloff: must be in [0, 1]");
-  CameraRay(camera, static_cast<double>(w) / h, b.x(), b.y(), &out->origin, &out->direction);
   out->radius = b.radius();
   out->falloff = in.falloff();
+  return Status::Ok();
+}
+
+Status DryerAimFromProto(const pb::Dryer::Aim& in, BrushRay* out) {
+  if (Status s = ImageRayFromProto(in.camera(), in.width(), in.height(), in.x(), in.y(),
+                                   "environment.dryer.aim", out);
+      !s.ok())
+    return s;
+  const double standoff = in.standoff() == 0 ? 0.25 : in.standoff();
+  if (!(standoff > 0 && standoff <= 1))
+    return InvalidArgument("environment.dryer.aim.standoff: must be in (0, 1] m");
+  out->radius = standoff;
   return Status::Ok();
 }
 

@@ -46,9 +46,15 @@ Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
 // A new session's environment: the defaults with the fields set in `in`.
 Status EnvironmentFromProto(const pb::Environment& in, Environment* out);
+// An aimed dryer's nozzle and unit direction, m (what SetEnvironment works
+// out from Dryer.aim and the session's hair).
+struct DryerAim {
+  Vec3 origin, direction;
+};
 // Applies the fields set in `in` to *env and validates the result; *env is
-// unchanged on failure.
-Status MergeEnvironment(const pb::Environment& in, Environment* env);
+// unchanged on failure. A dryer.aim takes `aim` for the dryer's origin and
+// direction, and is refused where there is none (a new session's).
+Status MergeEnvironment(const pb::Environment& in, Environment* env, const DryerAim* aim = nullptr);
 void EnvironmentToProto(const Environment& env, pb::Environment* out);
 // From the session's model and published summary: needs no session lock.
 void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* out);
@@ -69,6 +75,8 @@ struct BrushRay {
   double falloff = 0;      // m
 };
 Status BrushFromProto(const pb::Region& in, BrushRay* out);
+// Dryer.aim's ray (BrushRay's radius: the standoff, m).
+Status DryerAimFromProto(const pb::Dryer::Aim& in, BrushRay* out);
 // The camera of a frame or a brush (`field` names it in errors).
 Status CameraFromProto(const pb::Camera& in, const std::string& field, Camera* out);
 // `bonds`: the session's bonds after the call.

@@ -152,8 +152,18 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnviro
                                                    v1::SetEnvironmentResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
+  const v1::Dryer& dryer = req->environment().dryer();
+  BrushRay ray;
+  if (dryer.has_aim())
+    if (auto s = DryerAimFromProto(dryer.aim(), &ray); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
-  if (auto s = MergeEnvironment(req->environment(), &e->state.env); !s.ok()) return ToGrpc(s);
+  DryerAim aim;
+  if (dryer.has_aim())
+    aim = {AimPoint(e->model, e->state, ray.origin, ray.direction, ray.radius), ray.direction};
+  if (auto s =
+          MergeEnvironment(req->environment(), &e->state.env, dryer.has_aim() ? &aim : nullptr);
+      !s.ok())
+    return ToGrpc(s);
   e->Publish();
   Persist(e.get(), true);
   EnvironmentToProto(e->state.env, resp->mutable_environment());

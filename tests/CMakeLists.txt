@@ -70,3 +70,8 @@ endif()
 add_test(NAME deploy.manifests COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/manifests_test.py
   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(deploy.manifests PROPERTIES LABELS service TIMEOUT 300)
+if(HAIRSIM_WEB)
+  add_test(NAME web.salon COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/web_test.sh
+    $<TARGET_FILE:hairsimd> ${HAIRSIM_GATEWAY} ${CMAKE_BINARY_DIR}/web-test)
+  set_tests_properties(web.salon PROPERTIES LABELS web TIMEOUT 300)
+endif()

@@ -69,5 +69,25 @@ TEST(BrushTest, TheScalpFollowsATurnedHead) {
   EXPECT_NEAR(hit.distance, 1.0 - m.body.head_radii.x() * std::sqrt(1 - 0.04), 2e-3);
 }
 
+// A tool aimed along a ray sits its standoff before the hair it points at,
+// or, on a miss, before the ray's point nearest the head; never behind the
+// ray's origin.
+TEST(BrushTest, AnAimedToolStandsOffWhatItPointsAt) {
+  const HairModel m = test::MakeModel(test::SmallCurly());
+  const HairState s = MakeRestState(m);
+  const Vec3 target = s.local[m.Node(3, m.nnode / 2)];
+  const Vec3 origin = target + Vec3(0, 0, 2.0), down(0, 0, -1);
+  const BrushHit hit = CastBrush(m, s, origin, down, 0.02);
+  ASSERT_EQ(hit.what, BrushHit::What::kHair);
+  // On the ray, 0.25 m short of where it met the hair.
+  EXPECT_LT((AimPoint(m, s, origin, down, 0.25) - (origin + (hit.distance - 0.25) * down)).norm(),
+            1e-9);
+  // Past the head: before the point of the ray nearest the head's centre.
+  const Vec3 above(0, 1.0, 2.0);
+  EXPECT_LT((AimPoint(m, s, above, down, 0.25) - Vec3(0, 1.0, 0.25)).norm(), 1e-9);
+  // A standoff longer than the way there: the ray's origin.
+  EXPECT_EQ(AimPoint(m, s, origin, down, 5.0), origin);
+}
+
 }  // namespace
 }  // namespace hairsim

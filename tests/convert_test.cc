@@ -160,6 +160,9 @@ TEST(ConvertTest, EnvironmentRefusesEachBadFieldByNameAndStaysAsItWas) {
   refuse([](pb::Environment* e) { e->mutable_dryer()->set_range(0); }, "environment.dryer.range");
   refuse([](pb::Environment* e) { e->mutable_dryer()->set_temperature(400); },
          "environment.dryer.temperature");
+  // An aimed dryer needs a session to aim at: SetEnvironment passes the aim.
+  refuse([](pb::Environment* e) { e->mutable_dryer()->mutable_aim()->set_x(0.5); },
+         "environment.dryer.aim");
   Environment e;
   pb::Environment humid;
   humid.set_humidity(-1);

@@ -214,6 +214,53 @@ TEST_F(ServiceTest, ABrushWetsTheHairWhereItsRayHits) {
   ExpectError(brush(1.5, 0.3, 0.04, &miss), grpc::StatusCode::INVALID_ARGUMENT, "region.brush.x");
 }
 
+// A dryer aimed from the picture: its nozzle stands off the hair the ray
+// through the point meets and blows along the ray; bad aims name the field.
+TEST_F(ServiceTest, ADryerAimedFromThePictureBlowsAtTheHairThere) {
+  const std::string name = Create("curly-medium", 120);
+  auto aim = [&](double x, double standoff, pb::SetEnvironmentResponse* resp) {
+    pb::SetEnvironmentRequest req;
+    req.set_name(name);
+    pb::Dryer* d = req.mutable_environment()->mutable_dryer();
+    d->set_on(true);
+    d->mutable_aim()->mutable_camera()->set_view("front");
+    d->mutable_aim()->set_x(x);
+    d->mutable_aim()->set_y(0.3);
+    d->mutable_aim()->set_standoff(standoff);
+    grpc::ClientContext ctx;
+    return stub()->SetEnvironment(&ctx, req, resp);
+  };
+  pb::SetEnvironmentResponse resp;
+  ASSERT_TRUE(aim(0.5, 0.3, &resp).ok());
+  const pb::Dryer& d = resp.environment().dryer();
+  EXPECT_TRUE(d.on());
+  const Vec3 origin(d.origin().x(), d.origin().y(), d.origin().z());
+  const Vec3 dir(d.direction().x(), d.direction().y(), d.direction().z());
+  EXPECT_NEAR(dir.norm(), 1.0, 1e-9);
+  EXPECT_LT(dir.z(), -0.9);  // from the front camera, into the face
+  // A brush through the same point hits hair 0.3 m (within 2 cm) ahead.
+  pb::ApplySubstanceRequest brush;
+  brush.set_name(name);
+  brush.set_substance(pb::WATER);
+  brush.set_amount(0.01);
+  auto* b = brush.mutable_region()->mutable_brush();
+  b->mutable_camera()->set_view("front");
+  b->set_x(0.5);
+  b->set_y(0.3);
+  b->set_radius(0.02);
+  pb::ApplySubstanceResponse hit;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ApplySubstance(&ctx, brush, &hit).ok());
+  }
+  ASSERT_EQ(hit.brush().hit(), "hair");
+  const Vec3 at(hit.brush().point().x(), hit.brush().point().y(), hit.brush().point().z());
+  EXPECT_LT((origin + 0.3 * dir - at).norm(), 0.02 + 1e-6);
+  ExpectError(aim(1.5, 0.3, &resp), grpc::StatusCode::INVALID_ARGUMENT, "environment.dryer.aim.x");
+  ExpectError(aim(0.5, 2.0, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+              "environment.dryer.aim.standoff");
+}
+
 TEST_F(ServiceTest, EnvironmentMergesOnlySetFieldsAndHeadPoseMovesRoots) {
   const std::string name = Create();
   pb::SetEnvironmentRequest req;

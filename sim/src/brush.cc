@@ -95,4 +95,15 @@ BrushHit CastBrush(const HairModel& model, const HairState& state, const Vec3& o
   return hit;
 }
 
+Vec3 AimPoint(const HairModel& model, const HairState& state, const Vec3& origin,
+              const Vec3& direction, double standoff) {
+  const Vec3 d = direction.normalized();
+  const BrushHit hit = CastBrush(model, state, origin, d, 0.02);
+  const Vec3 head = state.head_pose.Apply(model.body.head_center);
+  const double along = hit.what == BrushHit::What::kHair || hit.what == BrushHit::What::kScalp
+                           ? hit.distance
+                           : (head - origin).dot(d);
+  return origin + std::max(0.0, along - standoff) * d;
+}
+
 }  // namespace hairsim

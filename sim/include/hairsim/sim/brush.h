@@ -26,4 +26,11 @@ const char* BrushHitName(BrushHit::What what);
 BrushHit CastBrush(const HairModel& model, const HairState& state, const Vec3& origin,
                    const Vec3& direction, double radius);
 
+// Where a tool aimed along the ray and held `standoff` (m) short of what it
+// points at sits (the blow dryer's nozzle): before the first hair or scalp
+// the ray meets within 2 cm, or, where it meets neither, before the ray's
+// point nearest the head's centre (never behind the ray's origin).
+Vec3 AimPoint(const HairModel& model, const HairState& state, const Vec3& origin,
+              const Vec3& direction, double standoff);
+
 }  // namespace hairsim
