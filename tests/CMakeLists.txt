@@ -68,7 +68,7 @@ if(TARGET hairbench)
   set_tests_properties(bench.hairbench_json PROPERTIES LABELS service TIMEOUT 300)
 endif()
 add_test(NAME deploy.manifests COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/manifests_test.py
-  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+  ${PROJECT_SOURCE_DIR} $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> ${HAIRSIM_GATEWAY})
 set_tests_properties(deploy.manifests PROPERTIES LABELS service TIMEOUT 300)
 if(HAIRSIM_WEB)
   add_test(NAME web.salon COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/web_test.sh

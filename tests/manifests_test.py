@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """deploy/ checked by running what it runs.
 
-  manifests_test.py ROOT HAIRSIMD HAIRCTL
+  manifests_test.py ROOT HAIRSIMD HAIRCTL [GATEWAY_JS]
 
 - hairsimd starts with the container's command line as Kubernetes builds it
   (the Dockerfile's ENTRYPOINT, then the StatefulSet's args verbatim, the
@@ -13,6 +13,9 @@
 - nginx -t accepts the router's rendered config with the Deployment's
   command line, in a mount namespace where its emptyDir, its Secrets and
   the cluster's DNS name exist.
+- The salon's gateway (given GATEWAY_JS, the build's bundle) starts with
+  its image's ENTRYPOINT and the Deployment's args, and its probes' paths
+  answer on its port over TLS, with its Secrets where it mounts them.
 - The YAML parses and agrees with itself (ports, probes, services, the
   security settings), and the Dockerfile mirrors scripts/setup.
 """
@@ -30,6 +33,7 @@ import yaml
 
 root = pathlib.Path(sys.argv[1]).resolve()
 hairsimd, hairctl = sys.argv[2], sys.argv[3]
+gateway_js = sys.argv[4] if len(sys.argv) > 4 else None
 k8s = root / "deploy" / "k8s"
 errors = []
 
@@ -66,7 +70,10 @@ check(pod["securityContext"]["runAsNonRoot"], "pods must run as non-root")
 
 # Both workloads: least privilege, a pinned image, probes with timeouts.
 router = docs[("Deployment", "hairsim-router")]
-for name, spec in (("hairsim", pod), ("hairsim-router", router["spec"]["template"]["spec"])):
+gateway = docs[("Deployment", "hairsim-gateway")]
+gpod = gateway["spec"]["template"]["spec"]
+for name, spec in (("hairsim", pod), ("hairsim-router", router["spec"]["template"]["spec"]),
+                   ("hairsim-gateway", gpod)):
     psc = spec.get("securityContext", {})
     check(psc.get("runAsNonRoot") is True, f"{name}: runAsNonRoot")
     check(psc.get("seccompProfile", {}).get("type") == "RuntimeDefault", f"{name}: seccomp RuntimeDefault")
@@ -117,15 +124,15 @@ pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
 for p in pkgs:
     if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2", "prometheus",
-             "clang-14", "libfuzzer-14-dev"):
-        continue  # test-only tools (and the fuzz build)
+             "clang-14", "libfuzzer-14-dev", "chromium", "curl"):
+        continue  # test-only tools (the fuzz build, the browser test)
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")
 
 
-def exec_form(instruction):
+def exec_form(instruction, dockerfile=docker):
     """The JSON array of the Dockerfile's last INSTRUCTION, or []."""
-    found = re.findall(rf"^{instruction}\s+(\[.*\])\s*$", docker, re.M)
+    found = re.findall(rf"^{instruction}\s+(\[.*\])\s*$", dockerfile, re.M)
     return json.loads(found[-1]) if found else []
 
 
@@ -148,7 +155,9 @@ secrets = {"/var/run/secrets/hairsim/tls": {"tls.crt": "server.crt", "tls.key": 
                                             "ca.crt": "ca.crt"},
            "/var/run/secrets/hairsim/router": {"tls.crt": "server.crt", "tls.key": "server.key"},
            "/var/run/secrets/hairsim/pods-ca": {"ca.crt": "ca.crt"},
-           "/var/run/secrets/hairsim/tokens": {"tokens": "tokens"}}
+           "/var/run/secrets/hairsim/tokens": {"tokens": "tokens"},
+           "/var/run/secrets/hairsim/gateway": {"tls.crt": "server.crt", "tls.key": "server.key"},
+           "/var/run/secrets/hairsim/router-ca": {"ca.crt": "ca.crt"}}
 # A tenants file as the hairsim-tokens Secret holds one.
 (certs / "tokens").write_text(hashlib.sha256(b"probe-test").hexdigest() + " salon-a 4\n")
 
@@ -255,6 +264,75 @@ exec {shlex.quote(nginx)} {shlex.join(command[1:])} -t
                        timeout=60)
     check(r.returncode == 0 and "test is successful" in r.stderr,
           f"nginx -t refuses the router's config: {(r.stdout + r.stderr).strip()}")
+
+# The gateway: its image's command line with the Deployment's args, its
+# probes' paths on its port; it talks to the router's Service port.
+gc = gpod["containers"][0]
+gport = gc["ports"][0]["containerPort"]
+gargs = dict(a[2:].split("=", 1) for a in gc["args"])
+check(gargs["listen"] == f"0.0.0.0:{gport}", "the gateway listens on another port than its containerPort")
+rsvc = docs[("Service", "hairsim-router")]
+check(gargs["upstream"] == f"https://hairsim-router.hairsim.svc.cluster.local:{rsvc['spec']['ports'][0]['port']}",
+      f"the gateway's --upstream {gargs['upstream']} is not the router's Service")
+gnp = docs[("NetworkPolicy", "hairsim-gateway")]["spec"]
+check(gnp["ingress"][0]["ports"] == [{"protocol": "TCP", "port": gport}], "the gateway's port is not open")
+check({"protocol": "TCP", "port": rc["ports"][0]["containerPort"]} in gnp["egress"][0]["ports"],
+      "the gateway may not reach the router's pods")
+gmounts = {m["mountPath"]: m["name"] for m in gc["volumeMounts"]}
+gvolumes = {v["name"]: v["secret"]["secretName"] for v in gpod["volumes"]}
+for path, secret in (("/var/run/secrets/hairsim/gateway", "hairsim-gateway-tls"),
+                     ("/var/run/secrets/hairsim/router-ca", "hairsim-router-ca")):
+    check(gvolumes.get(gmounts.get(path)) == secret, f"the gateway does not mount {secret} at {path}")
+gdocker = (root / "deploy/gateway.Dockerfile").read_text()
+gentry, gcmd = exec_form("ENTRYPOINT", gdocker), exec_form("CMD", gdocker)
+check(gentry[:1] == ["node"] and gentry[-1] == "/app/gateway.js", "the gateway image must run node /app/gateway.js")
+check("USER 10002" in gdocker and gpod["securityContext"]["runAsUser"] == 10002,
+      "the gateway runs as its image's non-root user")
+
+
+def gateway_answers(argv, paths):
+    """Runs argv (the image's /app/gateway.js replaced by the build's) in
+    network and mount namespaces of its own with its Secrets in place, and
+    GETs each path over HTTPS on the gateway's port; returns (ok, output)."""
+    argv = [gateway_js if a == "/app/gateway.js" else a for a in argv]
+    gets = "\n".join(f"curl -sk --max-time 10 -w ' [{p} %{{http_code}}]' https://127.0.0.1:{gport}{p}"
+                     for p in paths)
+    script = f"""
+set -u
+{with_secrets()}
+ip link set lo up
+{shlex.join(argv)} &
+pid=$!
+for i in $(seq 1 100); do
+  curl -sk --max-time 2 -o /dev/null https://127.0.0.1:{gport}/healthz && break
+  kill -0 $pid 2>/dev/null || {{ wait $pid; echo "the gateway exited with $?"; exit 1; }}
+  sleep 0.2
+done
+{gets}
+kill -TERM $pid; wait $pid
+"""
+    r = subprocess.run(["unshare", "--net", "--mount", "bash", "-c", script], capture_output=True,
+                       text=True, timeout=120)
+    return r.returncode == 0, (r.stdout + r.stderr).strip()
+
+
+if gateway_js:
+    live, ready = gc["livenessProbe"]["httpGet"], gc["readinessProbe"]["httpGet"]
+    for probe in (live, ready):
+        check(probe["scheme"] == "HTTPS" and probe["port"] == gc["ports"][0]["name"],
+              f"probe {probe} is not HTTPS on the gateway's port")
+    ok, out = gateway_answers(gentry + gc["args"], [live["path"], ready["path"], "/"])
+    check(ok and f"[{live['path']} 200]" in out, f"the Deployment's gateway does not answer {live['path']}: {out}")
+    # No router in this namespace: not ready, and it says which upstream.
+    check("not ready: https://hairsim-router.hairsim.svc.cluster.local" in out and f"[{ready['path']} 503]" in out,
+          f"{ready['path']} without a router: {out}")
+    check("<title>hairsim salon</title>" in out and "[/ 200]" in out,
+          f"the Deployment's gateway serves no page: {out[-300:]}")
+    ok, out = gateway_answers(gentry + gcmd, ["/healthz"])
+    check(ok and "[/healthz 200]" in out, f"the gateway image's default command line does not serve: {out}")
+    r = subprocess.run(["node", gateway_js, "--listen=127.0.0.1:0", "--no-such-flag=1"],
+                       capture_output=True, text=True, timeout=30)
+    check(r.returncode == 2 and "--no-such-flag" in r.stderr, f"the gateway took an unknown flag: {r.stderr}")
 
 kubectl = shutil.which("kubectl")
 if kubectl:

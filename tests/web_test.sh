@@ -2,7 +2,9 @@
 # The salon in a real browser: hairsimd and the gateway on loopback ports
 # the kernel picks, a plain Connect JSON call with curl (no generated
 # client), then client/web/test/salon.test.mjs driving headless chromium.
-# Its screenshots land in OUT. Usage: web_test.sh HAIRSIMD GATEWAY_JS OUT
+# Its screenshots land in OUT. Then the gateway over TLS both ways in front
+# of a hairsimd with tenants: the caller's token passes through, and a
+# tenant sees only its own sessions. Usage: web_test.sh HAIRSIMD GATEWAY_JS OUT
 set -euo pipefail
 hairsimd=$1
 gateway=$2
@@ -15,15 +17,28 @@ mkdir -p "$out"
 start "$work/server.log" --listen 127.0.0.1:0 --pod web --render-contexts 2
 upstream=$port
 
-node "$gateway" --listen 127.0.0.1:0 --upstream "http://127.0.0.1:$upstream" >"$work/gateway.log" 2>&1 &
-pids+=($!)
-url=
-for _ in $(seq 100); do
-  url=$(sed -n 's/.*listening on \(http:[^ ]*\) .*/\1/p' "$work/gateway.log")
-  [ -n "$url" ] && break
-  sleep 0.1
-done
-[ -n "$url" ] || fail "the gateway did not start"
+# Starts the gateway with flags $2... (its output in $1); sets url.
+gateway() {
+  local log=$1
+  shift
+  node "$gateway" "$@" >"$log" 2>&1 &
+  pids+=($!)
+  url=
+  for _ in $(seq 100); do
+    url=$(sed -n 's/.*listening on \(https\{0,1\}:[^ ]*\) .*/\1/p' "$log")
+    [ -n "$url" ] && return 0
+    sleep 0.1
+  done
+  fail "the gateway $* did not start"
+}
+
+# A bad command line: exit 2 and the flag named.
+if node "$gateway" --upstream "ftp://x" >"$work/bad.log" 2>&1; then fail "gateway took --upstream ftp://x"; fi
+grep -q -- "--upstream: 'ftp://x'" "$work/bad.log" || fail "bad flag: $(cat "$work/bad.log")"
+if node "$gateway" --bogus=1 >"$work/bad.log" 2>&1; then fail "gateway took --bogus"; fi
+grep -q -- "unknown flag '--bogus'" "$work/bad.log" || fail "bad flag: $(cat "$work/bad.log")"
+
+gateway "$work/gateway.log" --listen 127.0.0.1:0 --upstream "http://127.0.0.1:$upstream"
 
 # Connect's JSON protocol, as a shell would speak it.
 reply=$(curl -sS --max-time 20 -H 'Content-Type: application/json' -d '{}' \
@@ -41,3 +56,38 @@ curl -sS --max-time 20 "$url" | grep -q '<title>hairsim salon</title>' || fail "
 
 timeout 280 node "$(dirname "$0")/../client/web/test/salon.test.mjs" "$url" "$out" ||
   fail "the browser test failed"
+
+# Trust: TLS from the browser to the gateway and from the gateway to
+# hairsimd, and tenants' tokens passed through.
+"$(dirname "$0")/make_certs.sh" "$work" localhost IP:127.0.0.1
+tok_a=token-of-salon-a-51c2
+tok_b=token-of-salon-b-90ee
+{
+  echo "$(sha $tok_a) salon-a 4"
+  echo "$(sha $tok_b) salon-b 4"
+} >"$work/tokens"
+start "$work/secure.log" --listen 127.0.0.1:0 --pod secure --render-contexts 0 \
+  --tls-cert "$work/server.crt" --tls-key "$work/server.key" --auth-tokens "$work/tokens"
+gateway "$work/secure-gateway.log" --listen 127.0.0.1:0 --upstream "https://127.0.0.1:$port" \
+  --upstream-ca "$work/ca.crt" --tls-cert "$work/server.crt" --tls-key "$work/server.key"
+[[ "$url" == https://* ]] || fail "the TLS gateway serves $url"
+# Calls method $2 with JSON $3 as token $1 ("" for none); the reply in
+# $work/reply, the HTTP status on stdout.
+as() {
+  curl -sS --max-time 20 --cacert "$work/ca.crt" -o "$work/reply" -w '%{http_code}' \
+    -H 'Content-Type: application/json' ${1:+-H "Authorization: Bearer $1"} -d "$3" \
+    "${url}hairsim.v1.HairSimulation/$2"
+}
+[ "$(as "" ListSessions '{}')" = 401 ] || fail "no token: $(cat "$work/reply")"
+grep -q '"code":"unauthenticated"' "$work/reply" || fail "no token: $(cat "$work/reply")"
+[ "$(as $tok_a CreateSession '{"groom":{"preset":"straight-short","wispCount":4}}')" = 200 ] ||
+  fail "salon-a create: $(cat "$work/reply")"
+a=$(sed -n 's/.*"name":"\(sessions\/[^"]*\)".*/\1/p' "$work/reply")
+[ -n "$a" ] || fail "no session name in $(cat "$work/reply")"
+[ "$(as $tok_a GetSession "{\"name\":\"$a\"}")" = 200 ] || fail "salon-a get: $(cat "$work/reply")"
+[ "$(as $tok_b GetSession "{\"name\":\"$a\"}")" = 404 ] || fail "salon-b saw salon-a's session"
+[ "$(as $tok_b ListSessions '{}')" = 200 ] && [ "$(cat "$work/reply")" = '{}' ] ||
+  fail "salon-b lists $(cat "$work/reply")"
+# Plain HTTP to the TLS gateway is refused.
+if curl -s --max-time 5 -o /dev/null "http://${url#https://}"; then fail "the TLS gateway spoke plain HTTP"; fi
+echo "web: all checks passed"

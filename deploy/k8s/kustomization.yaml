@@ -6,6 +6,7 @@ resources:
   - hairsim-service.yaml
   - hairsim-statefulset.yaml
   - router.yaml
+  - gateway.yaml
   - network-policy.yaml
 configMapGenerator:
   # Rendered from deploy/nginx/hairsim.conf.template by

@@ -7,6 +7,7 @@ import http2 from "node:http2";
 import type { AddressInfo } from "node:net";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
+import { Code, ConnectError, createClient, type Transport } from "@connectrpc/connect";
 import { connectNodeAdapter, createGrpcTransport } from "@connectrpc/connect-node";
 import { HairSimulation } from "../../gen/hairsim/v1/hairsim_pb.js";
 import { parseFlags, usage, type GatewayFlags } from "./flags.js";
@@ -28,10 +29,28 @@ function upstreamTransport(f: GatewayFlags) {
   });
 }
 
+// Ready when hairsimd answers a ListSessions within 3 s; any answer but
+// UNAVAILABLE or a timeout (UNAUTHENTICATED from a server with tenants)
+// means it is there.
+function readiness(upstream: Transport, name: string) {
+  const client = createClient(HairSimulation, upstream);
+  return async () => {
+    try {
+      await client.listSessions({ pageSize: 1 }, { timeoutMs: 3000 });
+      return "";
+    } catch (e) {
+      const c = ConnectError.from(e);
+      return c.code === Code.Unavailable || c.code === Code.DeadlineExceeded
+        ? `${name}: ${Code[c.code]}: ${c.rawMessage}` : "";
+    }
+  };
+}
+
 function serve(f: GatewayFlags) {
+  const upstream = upstreamTransport(f);
   const handler = connectNodeAdapter({
-    routes: (router) => router.service(HairSimulation, forwardingService(upstreamTransport(f))),
-    fallback: staticHandler(f.www),
+    routes: (router) => router.service(HairSimulation, forwardingService(upstream)),
+    fallback: staticHandler(f.www, readiness(upstream, f.upstream)),
     readMaxBytes: f.maxMessageMib * 1024 * 1024,
     // Connect (the page) and gRPC-Web; native gRPC clients go to hairsimd.
     grpc: false,

@@ -1,6 +1,7 @@
 // The page's files, read once at start (a few hundred KB), and the
-// gateway's health endpoint. Only these paths exist: nothing under the
-// folder is reachable by a crafted path.
+// gateway's probes: /healthz (the process serves) and /readyz (hairsimd
+// answers: `ready` resolves to "" or why not). Only these paths exist:
+// nothing under the folder is reachable by a crafted path.
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
 import type { ConnectNodeAdapterOptions } from "@connectrpc/connect-node";
@@ -12,7 +13,8 @@ const files: Record<string, string> = {
   "/style.css": "text/css; charset=utf-8",
 };
 
-export function staticHandler(dir: string): NonNullable<ConnectNodeAdapterOptions["fallback"]> {
+export function staticHandler(dir: string, ready: () => Promise<string>):
+  NonNullable<ConnectNodeAdapterOptions["fallback"]> {
   const loaded = new Map<string, Buffer>();
   for (const name of Object.keys(files)) loaded.set(name, readFileSync(join(dir, name.slice(1))));
   return (req, res) => {
@@ -20,6 +22,13 @@ export function staticHandler(dir: string): NonNullable<ConnectNodeAdapterOption
     if (path === "/healthz") {
       res.writeHead(200, { "content-type": "text/plain" });
       res.end("ok\n");
+      return;
+    }
+    if (path === "/readyz") {
+      void ready().then((why) => {
+        res.writeHead(why ? 503 : 200, { "content-type": "text/plain" });
+        res.end(why ? `not ready: ${why}\n` : "ready\n");
+      });
       return;
     }
     const name = path === "/" ? "/index.html" : path;
