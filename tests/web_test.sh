@@ -14,8 +14,23 @@ test=web
 source "$(dirname "$0")/lib.sh"
 mkdir -p "$out"
 
-start "$work/server.log" --listen 127.0.0.1:0 --pod web --render-contexts 2
+mkdir -p "$work/state"
+start "$work/server.log" --listen 127.0.0.1:0 --pod web --render-contexts 2 --state-dir "$work/state"
 upstream=$port
+# What the browser test runs to crash hairsimd (SIGKILL) and start it again
+# on the same port and state: the page must reconnect to the same session.
+cat >"$work/restart" <<EOF
+#!/usr/bin/env bash
+kill -9 $pid
+for _ in \$(seq 50); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+"$hairsimd" --listen 127.0.0.1:$port --pod web --render-contexts 2 --state-dir "$work/state" \\
+  >"$work/restarted.log" 2>&1 &
+echo \$! >"$work/restarted.pid"
+for _ in \$(seq 100); do grep -q "listening on" "$work/restarted.log" && exit 0; sleep 0.1; done
+echo "hairsimd did not restart"; exit 1
+EOF
+chmod +x "$work/restart"
+trap 'kill -9 "$(cat "$work/restarted.pid" 2>/dev/null)" 2>/dev/null || true; cleanup' EXIT
 
 # Starts the gateway with flags $2... (its output in $1); sets url.
 gateway() {
@@ -54,7 +69,7 @@ grep -q 'web.nope' "$work/err.json" || fail "error body does not name the sessio
 curl -sS --max-time 20 "$url" | grep -q '<title>hairsim salon</title>' || fail "no page at $url"
 [ "$(curl -s --path-as-is -o /dev/null -w '%{http_code}' "${url}../../etc/passwd")" = 404 ] || fail "served a path outside the page"
 
-timeout 280 node "$(dirname "$0")/../client/web/test/salon.test.mjs" "$url" "$out" ||
+timeout 280 node "$(dirname "$0")/../client/web/test/salon.test.mjs" "$url" "$out" "$work/restart" ||
   fail "the browser test failed"
 
 # Trust: TLS from the browser to the gateway and from the gateway to

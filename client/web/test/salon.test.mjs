@@ -3,13 +3,17 @@
 // wets the hair near where the brush hit, the weather and the dryer reach
 // the session, Shift+drag turns the head, a "before" copy is kept, and a
 // gone session shows a readable message. Checks the session through the
-// gateway's plain Connect JSON protocol, the way curl would.
+// gateway's plain Connect JSON protocol, the way curl would. Given RESTART
+// (a command that crashes hairsimd and starts it again on its state), the
+// page reconnects to the same, still wet, session.
 //
-//   node salon.test.mjs GATEWAY_URL OUT_DIR
+//   node salon.test.mjs GATEWAY_URL OUT_DIR [RESTART]
+import { execFileSync } from "node:child_process";
+import { readFileSync } from "node:fs";
 import { chromium } from "playwright-core";
 
-const [base, out] = process.argv.slice(2);
-if (!base || !out) throw new Error("usage: salon.test.mjs GATEWAY_URL OUT_DIR");
+const [base, out, restart] = process.argv.slice(2);
+if (!base || !out) throw new Error("usage: salon.test.mjs GATEWAY_URL OUT_DIR [RESTART]");
 setTimeout(() => { console.error("salon test: over 240 s"); process.exit(1); }, 240_000).unref();
 
 let failures = 0;
@@ -170,6 +174,29 @@ try {
 
   await page.screenshot({ path: `${out}/salon.png` });
   console.log(`screenshot: ${out}/salon.png`);
+
+  // Save image: a PNG at twice the live size.
+  const [download] = await Promise.all([page.waitForEvent("download", { timeout: 60_000 }), page.click("#save")]);
+  const png = readFileSync(await download.path());
+  check(png.subarray(1, 4).toString() === "PNG" && png.readUInt32BE(16) === 1280 && png.readUInt32BE(20) === 960,
+    `"save image" downloads a 1280x960 PNG (${download.suggestedFilename()}, ${png.length} bytes)`);
+
+  // A crash and restart of hairsimd: the page comes back to the same
+  // session, its water still on it.
+  if (restart) {
+    const wetBefore = (await nodeStates(name)).wetness.reduce((x, y) => x + y, 0);
+    const n0 = await frameNo();
+    execFileSync(restart, { stdio: "inherit" });
+    // A new stream counts its frames from 0 again.
+    await until("frames after the restart", async () => {
+      const n = await frameNo();
+      return n >= 0 && n < n0 && (await page.textContent("#connection")) === "live";
+    }, 60_000);
+    await until("the error banner to clear", async () => !(await page.isVisible("#error")), 20_000);
+    check((await page.textContent("#session-name")).trim() === name, "after a restart the page shows the same session");
+    const wetAfter = (await nodeStates(name)).wetness.reduce((x, y) => x + y, 0);
+    check(wetAfter > 0.5 * wetBefore, `the restarted session is still wet (${wetBefore.toFixed(1)} -> ${wetAfter.toFixed(1)})`);
+  }
 
   // A session that is gone: a readable message and a way on, not a blank page.
   const lost = await browser.newPage();
