@@ -1,6 +1,6 @@
 // Builds the salon: generates the protobuf code from proto/ into gen/,
 // type-checks everything, and bundles the gateway (OUT/gateway.js, Node 20)
-// and the page (OUT/www/). OUT: the first argument, default dist/ here.
+// and the page (OUT/www/), and the gateway's benchmark (OUT/gateway-bench.js). OUT: the first argument, default dist/ here.
 // CMake's `web` target runs it into the build folder (build/web).
 import { execFileSync } from "node:child_process";
 import { cpSync, mkdirSync, rmSync } from "node:fs";
@@ -27,6 +27,10 @@ const common = { bundle: true, sourcemap: true, logLevel: "warning", legalCommen
 await esbuild.build({
   ...common, entryPoints: [join(here, "src", "gateway", "main.ts")],
   platform: "node", target: "node20", format: "esm", outfile: join(out, "gateway.js"),
+});
+await esbuild.build({
+  ...common, entryPoints: [join(here, "bench", "gateway_bench.ts")],
+  platform: "node", target: "node20", format: "esm", outfile: join(out, "gateway-bench.js"),
 });
 await esbuild.build({
   ...common, entryPoints: [join(here, "src", "page", "main.ts")],
