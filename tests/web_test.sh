@@ -66,7 +66,8 @@ code=$(curl -sS --max-time 20 -o "$work/err.json" -w '%{http_code}' -H 'Content-
 grep -q '"code":"not_found"' "$work/err.json" || fail "error body $(cat "$work/err.json")"
 grep -q 'web.nope' "$work/err.json" || fail "error body does not name the session: $(cat "$work/err.json")"
 # The page, and nothing else, is served.
-curl -sS --max-time 20 "$url" | grep -q '<title>hairsim salon</title>' || fail "no page at $url"
+curl -sS --max-time 20 -o "$work/page.html" "$url" || fail "no page at $url"
+grep -q '<title>hairsim salon</title>' "$work/page.html" || fail "no salon page at $url"
 [ "$(curl -s --path-as-is -o /dev/null -w '%{http_code}' "${url}../../etc/passwd")" = 404 ] || fail "served a path outside the page"
 
 timeout 280 node "$(dirname "$0")/../client/web/test/salon.test.mjs" "$url" "$out" "$work/restart" ||
