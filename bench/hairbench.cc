@@ -1,6 +1,7 @@
 // hairbench: runs a named scenario and prints one JSON object of timings.
 //   hairbench --scenario NAME --frames N [--threads T] [--width W --height H] [--json]
 //             [--no-render] [--no-rpc] [--max-strand-stride K]
+//             [--interaction pairwise|volumetric]
 // Scenarios: figure5, figure5-wet, figure5-fixative, every-strand, and
 // figure5-wisps-N (figure 5 with N wisps, for scaling).
 // A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
@@ -56,6 +57,7 @@ struct Scenario {
   std::string groom_preset = "figure5";
   int wisps = 484, strands = 20;
   Figure5Variant variant = Figure5Variant::kDry;
+  HairInteraction interaction = HairInteraction::kPairwise;
 };
 
 bool ParseScenario(const std::string& name, Scenario* s) {
@@ -76,11 +78,11 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   GroomDef g;
   if (Status st = GroomPreset(sc.groom_preset, 1, &g); !st.ok()) return st;
   g.wisp_count = sc.wisps;
-  g.strands_per_wisp = std::max(1, sc.strands);
-  // Same hair, cut into more, thinner wisps: the cross-section of a wisp
-  // scales with its strands, so the total volume of hair stays figure 5's.
-  g.wisp_radius *= std::sqrt(g.strands_per_wisp / 20.0);
-  if (Status st = BuildModel(g, MaterialDef{}, BodyDef{}, m); !st.ok()) return st;
+  // Same hair, cut into more, thinner wisps (as the service does).
+  SetStrandsPerWisp(std::max(1, sc.strands), &g);
+  MaterialDef material;
+  material.hair_interaction = sc.interaction;
+  if (Status st = BuildModel(g, material, BodyDef{}, m); !st.ok()) return st;
   *s = MakeRestState(*m);
   s->env.wind = Figure5Wind();
   if (sc.variant == Figure5Variant::kWet) return ApplyWater(*m, Region::All(), 1.0, s, nullptr);
@@ -130,6 +132,7 @@ int main(int argc, char** argv) {
   int frames = 60, threads = 1, width = 640, height = 480;
   int max_strand_stride = RenderScene{}.max_strand_stride;
   bool render = true, rpc = true;
+  std::string interaction = "pairwise";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -149,12 +152,16 @@ int main(int argc, char** argv) {
       render = false;
     else if (a == "--no-rpc")
       rpc = false;
+    else if (a == "--interaction")
+      interaction = next();
     else if (a == "--json") {
     } else
       return Fail("unknown argument " + a);
   }
   Scenario sc;
   if (!ParseScenario(scenario_name, &sc)) return Fail("unknown scenario " + scenario_name);
+  if (!ParseHairInteraction(interaction, &sc.interaction))
+    return Fail("--interaction: '" + interaction + "' is not pairwise or volumetric");
   if (frames < 1 || threads < 1) return Fail("--frames and --threads must be at least 1");
 
   double host_parallelism = HostParallelism();
@@ -244,8 +251,8 @@ int main(int argc, char** argv) {
     cr.mutable_groom()->set_preset("figure5");
     cr.mutable_groom()->set_wisp_count(sc.wisps);
     cr.mutable_groom()->set_strands_per_wisp(std::max(1, sc.strands));
-    // (The service keeps the preset's wisp radius; rpc_frame_ms is reported
-    // for figure5 itself.)
+    cr.set_hair_interaction(sc.interaction == HairInteraction::kVolumetric ? v1::VOLUMETRIC
+                                                                           : v1::PAIRWISE);
     cr.mutable_environment()->mutable_wind()->set_speed(Figure5Wind().speed);
     v1::CreateSessionResponse created;
     grpc::ClientContext c0;
@@ -287,8 +294,10 @@ int main(int argc, char** argv) {
 
   const Stats sim = Summarise(sim_ms), ren = Summarise(render_ms);
   std::printf(
-      "{\"scenario\":\"%s\",\"wisps\":%d,\"strands\":%d,\"nodes\":%d,\"threads\":%d,\"frames\":%d,",
-      scenario_name.c_str(), m.nwisp, m.nwisp * m.nstrand, m.NodeCount(), threads, frames);
+      "{\"scenario\":\"%s\",\"interaction\":\"%s\",\"wisps\":%d,\"strands\":%d,\"nodes\":%d,"
+      "\"threads\":%d,\"frames\":%d,",
+      scenario_name.c_str(), HairInteractionName(sc.interaction), m.nwisp, m.nwisp * m.nstrand,
+      m.NodeCount(), threads, frames);
   std::printf("\"sim_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", sim.median, sim.p90);
   std::printf("\"render_ms_per_frame\":{\"median\":%.3f,\"p90\":%.3f},", ren.median, ren.p90);
   std::printf("\"strand_stride\":%d,", strand_stride);

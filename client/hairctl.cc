@@ -222,7 +222,8 @@ std::string Describe(const pb::Session& s) {
   std::ostringstream o;
   o << s.name() << "  " << s.groom().preset() << "  " << s.wisps() << " wisps, " << s.strands()
     << " strands, t=" << s.simulated_time() << " s, wetness " << s.mean_wetness() << ", fixative "
-    << s.mean_fixative() << ", bonds " << s.bonds() << ", pod " << s.pod();
+    << s.mean_fixative() << ", bonds " << s.bonds() << ", pod " << s.pod() << ", "
+    << (s.hair_interaction() == pb::VOLUMETRIC ? "volumetric" : "pairwise");
   return o.str();
 }
 
@@ -235,6 +236,14 @@ pb::Session Create(Client& c, const Args& a) {
   req.set_seed(Seed(a.Get("--seed", "1"), "--seed"));
   req.set_session_id(a.Get("--id"));
   req.set_request_id(a.Get("--request-id"));
+  const std::string interaction = a.Get("--interaction", "pairwise");
+  if (interaction == "volumetric") {
+    req.set_hair_interaction(pb::VOLUMETRIC);
+  } else if (interaction == "pairwise") {
+    req.set_hair_interaction(pb::PAIRWISE);
+  } else {
+    Die("--interaction: '" + interaction + "' is not pairwise or volumetric");
+  }
   pb::CreateSessionResponse resp;
   c.Check(c.stub()->CreateSession(c.Ctx().get(), req, &resp), "create");
   return resp.session();
@@ -643,7 +652,9 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"create", "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]",
+    {"create",
+     "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
+     "           [--interaction pairwise|volumetric]",
      CreateCommand},
     {"list", "[--page-size N]", ListCommand},
     {"get", "NAME", GetCommand},

@@ -74,7 +74,8 @@ Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out) {
   Status s = GroomPreset(PresetFromProto(in), seed, out);
   if (!s.ok()) return InvalidArgument("groom." + s.message());
   if (in.has_wisp_count()) out->wisp_count = in.wisp_count();
-  if (in.has_strands_per_wisp()) out->strands_per_wisp = in.strands_per_wisp();
+  if (in.has_strands_per_wisp()) SetStrandsPerWisp(in.strands_per_wisp(), out);
+  if (in.has_wisp_radius()) out->wisp_radius = in.wisp_radius();
   if (in.has_nodes_per_skeleton()) out->nodes_per_skeleton = in.nodes_per_skeleton();
   if (in.has_length()) out->length = in.length();
   if (in.has_curl_radius()) out->curl_radius = in.curl_radius();
@@ -91,7 +92,26 @@ void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) 
   out->set_length(g.length);
   out->set_curl_radius(g.curl_radius);
   out->set_curl_period(g.curl_period);
+  out->set_wisp_radius(g.wisp_radius);
   V(g.color, out->mutable_color());
+}
+
+Status MaterialFromProto(const pb::CreateSessionRequest& in, MaterialDef* out) {
+  MaterialDef m;
+  switch (in.hair_interaction()) {
+    case pb::HAIR_INTERACTION_UNSPECIFIED:
+    case pb::PAIRWISE:
+      m.hair_interaction = HairInteraction::kPairwise;
+      break;
+    case pb::VOLUMETRIC:
+      m.hair_interaction = HairInteraction::kVolumetric;
+      break;
+    default:
+      return InvalidArgument("hair_interaction: unknown value " +
+                             std::to_string(in.hair_interaction()) + " (PAIRWISE or VOLUMETRIC)");
+  }
+  *out = m;
+  return Status::Ok();
 }
 
 Status EnvironmentFromProto(const pb::Environment& in, Environment* out) {
@@ -169,6 +189,9 @@ void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* 
   out->set_mean_fixative(sum.mean_fixative);
   EnvironmentToProto(sum.env, out->mutable_environment());
   out->set_pod(pod);
+  out->set_hair_interaction(e.model.material.hair_interaction == HairInteraction::kVolumetric
+                                ? pb::VOLUMETRIC
+                                : pb::PAIRWISE);
 }
 
 uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in) {

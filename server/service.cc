@@ -69,6 +69,8 @@ grpc::Status HairSimulationService::CreateSession(Ctx* ctx, const v1::CreateSess
   if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   GroomDef groom;
   if (auto s = GroomFromProto(req->groom(), req->seed(), &groom); !s.ok()) return ToGrpc(s);
+  MaterialDef material;
+  if (auto s = MaterialFromProto(*req, &material); !s.ok()) return ToGrpc(s);
   Environment env;
   if (auto s = EnvironmentFromProto(req->environment(), &env); !s.ok()) return ToGrpc(s);
   std::shared_ptr<SessionEntry> e;
@@ -76,7 +78,7 @@ grpc::Status HairSimulationService::CreateSession(Ctx* ctx, const v1::CreateSess
   const SessionManager::RequestKey key{caller.tenant, req->request_id(),
                                        CreateRequestFingerprint(*req)};
   if (auto s = sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(), key,
-                                 &e, caller);
+                                 &e, caller, material);
       !s.ok())
     return ToGrpc(s);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());

@@ -168,7 +168,7 @@ Status SessionManager::FindRequest(const RequestKey& key, std::shared_ptr<Sessio
 Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
                               const Environment& env, const std::string& client_id,
                               const RequestKey& key, std::shared_ptr<SessionEntry>* out,
-                              const Caller& caller) {
+                              const Caller& caller, const MaterialDef& material) {
   if (!key.request_id.empty() && !ValidRequestId(key.request_id))
     return InvalidArgument("request_id: must match [A-Za-z0-9._~-]{1,64}");
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
@@ -187,7 +187,7 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   // Build outside the table lock: building the model is the slow part of a
   // create, and every other call needs the table.
   auto e = std::make_shared<SessionEntry>();
-  if (Status s = BuildModel(groom, MaterialDef{}, BodyDef{}, &e->model); !s.ok()) return s;
+  if (Status s = BuildModel(groom, material, BodyDef{}, &e->model); !s.ok()) return s;
   e->state = MakeRestState(e->model);
   e->state.env = env;
   e->preset = preset;

@@ -118,9 +118,11 @@ class SessionManager {
   };
   // Creates a session from a groom; `client_id` (optional) must match
   // [a-z0-9-]{1,40}.
+  // `material`: the model's (its hair interaction among it).
   Status Create(const GroomDef& groom, const std::string& preset, const Environment& env,
                 const std::string& client_id, const RequestKey& key,
-                std::shared_ptr<SessionEntry>* out, const Caller& caller = {});
+                std::shared_ptr<SessionEntry>* out, const Caller& caller = {},
+                const MaterialDef& material = MaterialDef{});
   // Whether a session of this groom would fit the limits now (per session,
   // and the nodes of all sessions together), before anything is built.
   Status CheckFits(const GroomDef& groom, const Caller& caller = {});

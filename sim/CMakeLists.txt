@@ -9,6 +9,7 @@ add_library(hairsim_sim
   src/groom.cc
   src/hair_collision.cc
   src/hair_grid.cc
+  src/hair_volume.cc
   src/material.cc
   src/model.cc
   src/region.cc

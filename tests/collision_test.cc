@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "overlap.h"
 #include "sim/src/collision.h"
 #include "sim_fixture.h"
 
@@ -81,24 +82,12 @@ TEST(BodyCollision, NeckAndShoulderDepthIsExactWheneverACapsuleTouches) {
   EXPECT_GT(clear, 2000);
 }
 
-// Sum over touching section pairs of how far their capsules overlap, m.
-double TotalOverlap(const HairModel& m, const HairState& s) {
-  SectionGrid grid;
-  std::vector<SectionPair> pairs;
-  FindSectionPairs(m, s, 1.0, &grid, nullptr, &pairs);
-  double sum = 0;
-  for (const SectionPair& p : pairs)
-    sum +=
-        0.5 * (s.radius[p.a] + s.radius[p.a - 1] + s.radius[p.b] + s.radius[p.b - 1]) - p.distance;
-  return sum;
-}
-
 TEST(HairCollision, ResponseSeparatesOverlappingWisps) {
   const HairModel m = test::MakePresetModel("curly-medium");
   HairState s = MakeRestState(m);
   SectionGrid grid;
   HairContactScratch scratch;
-  double last = TotalOverlap(m, s);
+  double last = test::TotalOverlap(m, s);
   ASSERT_GT(last, 0.0);
   const double first = last;
   for (int k = 0; k < 10; ++k) {
@@ -106,7 +95,7 @@ TEST(HairCollision, ResponseSeparatesOverlappingWisps) {
     FindSectionPairs(m, s, 1.0, &grid, nullptr, &pairs);
     EXPECT_GT(ResolveHairContacts(m, pairs, 1.0 / 30, nullptr, &scratch, &s), 0);
     UpdateDerived(m, &s);
-    const double now = TotalOverlap(m, s);
+    const double now = test::TotalOverlap(m, s);
     EXPECT_LT(now, last) << "pass " << k;
     last = now;
   }

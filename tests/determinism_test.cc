@@ -7,8 +7,12 @@
 namespace hairsim {
 namespace {
 
-uint64_t RunScene(int threads, bool trim = false) {
-  const HairModel m = test::MakeModel(test::SmallCurly(60));
+uint64_t RunScene(int threads, bool trim = false,
+                  HairInteraction interaction = HairInteraction::kPairwise) {
+  MaterialDef material;
+  material.hair_interaction = interaction;
+  HairModel m;
+  EXPECT_TRUE(BuildModel(test::SmallCurly(60), material, BodyDef{}, &m).ok());
   HairState s = MakeRestState(m);
   StepWorkspace ws(threads);
   s.env.wind = test::GustyWind(5.0);
@@ -30,6 +34,20 @@ TEST(Determinism, GoldenHashForOneAndTwoThreads) {
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, three);
   EXPECT_EQ(one, kGoldenHash) << "state hash is 0x" << std::hex << one;
+}
+
+// The volumetric interaction's own golden hash: its splat runs in node
+// order, so any thread count gives the same bits.
+constexpr uint64_t kVolumetricGoldenHash = 0xf819a87c6db4f507ull;
+
+TEST(Determinism, VolumetricGoldenHashForOneTwoAndThreeThreads) {
+  const HairInteraction v = HairInteraction::kVolumetric;
+  const uint64_t one = RunScene(1, false, v), two = RunScene(2, false, v),
+                 three = RunScene(3, true, v);
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one, three);
+  EXPECT_NE(one, kGoldenHash);
+  EXPECT_EQ(one, kVolumetricGoldenHash) << "state hash is 0x" << std::hex << one;
 }
 
 // The workspace holds scratch only: giving it back between steps changes

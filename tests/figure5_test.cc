@@ -1,9 +1,10 @@
-// The paper's figure-5 effects, measured on the figure5 groom: wet hair is
-// flatter and hangs lower; fixative keeps curls under wind and moves hair
-// in bundles.
+// The paper's figure-5 effects, measured on the figure5 groom under each
+// hair-hair interaction: wet hair is flatter and hangs lower; fixative
+// keeps curls under wind and moves hair in bundles.
 #include <gtest/gtest.h>
 
 #include "hairsim/sim/substances.h"
+#include "overlap.h"
 #include "sim/src/skeleton.h"
 #include "sim_fixture.h"
 
@@ -47,8 +48,22 @@ double CurlRetention(const HairModel& m, const HairState& s) {
   return sum / count;
 }
 
-TEST(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
-  const HairModel m = test::MakePresetModel("figure5");
+// Figure 5's groom with the interaction under test.
+class Figure5 : public testing::TestWithParam<HairInteraction> {
+ protected:
+  HairModel Model() const {
+    GroomDef g;
+    EXPECT_TRUE(GroomPreset("figure5", 1, &g).ok());
+    MaterialDef material;
+    material.hair_interaction = GetParam();
+    HairModel m;
+    EXPECT_TRUE(BuildModel(g, material, BodyDef{}, &m).ok());
+    return m;
+  }
+};
+
+TEST_P(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
+  const HairModel m = Model();
   HairState dry = MakeRestState(m), wet = dry;
   StepWorkspace ws(2);
   ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
@@ -60,8 +75,8 @@ TEST(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
   EXPECT_LT(w.mean_tip_y, d.mean_tip_y - 0.002);  // at least 2 mm lower
 }
 
-TEST(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
-  const HairModel m = test::MakePresetModel("figure5");
+TEST_P(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
+  const HairModel m = Model();
   StepWorkspace ws(2);
   HairState dry = MakeRestState(m), fixed = dry;
   ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &fixed, &ws, nullptr).ok());
@@ -81,6 +96,40 @@ TEST(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
   }
   EXPECT_LT(rel_fixed, 0.8 * rel_dry);
 }
+
+// Two seconds of gusty wind press figure 5's hair together. Without any
+// hair-hair interaction it passes through itself; either model holds it
+// apart, the volumetric grid at least as well as the paper's contacts.
+TEST(Figure5Interactions, HairPassesThroughItselfLessUnderEitherModel) {
+  GroomDef g;
+  ASSERT_TRUE(GroomPreset("figure5", 1, &g).ok());
+  auto growth = [&](bool collide, HairInteraction interaction) {
+    MaterialDef material;
+    material.hair_interaction = interaction;
+    HairModel m;
+    EXPECT_TRUE(BuildModel(g, material, BodyDef{}, &m).ok());
+    HairState s = MakeRestState(m);
+    s.env.wind = test::GustyWind(6.0);
+    StepWorkspace ws(2);
+    StepOptions o;
+    o.hair_collisions = collide;
+    const double at_rest = test::TotalOverlap(m, s);
+    test::StepN(m, &s, 60, &ws, o);
+    return test::TotalOverlap(m, s) - at_rest;
+  };
+  const double none = growth(false, HairInteraction::kPairwise);
+  const double pairwise = growth(true, HairInteraction::kPairwise);
+  const double volumetric = growth(true, HairInteraction::kVolumetric);
+  EXPECT_GT(none, 0.0);
+  EXPECT_LT(pairwise, 0.9 * none) << "none " << none << ", pairwise " << pairwise;
+  EXPECT_LT(volumetric, pairwise) << "pairwise " << pairwise << ", volumetric " << volumetric;
+}
+
+INSTANTIATE_TEST_SUITE_P(Interactions, Figure5,
+                         testing::Values(HairInteraction::kPairwise, HairInteraction::kVolumetric),
+                         [](const testing::TestParamInfo<HairInteraction>& i) {
+                           return std::string(HairInteractionName(i.param));
+                         });
 
 }  // namespace
 }  // namespace hairsim

@@ -364,8 +364,10 @@ TEST_F(ServiceTest, TooManyTouchingPairsAreResourceExhaustedAndTheSessionStays) 
   pb::StepSessionResponse resp;
   {
     grpc::ClientContext ctx;
-    ExpectError(small.stub()->StepSession(&ctx, req, &resp), grpc::StatusCode::RESOURCE_EXHAUSTED,
-                "hair_collision");
+    const grpc::Status refused = small.stub()->StepSession(&ctx, req, &resp);
+    ExpectError(refused, grpc::StatusCode::RESOURCE_EXHAUSTED, "hair_collision");
+    ExpectError(refused, grpc::StatusCode::RESOURCE_EXHAUSTED,
+                "or the volumetric hair interaction");
   }
   const pb::ApplySubstanceRequest ar = FixativeEverywhere(name);
   pb::ApplySubstanceResponse aresp;
@@ -383,6 +385,33 @@ TEST_F(ServiceTest, TooManyTouchingPairsAreResourceExhaustedAndTheSessionStays) 
   EXPECT_EQ(got.session().steps(), 0u);
   EXPECT_EQ(got.session().bonds(), 0);
   EXPECT_EQ(got.session().mean_fixative(), 0.0);
+}
+
+// Every strand a wisp (figure 5 as 9,680 wisps of one strand, each as thin
+// as one strand's share of a wisp), stepped by the volumetric model. The
+// session says which model it runs; an unknown one is refused by name.
+TEST_F(ServiceTest, EveryStrandAsAWispStepsUnderTheVolumetricModel) {
+  auto create = [&](pb::HairInteraction interaction, pb::CreateSessionResponse* resp) {
+    pb::CreateSessionRequest cr;
+    cr.mutable_groom()->set_preset("figure5");
+    cr.mutable_groom()->set_wisp_count(9680);
+    cr.mutable_groom()->set_strands_per_wisp(1);
+    cr.set_hair_interaction(interaction);
+    grpc::ClientContext ctx;
+    return stub()->CreateSession(&ctx, cr, resp);
+  };
+  pb::CreateSessionResponse volumetric, pairwise, bad;
+  ASSERT_TRUE(create(pb::VOLUMETRIC, &volumetric).ok());
+  EXPECT_EQ(volumetric.session().hair_interaction(), pb::VOLUMETRIC);
+  // The wisp's radius follows its strands: figure 5's over sqrt(20).
+  EXPECT_NEAR(volumetric.session().groom().wisp_radius(), 0.007 / std::sqrt(20.0), 1e-12);
+  pb::StepSessionResponse stepped;
+  ASSERT_TRUE(StepFrames(volumetric.session().name(), 1, &stepped).ok());
+  EXPECT_EQ(stepped.steps_taken(), 1);
+  ASSERT_TRUE(create(pb::HAIR_INTERACTION_UNSPECIFIED, &pairwise).ok());
+  EXPECT_EQ(pairwise.session().hair_interaction(), pb::PAIRWISE);  // the default
+  ExpectError(create(static_cast<pb::HairInteraction>(9), &bad), grpc::StatusCode::INVALID_ARGUMENT,
+              "hair_interaction");
 }
 
 TEST_F(ServiceTest, StepHonoursTheDeadlineBetweenSteps) {

@@ -177,5 +177,40 @@ TEST(Snapshot, RefusesMaterialBodyAndStateOutOfRangeNamingTheField) {
   EXPECT_NE(refused(m, s).find("head pose"), std::string::npos);
 }
 
+// The hair-hair interaction is the model's: a snapshot keeps it, an
+// unknown one is refused by name, and a version-1 snapshot (before the
+// choice existed) loads as the pairwise model it was.
+TEST(Snapshot, KeepsTheHairInteractionAndLoadsVersionOneAsPairwise) {
+  MaterialDef material;
+  material.hair_interaction = HairInteraction::kVolumetric;
+  material.volume_push = 0.125;
+  HairModel m;
+  ASSERT_TRUE(BuildModel(test::SmallCurly(10), material, BodyDef{}, &m).ok());
+  const HairState rest = MakeRestState(m);
+  HairModel out_model;
+  HairState out_state;
+  ASSERT_TRUE(DeserializeSnapshot(SerializeSnapshot(m, rest), &out_model, &out_state).ok());
+  EXPECT_EQ(out_model.material.hair_interaction, HairInteraction::kVolumetric);
+  EXPECT_EQ(out_model.material.volume_push, 0.125);
+  EXPECT_EQ(out_model.rest_density, m.rest_density);
+
+  HairModel bad = m;
+  bad.material.hair_interaction = static_cast<HairInteraction>(7);
+  const Status refused = DeserializeSnapshot(SerializeSnapshot(bad, rest), &out_model, &out_state);
+  EXPECT_NE(refused.message().find("material.hair_interaction"), std::string::npos)
+      << refused.message();
+
+  // Version 1: the same bytes without the interaction (an int) and its five
+  // volume_* doubles, which sit just before the state's size.
+  const std::string v2 = SerializeSnapshot(m, rest);
+  const size_t size_pos = v2.size() - SerializeState(rest).size() - 8;
+  std::string v1 = v2.substr(0, size_pos - 44) + v2.substr(size_pos);
+  const uint32_t one = 1;
+  std::memcpy(&v1[4], &one, 4);
+  ASSERT_TRUE(DeserializeSnapshot(v1, &out_model, &out_state).ok());
+  EXPECT_EQ(out_model.material.hair_interaction, HairInteraction::kPairwise);
+  EXPECT_EQ(StateHash(out_state), StateHash(rest));
+}
+
 }  // namespace
 }  // namespace hairsim

@@ -102,4 +102,10 @@ Status ValidateGroomDef(const GroomDef& g) {
   return Status::Ok();
 }
 
+void SetStrandsPerWisp(int strands, GroomDef* g) {
+  if (strands > 0 && g->strands_per_wisp > 0)
+    g->wisp_radius *= std::sqrt(static_cast<double>(strands) / g->strands_per_wisp);
+  g->strands_per_wisp = strands;
+}
+
 }  // namespace hairsim

@@ -9,6 +9,19 @@
 
 namespace hairsim {
 
+const char* HairInteractionName(HairInteraction interaction) {
+  return interaction == HairInteraction::kVolumetric ? "volumetric" : "pairwise";
+}
+
+bool ParseHairInteraction(const std::string& name, HairInteraction* out) {
+  for (HairInteraction i : {HairInteraction::kPairwise, HairInteraction::kVolumetric})
+    if (name == HairInteractionName(i)) {
+      *out = i;
+      return true;
+    }
+  return false;
+}
+
 Status ValidateMaterialDef(const MaterialDef& m) {
   struct Range {
     const char* name;
@@ -45,7 +58,15 @@ Status ValidateMaterialDef(const MaterialDef& m) {
       {"body_iterations", static_cast<double>(m.body_iterations), 0, 64, false},
       {"evaporation_rate", m.evaporation_rate, 0, 1, false},
       {"dryer_drying_rate", m.dryer_drying_rate, 0, 10, false},
+      {"volume_friction", m.volume_friction, 0, 1000, false},
+      {"volume_friction_wet", m.volume_friction_wet, 0, 1000, false},
+      {"volume_friction_fixative", m.volume_friction_fixative, 0, 1000, false},
+      {"volume_wet_density_gain", m.volume_wet_density_gain, 0, 100, false},
+      {"volume_push", m.volume_push, 0, 1, false},
   };
+  if (m.hair_interaction != HairInteraction::kPairwise &&
+      m.hair_interaction != HairInteraction::kVolumetric)
+    return InvalidArgument("material.hair_interaction: must be pairwise or volumetric");
   for (const Range& r : ranges) {
     const bool above_lo = r.lo_open ? r.value > r.lo : r.value >= r.lo;
     if (std::isfinite(r.value) && above_lo && r.value <= r.hi) continue;

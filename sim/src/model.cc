@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "hair_volume.h"
 #include "rng.h"
 #include "skeleton.h"
 
@@ -252,6 +253,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     }
     m.color[w] = groom.color;
   }
+  m.rest_density = RestHairDensity(m);
   *out = std::move(m);
   return Status::Ok();
 }

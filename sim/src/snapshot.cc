@@ -6,11 +6,14 @@ namespace hairsim {
 namespace {
 
 constexpr char kMagic[4] = {'H', 'S', 'S', 'N'};
-constexpr uint32_t kVersion = 1;
+// Version 2 added the hair-hair interaction and its volume_* fields; a
+// version 1 snapshot (the pairwise model, the only one then) still loads.
+constexpr uint32_t kVersion = 2;
 
-// Every field of the definitions, listed once for both directions.
+// Every field of the definitions of a snapshot of `version`, listed once
+// for both directions.
 template <typename F>
-void VisitDefs(GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
+void VisitDefs(uint32_t version, GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
   int style = static_cast<int>(g.style);
   f(style);
   g.style = static_cast<HairStyle>(style);
@@ -29,6 +32,12 @@ void VisitDefs(GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
        {&b.head_center, &b.head_radii, &b.neck.a, &b.neck.b, &b.shoulders.a, &b.shoulders.b})
     f(v->x()), f(v->y()), f(v->z());
   f(b.neck.radius), f(b.shoulders.radius);
+  if (version < 2) return;
+  int interaction = static_cast<int>(m.hair_interaction);
+  f(interaction);
+  m.hair_interaction = static_cast<HairInteraction>(interaction);
+  f(m.volume_friction), f(m.volume_friction_wet), f(m.volume_friction_fixative);
+  f(m.volume_wet_density_gain), f(m.volume_push);
 }
 
 }  // namespace
@@ -40,7 +49,7 @@ std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
   GroomDef g = model.groom;
   MaterialDef m = model.material;
   BodyDef b = model.body;
-  VisitDefs(g, m, b, [&](auto& v) { put(v); });
+  VisitDefs(kVersion, g, m, b, [&](auto& v) { put(v); });
   const std::string s = SerializeState(state);
   out.reserve(out.size() + 8 + s.size());
   put(static_cast<uint64_t>(s.size()));
@@ -77,8 +86,9 @@ Status ReadHeader(const std::string& bytes, Header* h) {
   };
   uint32_t version = 0;
   get(version);
-  if (version != kVersion) return BadSnapshot("unsupported version " + std::to_string(version));
-  VisitDefs(h->groom, h->material, h->body, [&](auto& v) { get(v); });
+  if (version < 1 || version > kVersion)
+    return BadSnapshot("unsupported version " + std::to_string(version));
+  VisitDefs(version, h->groom, h->material, h->body, [&](auto& v) { get(v); });
   uint64_t size = 0;
   get(size);
   if (!ok || size != bytes.size() - pos) return BadSnapshot("truncated");

@@ -3,6 +3,7 @@
 
 #include <chrono>
 
+#include "hair_volume.h"
 #include "hairsim/sim/body.h"
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/model.h"
@@ -126,13 +127,19 @@ void SubstanceStage(const HairModel& model, double h, HairState* s) {
   UpdateSubstanceDerived(model, s);
 }
 
-// Broad phase, response, then the length limit again. False when more than
-// max_hair_pairs sections touch (nothing moved).
+// Pairwise: broad phase and response; volumetric: the density grid's
+// friction and volume. Then the length limit again. False when more than
+// max_hair_pairs sections touch (pairwise; nothing moved).
 bool HairCollisionStage(const HairModel& model, const StepOptions& options, ThreadPool* pool,
                         StepWorkspace::Scratch* ws, HairState* s, StepProfile* prof) {
-  if (!FindSectionPairs(model, *s, 1.0, &ws->grid, pool, &ws->pairs, options.max_hair_pairs))
-    return false;
-  prof->hair_contacts = ResolveHairContacts(model, ws->pairs, options.dt, pool, &ws->contacts, s);
+  if (model.material.hair_interaction == HairInteraction::kVolumetric) {
+    prof->hair_contacts =
+        ResolveHairVolume(model, options.dt, ws->x_start, pool, &ws->volume, s).dense_cells;
+  } else {
+    if (!FindSectionPairs(model, *s, 1.0, &ws->grid, pool, &ws->pairs, options.max_hair_pairs))
+      return false;
+    prof->hair_contacts = ResolveHairContacts(model, ws->pairs, options.dt, pool, &ws->contacts, s);
+  }
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     for (int w = begin; w < end; ++w) LimitGlobalLengths(model, w, s->x.data());
   });
@@ -206,7 +213,8 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
       RestoreStart(model, *ws, pose_start, state);
       return {StatusCode::kResourceExhausted,
               "hair_collision: more than " + std::to_string(options.max_hair_pairs) +
-                  " section pairs touch (too dense a groom: fewer, thinner or shorter wisps); "
+                  " section pairs touch (too dense a groom: fewer, thinner or shorter wisps, "
+                  "or the volumetric hair interaction); "
                   "state restored"};
     }
   }

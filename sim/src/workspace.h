@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "collision.h"
+#include "hair_volume.h"
 #include "hairsim/sim/step.h"
 #include "solve.h"
 
@@ -16,6 +17,7 @@ struct StepWorkspace::Scratch {
   SectionGrid grid;
   HairContactScratch contacts;
   std::vector<SectionPair> pairs;    // touching sections of this step
+  VolumeGrid volume;                 // the volumetric interaction's grid
   std::vector<Vec3> contact_normal;  // body contact normal of each node, or zero
   // The state at the step's start, for the velocities and for restoring a
   // step that fails.

@@ -47,4 +47,9 @@ Status GroomPreset(const std::string& name, uint64_t seed, GroomDef* out);
 // Checks every field of a groom definition; the message names the field.
 Status ValidateGroomDef(const GroomDef& def);
 
+// The same hair cut into wisps of `strands` strands each: the wisp's
+// cross-section follows its strands (radius x sqrt(strands / before)), so
+// the hair's volume stays the groom's.
+void SetStrandsPerWisp(int strands, GroomDef* groom);
+
 }  // namespace hairsim

@@ -3,9 +3,19 @@
 // docs/MODEL.md 8 gives each one's source and valid range.
 #pragma once
 
+#include <string>
+
 #include "hairsim/sim/status.h"
 
 namespace hairsim {
+
+// How hair meets hair (docs/MODEL.md 4): the paper's contacts between
+// touching sections of wisps, or a grid of the hair's density and velocity
+// (friction and volume), whose cost does not grow with how densely hair packs.
+enum class HairInteraction { kPairwise, kVolumetric };
+const char* HairInteractionName(HairInteraction interaction);  // "pairwise", "volumetric"
+// False for a name that is neither.
+bool ParseHairInteraction(const std::string& name, HairInteraction* out);
 
 struct MaterialDef {
   // --- Fibres ---
@@ -60,6 +70,22 @@ struct MaterialDef {
   double hair_parallel_damping = 0.25;  // relative velocity removed for parallel sections
   double hair_separation = 0.5;         // fraction of hair-hair overlap resolved per step
   int body_iterations = 6;              // push-outs per segment in each sweep (of up to 8)
+
+  // --- Hair-hair interaction (docs/MODEL.md 4, 4b) ---
+  // hair_parallel_damping and hair_separation above are the pairwise model's.
+  HairInteraction hair_interaction = HairInteraction::kPairwise;
+  // Volumetric: rate of each node's blend toward the grid's velocity, 1/s,
+  // for dry hair, and added at full wetness and at full fixative (wet hair
+  // clumps, treated hair moves in bundles).
+  double volume_friction = 3.0;
+  double volume_friction_wet = 12.0;
+  double volume_friction_fixative = 40.0;
+  // Wet hair packs denser before it is pushed apart: the target density is
+  // the rest density times (1 + gain x wetness).
+  double volume_wet_density_gain = 1.5;
+  // Displacement a step down the density's gradient, in cells, per unit of
+  // relative excess density (at most half a cell a step).
+  double volume_push = 0.25;
 
   // --- Drying (beyond the paper) ---
   // Wetness lost per second in still air at 20 C and 50% relative humidity.

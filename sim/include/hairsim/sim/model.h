@@ -50,6 +50,9 @@ struct HairModel {
   std::vector<double> drag;               // air drag of node i, N s / m
   std::vector<double> dry_radius;         // DR_i, m
   double wet_radius = 0.0;                // WR = sqrt(n) r, m
+  // Density (kg/m^3) that 90% of the hair's mass lies below at rest: the
+  // volumetric interaction pushes apart hair denser than this.
+  double rest_density = 0.0;
 
   // --- Per strand (nwisp * nstrand) ---
   // Offset of each rendered strand inside the cross-section, normalised to the

@@ -31,6 +31,8 @@ const char* StageName(Stage stage);
 struct StepProfile {
   std::array<double, kStageCount> stage_ms{};  // wall time of each stage, ms
   double total_ms = 0.0;
+  // Pairwise interaction: touching section pairs resolved; volumetric: grid
+  // cells over their target density (MaterialDef::hair_interaction).
   int hair_contacts = 0;
   int body_contacts = 0;
   int bonds_broken = 0;

@@ -1,0 +1,173 @@
+#include "hair_volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/thread_pool.h"
+
+namespace hairsim {
+namespace {
+
+// The grid: cells of at least kCellPerRadius mean dry wisp radii, at most
+// kMaxCells along the hair's longest extent (the cell grows for larger
+// hair), one empty cell around the hair. A push is at most kMaxPush cells.
+constexpr double kCellPerRadius = 2.0;
+constexpr double kMaxCells = 48.0;
+constexpr double kMaxPush = 0.5;
+
+bool IsRoot(const HairModel& m, int n) {
+  return n % m.nnode == 0;
+}
+
+// Fits the grid to the points' bounds (see kCellPerRadius); every cell zeroed.
+void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
+  Vec3 lo = x[0], hi = x[0];
+  for (const Vec3& q : x) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const double mean_radius =
+      std::accumulate(m.dry_radius.begin(), m.dry_radius.end(), 0.0) / m.dry_radius.size();
+  const double extent = (hi - lo).maxCoeff();
+  g->cell = std::max({kCellPerRadius * mean_radius, extent / (kMaxCells - 2), 1e-4});
+  g->origin = lo - Vec3::Constant(g->cell);
+  const Vec3 n = ((hi - lo) / g->cell).array().ceil() + 2.0;
+  g->nx = std::max(2, static_cast<int>(n.x()));
+  g->ny = std::max(2, static_cast<int>(n.y()));
+  g->nz = std::max(2, static_cast<int>(n.z()));
+  const size_t cells = static_cast<size_t>(g->nx) * g->ny * g->nz;
+  g->mass.assign(cells, 0.0);
+  g->momentum.assign(cells, Vec3::Zero());
+  g->friction.assign(cells, 0.0);
+  g->wetness.assign(cells, 0.0);
+  g->excess.assign(cells, 0.0);
+}
+
+// Trilinear stencil of a point over the cell centres: the lower corner
+// (i, j, k) and the fractions toward the upper one, in [0, 1].
+struct Stencil {
+  int i, j, k;
+  double fx, fy, fz;
+};
+
+Stencil At(const VolumeGrid& g, const Vec3& p) {
+  const Vec3 q = (p - g.origin) / g.cell - Vec3::Constant(0.5);
+  auto axis = [](double c, int n, int* i, double* f) {
+    *i = std::clamp(static_cast<int>(std::floor(c)), 0, n - 2);
+    *f = std::clamp(c - *i, 0.0, 1.0);
+  };
+  Stencil s;
+  axis(q.x(), g.nx, &s.i, &s.fx);
+  axis(q.y(), g.ny, &s.j, &s.fy);
+  axis(q.z(), g.nz, &s.k, &s.fz);
+  return s;
+}
+
+// Calls f(cell, weight, dweight/dx, dweight/dy, dweight/dz) for the eight
+// corners of the stencil; weights sum to 1, derivatives are per cell.
+template <class F>
+void ForCorners(const VolumeGrid& g, const Stencil& s, F&& f) {
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const double wx = di ? s.fx : 1 - s.fx, wy = dj ? s.fy : 1 - s.fy, wz = dk ? s.fz : 1 - s.fz;
+    const double sx = di ? 1 : -1, sy = dj ? 1 : -1, sz = dk ? 1 : -1;
+    f(g.Index(s.i + di, s.j + dj, s.k + dk), wx * wy * wz, sx * wy * wz, wx * sy * wz,
+      wx * wy * sz);
+  }
+}
+
+}  // namespace
+
+double RestHairDensity(const HairModel& m) {
+  if (m.NodeCount() == 0) return 0.0;
+  VolumeGrid g;
+  Fit(m, m.rest_position, &g);
+  for (int n = 0; n < m.NodeCount(); ++n) {
+    if (IsRoot(m, n)) continue;
+    ForCorners(g, At(g, m.rest_position[n]),
+               [&](int c, double w, double, double, double) { g.mass[c] += w * m.dry_mass[n]; });
+  }
+  // Each node's density, sorted; the one that 90% of the mass lies below.
+  const double volume = g.cell * g.cell * g.cell;
+  std::vector<std::pair<double, double>> at;  // (density, mass)
+  for (int n = 0; n < m.NodeCount(); ++n) {
+    if (IsRoot(m, n)) continue;
+    double rho = 0.0;
+    ForCorners(g, At(g, m.rest_position[n]),
+               [&](int c, double w, double, double, double) { rho += w * g.mass[c] / volume; });
+    at.emplace_back(rho, m.dry_mass[n]);
+  }
+  if (at.empty()) return 0.0;
+  std::sort(at.begin(), at.end());
+  double total = 0.0;
+  for (const auto& a : at) total += a.second;
+  double below = 0.0;
+  for (const auto& a : at) {
+    below += a.second;
+    if (below >= 0.9 * total) return a.first;
+  }
+  return at.back().first;
+}
+
+VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Vec3>& x_start,
+                              ThreadPool* pool, VolumeGrid* g, HairState* s) {
+  VolumeStats stats;
+  const int nn = m.NodeCount();
+  if (nn == 0) return stats;
+  const MaterialDef& p = m.material;
+  Fit(m, s->x, g);
+  g->velocity.resize(nn);
+  for (int n = 0; n < nn; ++n) g->velocity[n] = (s->x[n] - x_start[n]) / h;
+  // Splat, in node order (the sums' order is fixed): mass, momentum, and
+  // the mass-weighted friction rate and wetness.
+  for (int n = 0; n < nn; ++n) {
+    if (IsRoot(m, n)) continue;
+    const double mass = s->mass[n];
+    const double rate = p.volume_friction + p.volume_friction_wet * s->wetness[n] +
+                        p.volume_friction_fixative * s->fixative[n];
+    ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double, double, double) {
+      g->mass[c] += w * mass;
+      g->momentum[c] += (w * mass) * g->velocity[n];
+      g->friction[c] += w * mass * rate;
+      g->wetness[c] += w * mass * s->wetness[n];
+    });
+  }
+  // Each cell on its own: its velocity, its blend over this step, and its
+  // density's excess over the target (which wetness raises).
+  const double volume = g->cell * g->cell * g->cell;
+  const int cells = static_cast<int>(g->mass.size());
+  for (int c = 0; c < cells; ++c) {
+    const double mass = g->mass[c];
+    stats.grid_mass += mass;
+    if (mass <= 0.0) continue;
+    g->momentum[c] /= mass;
+    g->friction[c] = 1.0 - std::exp(-h * g->friction[c] / mass);
+    const double target = m.rest_density * (1.0 + p.volume_wet_density_gain * g->wetness[c] / mass);
+    g->excess[c] = target > 0.0 ? std::max(0.0, mass / volume / target - 1.0) : 0.0;
+    if (g->excess[c] > 0.0) ++stats.dense_cells;
+  }
+  // Gather: each free node blends toward the cells' velocities (the same
+  // weights as the splat, so the blend keeps the hair's momentum) and moves
+  // down the excess density's gradient.
+  ParallelFor(pool, nn, [&](int begin, int end, int) {
+    for (int n = begin; n < end; ++n) {
+      if (IsRoot(m, n)) continue;
+      const Vec3 v = g->velocity[n];
+      Vec3 dv = Vec3::Zero(), grad = Vec3::Zero();
+      ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double gx, double gy, double gz) {
+        dv += (w * g->friction[c]) * (g->momentum[c] - v);
+        grad += g->excess[c] * Vec3(gx, gy, gz);
+      });
+      Vec3 push = -p.volume_push * g->cell * grad;
+      const double limit = kMaxPush * g->cell;
+      if (push.norm() > limit) push *= limit / push.norm();
+      s->x[n] = x_start[n] + h * (v + dv) + push;
+    }
+  });
+  return stats;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,51 @@
+// Volumetric hair-hair interaction (docs/MODEL.md 4b), the alternative to
+// the paper's pairwise section contacts: the hair's free nodes are splat
+// onto a grid that follows the hair's bounds, each node's velocity is
+// blended toward the grid's (friction: neighbouring hair moves together),
+// and hair denser than the groom at rest is pushed down the density
+// gradient (volume: hair keeps its styled spread instead of passing through
+// itself). Petrovic, Henne & Anderson 2005; Blender's hair continuum step.
+// Internal to the core: Step runs it as its hair_collision stage.
+#pragma once
+
+#include <vector>
+
+#include "hairsim/sim/math.h"
+
+namespace hairsim {
+
+struct HairModel;
+struct HairState;
+class ThreadPool;
+
+// Grid scratch of one step, kept between steps (VolumeGrid::Bytes()).
+struct VolumeGrid {
+  Vec3 origin = Vec3::Zero();  // corner of cell (0, 0, 0), m
+  double cell = 0.0;           // edge, m
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<double> mass;      // per cell, kg
+  std::vector<Vec3> momentum;    // per cell, kg m/s; then the cell's velocity, m/s
+  std::vector<double> friction;  // per cell: mass-weighted friction rate, then the cell's blend
+  std::vector<double> wetness;   // per cell: mass-weighted wetness, then the mean
+  std::vector<double> excess;    // per cell: relative density excess over the target, >= 0
+  std::vector<Vec3> velocity;    // per node: the step's velocity, m/s
+  int Index(int i, int j, int k) const { return (k * ny + j) * nx + i; }
+};
+
+struct VolumeStats {
+  int dense_cells = 0;   // cells over their target density
+  double grid_mass = 0;  // kg splat onto the grid (the free nodes' mass)
+};
+
+// The density (kg/m^3) that 90% of the hair's mass lies below at rest:
+// what volumetric interaction lets hair reach before pushing it apart.
+double RestHairDensity(const HairModel& model);
+
+// After the solve: blends the velocities the solve implied, (x - x_start)
+// / h for every free node, toward the grid's and pushes dense hair apart,
+// moving x to x_start + h v. Deterministic whatever the pool's threads: the
+// splat runs in node order, the gather reads only.
+VolumeStats ResolveHairVolume(const HairModel& model, double h, const std::vector<Vec3>& x_start,
+                              ThreadPool* pool, VolumeGrid* grid, HairState* state);
+
+}  // namespace hairsim
