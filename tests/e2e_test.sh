@@ -44,6 +44,13 @@ for frames in 2.5 1e99; do
   if ctl step "$name" --frames "$frames" 2>"$work/err"; then fail "--frames $frames accepted"; fi
   grep -q -- "--frames: not a whole number" "$work/err" || fail "--frames $frames: $(cat "$work/err")"
 done
+# The volumetric hair interaction, chosen at create, shown by get.
+vol=$(ctl create --preset curly-short --wisps 40 --interaction volumetric)
+ctl step "$vol" --frames 5 >/dev/null || fail "step of a volumetric session"
+ctl get "$vol" | grep -q ", volumetric$" || fail "get does not say volumetric: $(ctl get "$vol")"
+ctl get "$name" | grep -q ", pairwise$" || fail "the default is not pairwise: $(ctl get "$name")"
+if ctl create --interaction hybrid 2>"$work/err"; then fail "--interaction hybrid accepted"; fi
+grep -q -- "--interaction: 'hybrid'" "$work/err" || fail "--interaction hybrid: $(cat "$work/err")"
 
 stop "$server_pid"
 grep -q "stopped" "$work/server.log" || fail "no clean stop in the log"
