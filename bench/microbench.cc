@@ -9,6 +9,7 @@
 #include "hairsim/sim/scenes.h"
 #include "hairsim/sim/substances.h"
 #include "sim/src/collision.h"
+#include "sim/src/hair_volume.h"
 #include "sim/src/skeleton.h"
 #include "sim/src/solve.h"
 
@@ -94,6 +95,27 @@ void BM_HairContacts(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_HairContacts)->Unit(benchmark::kMillisecond);
+
+// The volumetric hair-hair stage on the same state: the solve's step as
+// the displacement since the previous one (restored outside the timing).
+void BM_HairVolume(benchmark::State& st) {
+  Fixture& f = Shared();
+  HairState s = f.state;
+  std::vector<Vec3> x_start = f.state.x;
+  for (size_t n = 0; n < x_start.size(); ++n) x_start[n] -= f.state.v[n] / 30.0;
+  VolumeGrid grid;
+  VolumeStats stats;
+  for (auto _ : st) {
+    stats = ResolveHairVolume(f.model, 1.0 / 30, x_start, nullptr, &grid, &s);
+    st.PauseTiming();
+    s.x = f.state.x;
+    st.ResumeTiming();
+  }
+  st.counters["cells"] = static_cast<double>(grid.cells.size());
+  st.counters["touched"] = static_cast<double>(grid.touched.size());
+  st.counters["dense_cells"] = stats.dense_cells;
+}
+BENCHMARK(BM_HairVolume)->Unit(benchmark::kMillisecond);
 
 void BM_BodyCollision(benchmark::State& st) {
   Fixture& f = Shared();

@@ -22,7 +22,9 @@ bool IsRoot(const HairModel& m, int n) {
   return n % m.nnode == 0;
 }
 
-// Fits the grid to the points' bounds (see kCellPerRadius); every cell zeroed.
+// Fits the grid to the points' bounds (see kCellPerRadius) with every cell
+// zero: a grid of another size afresh, else only the cells the last splat
+// touched.
 void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
   Vec3 lo = x[0], hi = x[0];
   for (const Vec3& q : x) {
@@ -39,11 +41,12 @@ void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
   g->ny = std::max(2, static_cast<int>(n.y()));
   g->nz = std::max(2, static_cast<int>(n.z()));
   const size_t cells = static_cast<size_t>(g->nx) * g->ny * g->nz;
-  g->mass.assign(cells, 0.0);
-  g->momentum.assign(cells, Vec3::Zero());
-  g->friction.assign(cells, 0.0);
-  g->wetness.assign(cells, 0.0);
-  g->excess.assign(cells, 0.0);
+  if (g->cells.size() != cells) {
+    g->cells.assign(cells, VolumeGrid::Cell{});
+  } else {
+    for (int c : g->touched) g->cells[c] = VolumeGrid::Cell{};
+  }
+  g->touched.clear();
 }
 
 // Trilinear stencil of a point over the cell centres: the lower corner
@@ -87,8 +90,9 @@ double RestHairDensity(const HairModel& m) {
   Fit(m, m.rest_position, &g);
   for (int n = 0; n < m.NodeCount(); ++n) {
     if (IsRoot(m, n)) continue;
-    ForCorners(g, At(g, m.rest_position[n]),
-               [&](int c, double w, double, double, double) { g.mass[c] += w * m.dry_mass[n]; });
+    ForCorners(g, At(g, m.rest_position[n]), [&](int c, double w, double, double, double) {
+      g.cells[c].mass += w * m.dry_mass[n];
+    });
   }
   // Each node's density, sorted; the one that 90% of the mass lies below.
   const double volume = g.cell * g.cell * g.cell;
@@ -96,8 +100,9 @@ double RestHairDensity(const HairModel& m) {
   for (int n = 0; n < m.NodeCount(); ++n) {
     if (IsRoot(m, n)) continue;
     double rho = 0.0;
-    ForCorners(g, At(g, m.rest_position[n]),
-               [&](int c, double w, double, double, double) { rho += w * g.mass[c] / volume; });
+    ForCorners(g, At(g, m.rest_position[n]), [&](int c, double w, double, double, double) {
+      rho += w * g.cells[c].mass / volume;
+    });
     at.emplace_back(rho, m.dry_mass[n]);
   }
   if (at.empty()) return 0.0;
@@ -129,25 +134,27 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
     const double rate = p.volume_friction + p.volume_friction_wet * s->wetness[n] +
                         p.volume_friction_fixative * s->fixative[n];
     ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double, double, double) {
-      g->mass[c] += w * mass;
-      g->momentum[c] += (w * mass) * g->velocity[n];
-      g->friction[c] += w * mass * rate;
-      g->wetness[c] += w * mass * s->wetness[n];
+      VolumeGrid::Cell& cell = g->cells[c];
+      const double wm = w * mass;
+      if (cell.mass == 0.0 && wm > 0.0) g->touched.push_back(c);
+      cell.mass += wm;
+      cell.momentum += wm * g->velocity[n];
+      cell.friction += wm * rate;
+      cell.wetness += wm * s->wetness[n];
     });
   }
-  // Each cell on its own: its velocity, its blend over this step, and its
-  // density's excess over the target (which wetness raises).
+  // Each cell with mass on its own: its velocity, its blend over this step,
+  // and its density's excess over the target (which wetness raises).
   const double volume = g->cell * g->cell * g->cell;
-  const int cells = static_cast<int>(g->mass.size());
-  for (int c = 0; c < cells; ++c) {
-    const double mass = g->mass[c];
-    stats.grid_mass += mass;
-    if (mass <= 0.0) continue;
-    g->momentum[c] /= mass;
-    g->friction[c] = 1.0 - std::exp(-h * g->friction[c] / mass);
-    const double target = m.rest_density * (1.0 + p.volume_wet_density_gain * g->wetness[c] / mass);
-    g->excess[c] = target > 0.0 ? std::max(0.0, mass / volume / target - 1.0) : 0.0;
-    if (g->excess[c] > 0.0) ++stats.dense_cells;
+  for (int c : g->touched) {
+    VolumeGrid::Cell& cell = g->cells[c];
+    stats.grid_mass += cell.mass;
+    cell.momentum /= cell.mass;
+    cell.friction = 1.0 - std::exp(-h * cell.friction / cell.mass);
+    const double target =
+        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.wetness / cell.mass);
+    cell.excess = target > 0.0 ? std::max(0.0, cell.mass / volume / target - 1.0) : 0.0;
+    if (cell.excess > 0.0) ++stats.dense_cells;
   }
   // Gather: each free node blends toward the cells' velocities (the same
   // weights as the splat, so the blend keeps the hair's momentum) and moves
@@ -158,8 +165,9 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
       const Vec3 v = g->velocity[n];
       Vec3 dv = Vec3::Zero(), grad = Vec3::Zero();
       ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double gx, double gy, double gz) {
-        dv += (w * g->friction[c]) * (g->momentum[c] - v);
-        grad += g->excess[c] * Vec3(gx, gy, gz);
+        const VolumeGrid::Cell& cell = g->cells[c];
+        dv += (w * cell.friction) * (cell.momentum - v);
+        grad += cell.excess * Vec3(gx, gy, gz);
       });
       Vec3 push = -p.volume_push * g->cell * grad;
       const double limit = kMaxPush * g->cell;

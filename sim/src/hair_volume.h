@@ -18,17 +18,25 @@ struct HairModel;
 struct HairState;
 class ThreadPool;
 
-// Grid scratch of one step, kept between steps (VolumeGrid::Bytes()).
+// Grid scratch of one step, kept between steps.
 struct VolumeGrid {
   Vec3 origin = Vec3::Zero();  // corner of cell (0, 0, 0), m
   double cell = 0.0;           // edge, m
   int nx = 0, ny = 0, nz = 0;
-  std::vector<double> mass;      // per cell, kg
-  std::vector<Vec3> momentum;    // per cell, kg m/s; then the cell's velocity, m/s
-  std::vector<double> friction;  // per cell: mass-weighted friction rate, then the cell's blend
-  std::vector<double> wetness;   // per cell: mass-weighted wetness, then the mean
-  std::vector<double> excess;    // per cell: relative density excess over the target, >= 0
-  std::vector<Vec3> velocity;    // per node: the step's velocity, m/s
+  // One cache line a cell. Sums of the splat (mass-weighted), then the
+  // cell's own values once finalised.
+  struct Cell {
+    double mass = 0;               // kg
+    Vec3 momentum = Vec3::Zero();  // kg m/s, then the cell's velocity, m/s
+    double friction = 0;           // mass x friction rate, then the cell's blend over the step
+    double wetness = 0;            // mass x wetness, then the mean
+    double excess = 0;             // relative density excess over the target, >= 0
+  };
+  std::vector<Cell> cells;
+  // Cells with mass, in the order the splat reached them; only these are
+  // finalised, and zeroed before the next step's splat.
+  std::vector<int> touched;
+  std::vector<Vec3> velocity;  // per node: the step's velocity, m/s
   int Index(int i, int j, int k) const { return (k * ny + j) * nx + i; }
 };
 

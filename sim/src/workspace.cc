@@ -35,8 +35,7 @@ size_t StepWorkspace::ScratchBytes() const {
              g.max_x, g.max_y, g.max_z, g.wisp, g.flags, g.segments, g.section_radius, g.per_block,
              g.keep, g.batch) +
          Sum(c.dx, c.count, c.tangent, c.radius, c.movable, c.pair_da, c.pair_touch) +
-         Sum(s.volume.mass, s.volume.momentum, s.volume.friction, s.volume.wetness, s.volume.excess,
-             s.volume.velocity) +
+         Sum(s.volume.cells, s.volume.touched, s.volume.velocity) +
          Sum(s.pairs, s.contact_normal, s.x_start, s.v_start, s.wetness_start, s.fixative_start);
 }
 
