@@ -236,12 +236,13 @@ pb::Session Create(Client& c, const Args& a) {
   req.set_seed(Seed(a.Get("--seed", "1"), "--seed"));
   req.set_session_id(a.Get("--id"));
   req.set_request_id(a.Get("--request-id"));
-  const std::string interaction = a.Get("--interaction", "pairwise");
+  // Unset: the server's default.
+  const std::string interaction = a.Get("--interaction");
   if (interaction == "volumetric") {
     req.set_hair_interaction(pb::VOLUMETRIC);
   } else if (interaction == "pairwise") {
     req.set_hair_interaction(pb::PAIRWISE);
-  } else {
+  } else if (a.Has("--interaction")) {
     Die("--interaction: '" + interaction + "' is not pairwise or volumetric");
   }
   pb::CreateSessionResponse resp;

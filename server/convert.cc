@@ -99,10 +99,12 @@ void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) 
 Status MaterialFromProto(const pb::CreateSessionRequest& in, MaterialDef* out) {
   MaterialDef m;
   switch (in.hair_interaction()) {
-    case pb::HAIR_INTERACTION_UNSPECIFIED:
     case pb::PAIRWISE:
       m.hair_interaction = HairInteraction::kPairwise;
       break;
+    // The service's default (docs/MODEL.md 4): as the paper's effects and
+    // look, at a fraction of the cost, and no limit on touching pairs.
+    case pb::HAIR_INTERACTION_UNSPECIFIED:
     case pb::VOLUMETRIC:
       m.hair_interaction = HairInteraction::kVolumetric;
       break;

@@ -44,7 +44,8 @@ grpc::Status ToGrpc(const Status& s);
 std::string PresetFromProto(const pb::Groom& in);
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
-// A new session's material: the defaults, with its hair interaction.
+// A new session's material: the defaults, with its hair interaction
+// (unspecified: volumetric, the service's default).
 Status MaterialFromProto(const pb::CreateSessionRequest& in, MaterialDef* out);
 // A new session's environment: the defaults with the fields set in `in`.
 Status EnvironmentFromProto(const pb::Environment& in, Environment* out);

@@ -44,11 +44,12 @@ for frames in 2.5 1e99; do
   if ctl step "$name" --frames "$frames" 2>"$work/err"; then fail "--frames $frames accepted"; fi
   grep -q -- "--frames: not a whole number" "$work/err" || fail "--frames $frames: $(cat "$work/err")"
 done
-# The volumetric hair interaction, chosen at create, shown by get.
-vol=$(ctl create --preset curly-short --wisps 40 --interaction volumetric)
-ctl step "$vol" --frames 5 >/dev/null || fail "step of a volumetric session"
-ctl get "$vol" | grep -q ", volumetric$" || fail "get does not say volumetric: $(ctl get "$vol")"
-ctl get "$name" | grep -q ", pairwise$" || fail "the default is not pairwise: $(ctl get "$name")"
+# The hair interaction, chosen at create (the server's default:
+# volumetric), shown by get.
+paper=$(ctl create --preset curly-short --wisps 40 --interaction pairwise)
+ctl step "$paper" --frames 5 >/dev/null || fail "step of a pairwise session"
+ctl get "$paper" | grep -q ", pairwise$" || fail "get does not say pairwise: $(ctl get "$paper")"
+ctl get "$name" | grep -q ", volumetric$" || fail "the default is not volumetric: $(ctl get "$name")"
 if ctl create --interaction hybrid 2>"$work/err"; then fail "--interaction hybrid accepted"; fi
 grep -q -- "--interaction: 'hybrid'" "$work/err" || fail "--interaction hybrid: $(cat "$work/err")"
 

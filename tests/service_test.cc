@@ -352,6 +352,7 @@ TEST_F(ServiceTest, TooManyTouchingPairsAreResourceExhaustedAndTheSessionStays) 
   pb::CreateSessionRequest cr;
   cr.mutable_groom()->set_preset("figure5");
   cr.mutable_groom()->set_wisp_count(100);
+  cr.set_hair_interaction(pb::PAIRWISE);  // the model that counts touching pairs
   pb::CreateSessionResponse created;
   {
     grpc::ClientContext ctx;
@@ -408,8 +409,11 @@ TEST_F(ServiceTest, EveryStrandAsAWispStepsUnderTheVolumetricModel) {
   pb::StepSessionResponse stepped;
   ASSERT_TRUE(StepFrames(volumetric.session().name(), 1, &stepped).ok());
   EXPECT_EQ(stepped.steps_taken(), 1);
-  ASSERT_TRUE(create(pb::HAIR_INTERACTION_UNSPECIFIED, &pairwise).ok());
-  EXPECT_EQ(pairwise.session().hair_interaction(), pb::PAIRWISE);  // the default
+  ASSERT_TRUE(create(pb::PAIRWISE, &pairwise).ok());
+  EXPECT_EQ(pairwise.session().hair_interaction(), pb::PAIRWISE);
+  pb::CreateSessionResponse unspecified;
+  ASSERT_TRUE(create(pb::HAIR_INTERACTION_UNSPECIFIED, &unspecified).ok());
+  EXPECT_EQ(unspecified.session().hair_interaction(), pb::VOLUMETRIC);  // the service's default
   ExpectError(create(static_cast<pb::HairInteraction>(9), &bad), grpc::StatusCode::INVALID_ARGUMENT,
               "hair_interaction");
 }
