@@ -2,7 +2,7 @@
 // a server restart comes back to the same hair), drawn by a stream and
 // changed by the brush, the weather and the head's pose.
 import { Code } from "@connectrpc/connect";
-import type { Session } from "../../gen/hairsim/v1/hairsim_pb.js";
+import { HairInteraction, type Session } from "../../gen/hairsim/v1/hairsim_pb.js";
 import { api, callHeaders, describe, isCode, setToken } from "./api.js";
 import { attachBrush, HeadTurn, type Tool } from "./brush.js";
 import { BeforeCopy, saveImage } from "./compare.js";
@@ -54,6 +54,7 @@ async function newSession() {
   const { session: s } = await api.createSession({
     groom: { preset: select("groom").value, ...(color.length === 3 ? { color: { x: color[0], y: color[1], z: color[2] } } : {}) },
     seed: 1n,
+    hairInteraction: select("interaction").value === "pairwise" ? HairInteraction.PAIRWISE : HairInteraction.VOLUMETRIC,
   }, { headers: callHeaders() }).catch((e) => { complain(describe(e)); throw e; });
   const old = session;
   attached(s!);
@@ -71,6 +72,7 @@ async function boot() {
     const { session: s } = await api.getSession({ name }, { headers: callHeaders(name) });
     const preset = s!.groom?.preset ?? "";
     if ([...select("groom").options].some((o) => o.value === preset)) select("groom").value = preset;
+    select("interaction").value = s!.hairInteraction === HairInteraction.PAIRWISE ? "pairwise" : "volumetric";
     attached(s!);
   } catch (e) {
     setConnection("stopped", "down");
