@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "hairsim/sim/substances.h"
 #include "sim/src/rng.h"
 #include "sim_fixture.h"
@@ -113,6 +116,20 @@ TEST(HairVolume, HairDenserThanAtRestIsPushedApart) {
     outward += d.dot((squeezed[n] - centre).normalized());
   }
   EXPECT_GT(outward, 0.0);
+}
+
+// A node gone non-finite (a diverging step, which Step then undoes) or one
+// absurdly far off leaves the grid's size bounded and the splat defined
+// (the fuzz build's UBSan once caught a NaN cast to a cell index).
+TEST(HairVolume, NonFiniteAndFarNodesKeepTheGridBounded) {
+  for (double bad : {std::nan(""), 1e300, -std::numeric_limits<double>::infinity()}) {
+    Moving h(0.5);
+    h.s.x[5] = Vec3(bad, 0.0, bad);
+    VolumeGrid grid;
+    ResolveHairVolume(h.m, kH, h.x_start, nullptr, &grid, &h.s);
+    EXPECT_LE(std::max({grid.nx, grid.ny, grid.nz}), 50) << bad;
+    EXPECT_GE(std::min({grid.nx, grid.ny, grid.nz}), 2) << bad;
+  }
 }
 
 TEST(HairVolume, InteractionNamesRoundTrip) {

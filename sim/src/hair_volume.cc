@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "hairsim/sim/model.h"
@@ -24,13 +25,17 @@ bool IsRoot(const HairModel& m, int n) {
 
 // Fits the grid to the points' bounds (see kCellPerRadius) with every cell
 // zero: a grid of another size afresh, else only the cells the last splat
-// touched.
+// touched. Points that are not finite (a diverging step, which the step
+// then undoes) do not count, nor do bounds too wide to subtract.
 void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
-  Vec3 lo = x[0], hi = x[0];
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Vec3 lo = Vec3::Constant(kInf), hi = Vec3::Constant(-kInf);
   for (const Vec3& q : x) {
+    if (!q.allFinite()) continue;
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   }
+  if (!(hi - lo).allFinite() || (hi - lo).minCoeff() < 0.0) lo = hi = Vec3::Zero();
   const double mean_radius =
       std::accumulate(m.dry_radius.begin(), m.dry_radius.end(), 0.0) / m.dry_radius.size();
   const double extent = (hi - lo).maxCoeff();
@@ -58,9 +63,11 @@ struct Stencil {
 
 Stencil At(const VolumeGrid& g, const Vec3& p) {
   const Vec3 q = (p - g.origin) / g.cell - Vec3::Constant(0.5);
+  // c clamped to [0, n - 1] first (NaN to 0), so the cast is defined.
   auto axis = [](double c, int n, int* i, double* f) {
-    *i = std::clamp(static_cast<int>(std::floor(c)), 0, n - 2);
-    *f = std::clamp(c - *i, 0.0, 1.0);
+    c = c >= 0.0 ? std::min(c, n - 1.0) : 0.0;
+    *i = std::min(static_cast<int>(c), n - 2);
+    *f = std::min(c - *i, 1.0);
   };
   Stencil s;
   axis(q.x(), g.nx, &s.i, &s.fx);
