@@ -24,8 +24,7 @@ bool IsRoot(const HairModel& m, int n) {
 }
 
 // Fits the grid to the points' bounds (see kCellPerRadius) with every cell
-// zero: a grid of another size afresh, else only the cells the last splat
-// touched. Points that are not finite (a diverging step, which the step
+// zero, clearing only the cells the last splat touched. Points that are not finite (a diverging step, which the step
 // then undoes) do not count, nor do bounds too wide to subtract.
 void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -45,13 +44,11 @@ void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
   g->nx = std::max(2, static_cast<int>(n.x()));
   g->ny = std::max(2, static_cast<int>(n.y()));
   g->nz = std::max(2, static_cast<int>(n.z()));
-  const size_t cells = static_cast<size_t>(g->nx) * g->ny * g->nz;
-  if (g->cells.size() != cells) {
-    g->cells.assign(cells, VolumeGrid::Cell{});
-  } else {
-    for (int c : g->touched) g->cells[c] = VolumeGrid::Cell{};
-  }
+  // Every cell but the last splat's is zero, so zeroing those zeroes the
+  // grid, whatever its size was; a resize then adds zero cells.
+  for (int c : g->touched) g->cells[c] = VolumeGrid::Cell{};
   g->touched.clear();
+  g->cells.resize(static_cast<size_t>(g->nx) * g->ny * g->nz);
 }
 
 // Trilinear stencil of a point over the cell centres: the lower corner
