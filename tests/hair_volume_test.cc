@@ -118,6 +118,49 @@ TEST(HairVolume, HairDenserThanAtRestIsPushedApart) {
   EXPECT_GT(outward, 0.0);
 }
 
+// Two parallel wisps, one driven head-on into the other at a tenth of a
+// cell a step for twice the gap between them: without the grid it passes
+// through by the whole gap; with it, it stops at the other. The grid
+// resolves hair to its cell: closer than that the two move as one clump
+// (the gradient is the same at both), but one never passes through the
+// other by more than a quarter of a cell.
+TEST(HairVolume, AWispDrivenIntoAnotherDoesNotPassThroughIt) {
+  GroomDef g = MakeGroomDef(HairStyle::kStraight, HairLength::kLong, 1);
+  g.wisp_count = 2;
+  HairModel m = test::MakeModel(g);
+  HairState s = MakeRestState(m);
+  VolumeGrid grid;
+  // Wisp 0 along x at z = 0, wisp 1 above it at z = gap; one grid's cell.
+  ResolveHairVolume(m, kH, s.x, nullptr, &grid, &s);
+  const double spacing = 0.02, gap = 2.0 * grid.cell, drive = 0.1 * grid.cell;
+  for (int i = 0; i < m.nnode; ++i) {
+    s.x[m.Node(0, i)] = Vec3(spacing * i, 0, 0);
+    s.x[m.Node(1, i)] = Vec3(spacing * i, 0, gap);
+  }
+  auto mean_z = [&](int w) {
+    double z = 0;
+    for (int i = 1; i < m.nnode; ++i) z += s.x[m.Node(w, i)].z();
+    return z / (m.nnode - 1);
+  };
+  const int steps = static_cast<int>(2.0 * gap / drive);
+  auto drive_wisp = [&](bool interact) {
+    HairState run = s;
+    for (int k = 0; k < steps; ++k) {
+      const std::vector<Vec3> start = run.x;
+      for (int i = 1; i < m.nnode; ++i) run.x[m.Node(1, i)].z() -= drive;
+      if (interact) ResolveHairVolume(m, kH, start, nullptr, &grid, &run);
+    }
+    std::swap(run, s);
+    const double order = mean_z(1) - mean_z(0);
+    std::swap(run, s);
+    return order;
+  };
+  EXPECT_LT(drive_wisp(false), -0.5 * gap);  // passed through
+  const double held = drive_wisp(true);
+  EXPECT_GT(held, -0.25 * grid.cell)
+      << "wisp 1 ended " << held << " m above wisp 0 (cell " << grid.cell << ")";
+}
+
 // A node gone non-finite (a diverging step, which Step then undoes) or one
 // absurdly far off leaves the grid's size bounded and the splat defined
 // (the fuzz build's UBSan once caught a NaN cast to a cell index).
