@@ -24,8 +24,8 @@ bool IsRoot(const HairModel& m, int n) {
 }
 
 // Fits the grid to the points' bounds (see kCellPerRadius) with every cell
-// zero, clearing only the cells the last splat touched. Points that are not finite (a diverging step, which the step
-// then undoes) do not count, nor do bounds too wide to subtract.
+// zero, clearing only the cells the last splat touched. Points that are not finite (a diverging
+// step, which the step then undoes) do not count, nor do bounds too wide to subtract.
 void Fit(const HairModel& m, const std::vector<Vec3>& x, VolumeGrid* g) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   Vec3 lo = Vec3::Constant(kInf), hi = Vec3::Constant(-kInf);
