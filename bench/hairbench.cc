@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "convert.h"
 #include "hairsim/renderer/encode.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/renderer/scene_builder.h"
@@ -251,8 +252,7 @@ int main(int argc, char** argv) {
     cr.mutable_groom()->set_preset("figure5");
     cr.mutable_groom()->set_wisp_count(sc.wisps);
     cr.mutable_groom()->set_strands_per_wisp(std::max(1, sc.strands));
-    cr.set_hair_interaction(sc.interaction == HairInteraction::kVolumetric ? v1::VOLUMETRIC
-                                                                           : v1::PAIRWISE);
+    cr.set_hair_interaction(HairInteractionToProto(sc.interaction));
     cr.mutable_environment()->mutable_wind()->set_speed(Figure5Wind().speed);
     v1::CreateSessionResponse created;
     grpc::ClientContext c0;

@@ -6,6 +6,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -218,12 +219,26 @@ class Progress {
   bool shown_ = false;
 };
 
+// The hair interaction by the proto enum's own names, in lower case
+// ("pairwise", "volumetric").
+std::string InteractionName(pb::HairInteraction i) {
+  std::string name = pb::HairInteraction_Name(i);
+  for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return name;
+}
+
+pb::HairInteraction ParseInteraction(const std::string& text) {
+  for (pb::HairInteraction i : {pb::PAIRWISE, pb::VOLUMETRIC})
+    if (text == InteractionName(i)) return i;
+  Die("--interaction: '" + text + "' is not pairwise or volumetric");
+}
+
 std::string Describe(const pb::Session& s) {
   std::ostringstream o;
   o << s.name() << "  " << s.groom().preset() << "  " << s.wisps() << " wisps, " << s.strands()
     << " strands, t=" << s.simulated_time() << " s, wetness " << s.mean_wetness() << ", fixative "
     << s.mean_fixative() << ", bonds " << s.bonds() << ", pod " << s.pod() << ", "
-    << (s.hair_interaction() == pb::VOLUMETRIC ? "volumetric" : "pairwise");
+    << InteractionName(s.hair_interaction());
   return o.str();
 }
 
@@ -237,14 +252,7 @@ pb::Session Create(Client& c, const Args& a) {
   req.set_session_id(a.Get("--id"));
   req.set_request_id(a.Get("--request-id"));
   // Unset: the server's default.
-  const std::string interaction = a.Get("--interaction");
-  if (interaction == "volumetric") {
-    req.set_hair_interaction(pb::VOLUMETRIC);
-  } else if (interaction == "pairwise") {
-    req.set_hair_interaction(pb::PAIRWISE);
-  } else if (a.Has("--interaction")) {
-    Die("--interaction: '" + interaction + "' is not pairwise or volumetric");
-  }
+  if (a.Has("--interaction")) req.set_hair_interaction(ParseInteraction(a.Get("--interaction")));
   pb::CreateSessionResponse resp;
   c.Check(c.stub()->CreateSession(c.Ctx().get(), req, &resp), "create");
   return resp.session();

@@ -96,6 +96,10 @@ void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) 
   V(g.color, out->mutable_color());
 }
 
+pb::HairInteraction HairInteractionToProto(HairInteraction interaction) {
+  return interaction == HairInteraction::kVolumetric ? pb::VOLUMETRIC : pb::PAIRWISE;
+}
+
 Status MaterialFromProto(const pb::CreateSessionRequest& in, MaterialDef* out) {
   MaterialDef m;
   switch (in.hair_interaction()) {
@@ -191,9 +195,7 @@ void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* 
   out->set_mean_fixative(sum.mean_fixative);
   EnvironmentToProto(sum.env, out->mutable_environment());
   out->set_pod(pod);
-  out->set_hair_interaction(e.model.material.hair_interaction == HairInteraction::kVolumetric
-                                ? pb::VOLUMETRIC
-                                : pb::PAIRWISE);
+  out->set_hair_interaction(HairInteractionToProto(e.model.material.hair_interaction));
 }
 
 uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in) {
@@ -406,7 +408,7 @@ void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange
 // The ray through (x, y) of a frame drawn by `camera` at w x h (0: the
 // default 640 x 480); `field` names the message in errors.
 static Status ImageRayFromProto(const pb::Camera& camera, int width, int height, double x, double y,
-                                const std::string& field, BrushRay* out) {
+                                const std::string& field, Vec3* origin, Vec3* direction) {
   Camera c;
   if (Status s = CameraFromProto(camera, field + ".camera", &c); !s.ok()) return s;
   const int w = width == 0 ? 640 : width, h = height == 0 ? 480 : height;
@@ -414,14 +416,14 @@ static Status ImageRayFromProto(const pb::Camera& camera, int width, int height,
     return InvalidArgument(field + ".width, height: must be in [1, 4096]");
   if (!(x >= 0 && x <= 1 && y >= 0 && y <= 1))
     return InvalidArgument(field + ".x, y: must be in [0, 1]");
-  CameraRay(c, static_cast<double>(w) / h, x, y, &out->origin, &out->direction);
+  CameraRay(c, static_cast<double>(w) / h, x, y, origin, direction);
   return Status::Ok();
 }
 
 Status BrushFromProto(const pb::Region& in, BrushRay* out) {
   const pb::Region::Brush& b = in.brush();
-  if (Status s =
-          ImageRayFromProto(b.camera(), b.width(), b.height(), b.x(), b.y(), "region.brush", out);
+  if (Status s = ImageRayFromProto(b.camera(), b.width(), b.height(), b.x(), b.y(), "region.brush",
+                                   &out->origin, &out->direction);
       !s.ok())
     return s;
   if (!(b.radius() > 0 && b.radius() <= 0.2))
@@ -433,15 +435,15 @@ Status BrushFromProto(const pb::Region& in, BrushRay* out) {
   return Status::Ok();
 }
 
-Status DryerAimFromProto(const pb::Dryer::Aim& in, BrushRay* out) {
+Status DryerAimFromProto(const pb::Dryer::Aim& in, AimRay* out) {
   if (Status s = ImageRayFromProto(in.camera(), in.width(), in.height(), in.x(), in.y(),
-                                   "environment.dryer.aim", out);
+                                   "environment.dryer.aim", &out->origin, &out->direction);
       !s.ok())
     return s;
   const double standoff = in.standoff() == 0 ? 0.25 : in.standoff();
   if (!(standoff > 0 && standoff <= 1))
     return InvalidArgument("environment.dryer.aim.standoff: must be in (0, 1] m");
-  out->radius = standoff;
+  out->standoff = standoff;
   return Status::Ok();
 }
 

@@ -44,6 +44,7 @@ grpc::Status ToGrpc(const Status& s);
 std::string PresetFromProto(const pb::Groom& in);
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
+pb::HairInteraction HairInteractionToProto(HairInteraction interaction);
 // A new session's material: the defaults, with its hair interaction
 // (unspecified: volumetric, the service's default).
 Status MaterialFromProto(const pb::CreateSessionRequest& in, MaterialDef* out);
@@ -78,8 +79,12 @@ struct BrushRay {
   double falloff = 0;      // m
 };
 Status BrushFromProto(const pb::Region& in, BrushRay* out);
-// Dryer.aim's ray (BrushRay's radius: the standoff, m).
-Status DryerAimFromProto(const pb::Dryer::Aim& in, BrushRay* out);
+// Dryer.aim's ray and how far short of the hair the nozzle stays.
+struct AimRay {
+  Vec3 origin, direction;  // m; unit
+  double standoff = 0;     // m
+};
+Status DryerAimFromProto(const pb::Dryer::Aim& in, AimRay* out);
 // The camera of a frame or a brush (`field` names it in errors).
 Status CameraFromProto(const pb::Camera& in, const std::string& field, Camera* out);
 // `bonds`: the session's bonds after the call.

@@ -155,13 +155,13 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnviro
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
   const v1::Dryer& dryer = req->environment().dryer();
-  BrushRay ray;
+  AimRay ray;
   if (dryer.has_aim())
     if (auto s = DryerAimFromProto(dryer.aim(), &ray); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   DryerAim aim;
   if (dryer.has_aim())
-    aim = {AimPoint(e->model, e->state, ray.origin, ray.direction, ray.radius), ray.direction};
+    aim = {AimPoint(e->model, e->state, ray.origin, ray.direction, ray.standoff), ray.direction};
   if (auto s =
           MergeEnvironment(req->environment(), &e->state.env, dryer.has_aim() ? &aim : nullptr);
       !s.ok())
