@@ -13,6 +13,18 @@ fail() {
   tail -n 20 "$work"/*.log 2>/dev/null || true
   exit 1
 }
+# Prints what sed script $3 makes of log $1 once it makes anything, while
+# process $2 runs (at most $4 tenths of a second); nothing if it never does.
+await_log() {
+  local out
+  for _ in $(seq "$4"); do
+    out=$(sed -n "$3" "$1")
+    [ -n "$out" ] && { echo "$out"; return 0; }
+    kill -0 "$2" 2>/dev/null || break
+    sleep 0.1
+  done
+  return 0
+}
 # Starts hairsimd with flags $2... (its output in $1, which names the port
 # the kernel gave it); sets pid and port once it listens (at most 30 s).
 start() {
@@ -21,14 +33,8 @@ start() {
   "$hairsimd" "$@" >"$log" 2>&1 &
   pid=$!
   pids+=("$pid")
-  port=
-  for _ in $(seq 300); do
-    port=$(sed -n 's/.*listening on .* (port \([0-9]*\)).*/\1/p' "$log")
-    [ -n "$port" ] && return 0
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  fail "hairsimd $* did not start"
+  port=$(await_log "$log" "$pid" 's/.*listening on .* (port \([0-9]*\)).*/\1/p' 300)
+  [ -n "$port" ] || fail "hairsimd $* did not start"
 }
 # The SHA-256 of $1, hex (as a tenants file holds a token).
 sha() { printf '%s' "$1" | sha256sum | cut -d' ' -f1; }

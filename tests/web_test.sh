@@ -38,13 +38,8 @@ gateway() {
   shift
   node "$gateway" "$@" >"$log" 2>&1 &
   pids+=($!)
-  url=
-  for _ in $(seq 100); do
-    url=$(sed -n 's/.*listening on \(https\{0,1\}:[^ ]*\) .*/\1/p' "$log")
-    [ -n "$url" ] && return 0
-    sleep 0.1
-  done
-  fail "the gateway $* did not start"
+  url=$(await_log "$log" "$!" 's/.*listening on \(https\{0,1\}:[^ ]*\) .*/\1/p' 100)
+  [ -n "$url" ] || fail "the gateway $* did not start"
 }
 
 # A bad command line: exit 2 and the flag named.
