@@ -51,10 +51,9 @@ double CurlRetention(const HairModel& m, const HairState& s) {
 // Figure 5's groom with the interaction under test.
 class Figure5 : public testing::TestWithParam<HairInteraction> {
  protected:
-  HairModel Model() const {
+  HairModel Model(MaterialDef material = MaterialDef{}) const {
     GroomDef g;
     EXPECT_TRUE(GroomPreset("figure5", 1, &g).ok());
-    MaterialDef material;
     material.hair_interaction = GetParam();
     HairModel m;
     EXPECT_TRUE(BuildModel(g, material, BodyDef{}, &m).ok());
@@ -95,6 +94,53 @@ TEST_P(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {
     rel_dry += (dry.v[b.a] - dry.v[b.b]).norm();
   }
   EXPECT_LT(rel_fixed, 0.8 * rel_dry);
+}
+
+// Wet hair shrinks; drying gives its volume back. Evaporation here dries a
+// soak in a second (15 minutes by default) and saturated air holds the
+// water in until the test lets it dry.
+TEST_P(Figure5, DryingGivesWetHairItsVolumeBack) {
+  MaterialDef fast_drying;
+  fast_drying.evaporation_rate = 1.0;  // 1 / s at 20 C and 50% humidity
+  const HairModel m = Model(fast_drying);
+  HairState dry = MakeRestState(m);
+  dry.env.humidity = 1.0;
+  HairState wet = dry;
+  StepWorkspace ws(2);
+  ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
+  test::StepN(m, &dry, 60, &ws);
+  test::StepN(m, &wet, 60, &ws);
+  const Shape soaked = Measure(m, wet);
+  ASSERT_LT(soaked.mean_radial, Measure(m, dry).mean_radial);
+  dry.env.humidity = wet.env.humidity = 0.5;
+  test::StepN(m, &dry, 120, &ws);
+  test::StepN(m, &wet, 120, &ws);
+  EXPECT_EQ(*std::max_element(wet.wetness.begin(), wet.wetness.end()), 0.0);
+  const Shape d = Measure(m, dry), w = Measure(m, wet);
+  // Most of what the water took comes back, and the dried hair ends within
+  // 3% of hair that was never wet.
+  EXPECT_GT(w.mean_radial - soaked.mean_radial, 0.5 * (d.mean_radial - soaked.mean_radial));
+  EXPECT_NEAR(w.mean_radial, d.mean_radial, 0.03 * d.mean_radial);
+  EXPECT_NEAR(w.bounding_volume, d.bounding_volume, 0.03 * d.bounding_volume);
+}
+
+// Wind from above presses the hair onto the head; once it stops, the hair
+// springs back to within 3% of its spread before the push.
+TEST_P(Figure5, HairPressedFlatByWindSpringsBackToItsSpread) {
+  const HairModel m = Model();
+  HairState s = MakeRestState(m);
+  StepWorkspace ws(2);
+  test::StepN(m, &s, 30, &ws);
+  const Shape before = Measure(m, s);
+  s.env.wind = test::GustyWind(8.0, Vec3(0, -1, 0));
+  test::StepN(m, &s, 30, &ws);
+  const Shape pressed = Measure(m, s);
+  ASSERT_LT(pressed.mean_radial, 0.97 * before.mean_radial);
+  s.env.wind = WindDef{};
+  test::StepN(m, &s, 90, &ws);
+  const Shape after = Measure(m, s);
+  EXPECT_NEAR(after.mean_radial, before.mean_radial, 0.03 * before.mean_radial)
+      << "pressed to " << pressed.mean_radial;
 }
 
 // Two seconds of gusty wind press figure 5's hair together. Without any

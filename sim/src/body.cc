@@ -62,22 +62,27 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
       best_s = s;
     }
   };
-  // Head: sample the segment at its ends and at the point nearest the head
-  // centre (the deepest point for a sphere; close for an ellipsoid).
-  const Vec3 center = pose.Apply(body.head_center);
-  const double sc = ClosestPointParam(a, b, center);
-  const double head_bound = body.head_radii.maxCoeff();
-  const Vec3 nearest = a + sc * (b - a);
-  const double to_center = (nearest - center).norm();
-  if (to_center >= head_bound + r) {
-    // The capsule misses the head's bounding sphere (most of the hair, most
-    // of the time): its depth is at most r - (to_center - head_bound) < 0,
-    // which stands in for the three samples below.
+  // Every point of [a, b] lies within `half` of `mid`, so a bound at the
+  // midpoint less `half` bounds the whole segment's clearance; when it
+  // clears by more than r, a negative depth from that bound stands in for
+  // the exact test (most of the hair, most of the time).
+  const Vec3 mid = 0.5 * (a + b);
+  const double half = 0.5 * (b - a).norm();
+  // Head. In the head frame scaled to the unit sphere (q / radii, which
+  // stretches no length by more than 1 / r_min), a point at |q / radii| = k
+  // lies at least r_min (k - 1) outside the ellipsoid, and so does
+  // HeadSignedDistance's estimate for it.
+  const Vec3 q = pose.rotation.conjugate() * (mid - pose.position) - body.head_center;
+  const double r_min = body.head_radii.minCoeff();
+  const double head_clear = r_min * (q.cwiseQuotient(body.head_radii).norm() - 1.0) - half;
+  if (head_clear >= r) {
     BodyContact c;
-    c.depth = r - (to_center - head_bound);
-    c.normal = (nearest - center) / to_center;
-    consider(c, sc);
+    c.depth = r - head_clear;
+    consider(c, 0.5);
   } else {
+    // Sample the segment at its ends and at the point nearest the head
+    // centre (the deepest point for a sphere; close for an ellipsoid).
+    const double sc = ClosestPointParam(a, b, pose.Apply(body.head_center));
     for (double s : {0.0, sc, 1.0}) {
       BodyContact c;
       c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
@@ -85,17 +90,13 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
     }
   }
   // Capsules: closest points between the two segments, unless the segments'
-  // bounding spheres keep them apart: no point of [a,b] comes nearer the
-  // capsule's axis than |mid - cap mid| - both half lengths, and a negative
-  // bound on the depth stands in (as for the head above).
-  const Vec3 mid = 0.5 * (a + b);
-  const double half = 0.5 * (b - a).norm();
+  // bounding spheres keep them apart by more than 1 nm (against rounding).
   for (const Capsule* cap : {&body.neck, &body.shoulders}) {
-    const double apart = (mid - 0.5 * (cap->a + cap->b)).norm() - half -
-                         0.5 * (cap->b - cap->a).norm() - (cap->radius + r);
-    if (apart > 1e-9) {  // 1 nm against rounding
+    const double reach = half + 0.5 * (cap->b - cap->a).norm() + cap->radius + r + 1e-9;
+    const double apart2 = (mid - 0.5 * (cap->a + cap->b)).squaredNorm();
+    if (apart2 > reach * reach) {
       BodyContact c;
-      c.depth = -apart;
+      c.depth = reach - std::sqrt(apart2);
       consider(c, 0.5);
       continue;
     }

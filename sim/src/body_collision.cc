@@ -32,12 +32,18 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
     const double dn = d.norm();
     if (dn > 1e-12) x[j] = x[j - 1] + d * (len / dn);
   };
+  // The sweeps place every node from the root: the skeleton stage need not
+  // have run (volumetric hair-hair reads only the global nodes).
+  PlaceRoot(model, state->head_pose, w, state->x.data(), frame, local);
   for (int i = 1; i < model.nnode; ++i) contact_normal[i] = Vec3::Zero();
-  // Sweeps from root to tip until no capsule moved: pushing node i-1 out
-  // for capsule i can push capsule i-1 back in, which the next sweep undoes.
-  for (int sweep = 0, moved = 1; sweep < kBodySweeps && moved > 0; ++sweep) {
-    moved = 0;
-    for (int i = 1; i < model.nnode; ++i) {
+  // Sweeps toward the tip until no capsule moved: pushing node i-1 out for
+  // capsule i can push capsule i-1 back in, which the next sweep undoes. A
+  // sweep starts at the capsule before the first one the last sweep moved:
+  // the nodes before it did not move, so their capsules still clear.
+  for (int sweep = 0, first = 1; sweep < kBodySweeps && first < model.nnode; ++sweep) {
+    const int start = std::max(1, first - 1);
+    first = model.nnode;
+    for (int i = start; i < model.nnode; ++i) {
       const double r = state->radius[base + i];
       for (int it = 0; it <= mat.body_iterations; ++it) {
         // Node i-1 was placed last while handling capsule i-1 (or i = 1,
@@ -59,7 +65,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
         move(i, c.normal * (k * wb));
         if (i > 1 && wa > 0.0) contact_normal[i - 1] = c.normal;
         contact_normal[i] = c.normal;
-        ++moved;
+        first = std::min(first, i);
       }
     }
   }

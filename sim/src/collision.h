@@ -105,12 +105,13 @@ struct HairContactScratch {
 int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& pairs, double dt,
                         ThreadPool* pool, HairContactScratch* scratch, HairState* state);
 
-// Body response for wisp w, root to tip: each local capsule that penetrates
-// the body is moved out by moving the global nodes at its two ends
-// (weighted by where along it the deepest point lies; the first section
-// moves its far node only), and the local skeleton is recomputed. contact_normal (nnode entries for
-// the wisp) receives the outward normal of each node's contact, or zero. Returns the number of
-// contacts.
+// Body response for wisp w, root to tip: places the wisp's frames and
+// local skeleton from its global nodes and the head pose, and moves each
+// local capsule that penetrates the body out by moving the global nodes at
+// its two ends (weighted by where along it the deepest point lies; the
+// first section moves its far node only). contact_normal (nnode entries
+// for the wisp) receives the outward normal of each node's contact, or
+// zero. Returns the number of contacts.
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal);
 
 // Hair collisions skip pairs of sections that are both within this many

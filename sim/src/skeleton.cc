@@ -41,11 +41,16 @@ void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3*
   local[0] = local[-1] + seg + d * (w_dir.x() * frame[0].u + w_dir.y() * frame[0].v);
 }
 
+void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* x, Frame* frame,
+               Vec3* local) {
+  frame[0] = PosedRootFrame(model, pose, w);
+  local[0] = x[model.Node(w, 0)];
+}
+
 void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                       Frame* frames, Vec3* local) {
   const int base = model.Node(w, 0);
-  frames[0] = PosedRootFrame(model, pose, w);
-  local[0] = x[base];
+  PlaceRoot(model, pose, w, x, frames, local);
   for (int i = 1; i < model.nnode; ++i)
     PlaceNode(model, base + i, x + base + i, frames + i, local + i);
 }

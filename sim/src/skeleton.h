@@ -30,9 +30,14 @@ void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, cons
 // pointers point at node i (the body pass re-places the nodes it moves).
 void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local);
 
+// Frame 0 and local node 0 of wisp w (the pointers point at its root): the
+// posed root frame, and the root itself.
+void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* x, Frame* frame,
+               Vec3* local);
+
 // Frames and local skeleton of wisp w (nnode entries from `frames` and
 // `local`) from the global nodes `x` (all wisps): the posed root frame, the
-// root, then PlaceNode root to tip.
+// root (PlaceRoot), then PlaceNode root to tip.
 void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                       Frame* frames, Vec3* local);
 

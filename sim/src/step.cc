@@ -203,7 +203,10 @@ Status Step(const HairModel& model, const StepOptions& options, StepWorkspace* w
     StageTimer t(prof, Stage::kSolve);
     SolveImplicit(model, h, pool, &ws->solver, state);
   }
-  {
+  // Pairwise hair contacts are the only reader of the skeleton between
+  // the solve and the body stage, which places it again (with body
+  // collisions) or recomputes it (without).
+  if (options.hair_collisions && model.material.hair_interaction == HairInteraction::kPairwise) {
     StageTimer t(prof, Stage::kLocalSkeleton);
     RecomputeSkeletons(model, pool, state);
   }
