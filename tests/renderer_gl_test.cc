@@ -1,6 +1,7 @@
 // Renderer tests on the real GL path (llvmpipe in CI). Label: gl.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <sstream>
@@ -363,6 +364,85 @@ TEST_F(RendererGLTest, ShadowsDarkenTheHair) {
   for (size_t p = 0; p < mask.size(); ++p)
     if (mask[p]) la += Luma(a, p), lb += Luma(b, p);
   EXPECT_LT(la, 0.9 * lb);
+}
+
+// Hue (degrees) and saturation (HSV) of an sRGB pixel.
+struct HueSat {
+  double hue = 0, sat = 0;
+};
+HueSat HueSatOf(const Image& im, size_t p) {
+  const double r = im.rgba[p * 4], g = im.rgba[p * 4 + 1], b = im.rgba[p * 4 + 2];
+  const double hi = std::max({r, g, b}), lo = std::min({r, g, b}), c = hi - lo;
+  HueSat out;
+  if (c <= 0.0) return out;
+  out.sat = c / hi;
+  if (hi == r)
+    out.hue = 60.0 * std::fmod((g - b) / c + 6.0, 6.0);
+  else if (hi == g)
+    out.hue = 60.0 * ((b - r) / c + 2.0);
+  else
+    out.hue = 60.0 * ((r - g) / c + 4.0);
+  return out;
+}
+
+// Seen from the back, the hair lies in the shadow of the head and of the
+// hair nearer the light. Where the shadow darkens hair by a third or more,
+// that hair keeps its hue within 10 degrees and its saturation (mean over
+// the pixels, at least 95% of the lit one's): shadowed red hair reads as
+// deep red, not as grey over the background.
+TEST_F(RendererGLTest, HairInShadowKeepsItsHueAndDarkens) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry g;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &g);
+  RenderScene on = SceneFor(s, &g, NamedView::kBack, 320, 240), off = on, bare = on;
+  off.shadows = false;
+  bare.strands = nullptr;
+  const Image a = Render(on), b = Render(off), c = Render(bare);
+  int count = 0;
+  double hue_off = 0, sat_on = 0, sat_off = 0;
+  for (size_t p = 0; p < a.rgba.size() / 4; ++p) {
+    const bool covered = std::abs(Luma(b, p) - Luma(c, p)) > 30;
+    if (!covered || Luma(a, p) > 0.67 * Luma(b, p)) continue;
+    const HueSat x = HueSatOf(a, p), y = HueSatOf(b, p);
+    double d = std::abs(x.hue - y.hue);
+    hue_off += std::min(d, 360.0 - d);
+    sat_on += x.sat;
+    sat_off += y.sat;
+    ++count;
+  }
+  ASSERT_GT(count, 200) << "too few shadowed hair pixels to judge";
+  EXPECT_LT(hue_off / count, 10.0);
+  EXPECT_GT(sat_on, 0.95 * sat_off) << "shadowed hair turns grey";
+}
+
+// Figure 5's hair, dry and at rest, over the shoulders: where it lies on
+// the body the body hardly shows through. Drawn once with skin and once
+// with a green body, the change per pixel against the bare body's change
+// is the share of the body that shows.
+TEST_F(RendererGLTest, DenseDryHairHidesTheBodyBehindIt) {
+  const HairModel m = test::MakePresetModel("figure5");
+  const HairState s = MakeRestState(m);
+  StrandGeometry g;
+  BuildStrandGeometry(m, s, 3, nullptr, &g);
+  RenderScene skin;
+  skin.strands = &g;
+  skin.body = MakeBodyMesh(m.body, s.head_pose);
+  skin.camera = Figure5Camera();
+  skin.width = 320;
+  skin.height = 240;
+  RenderScene green = skin, bare_skin = skin, bare_green = skin;
+  green.body.color = bare_green.body.color = Vec3(0.05, 0.6, 0.05);
+  bare_skin.strands = bare_green.strands = nullptr;
+  const Image a = Render(skin), b = Render(green), c = Render(bare_skin), d = Render(bare_green);
+  std::vector<double> shows;
+  for (size_t p = 0; p < a.rgba.size() / 4; ++p) {
+    const double body = std::abs(Luma(c, p) - Luma(d, p)), hair = std::abs(Luma(a, p) - Luma(c, p));
+    if (body > 40 && hair > 20) shows.push_back(std::abs(Luma(a, p) - Luma(b, p)) / body);
+  }
+  ASSERT_GT(shows.size(), 500u) << "too little hair over the body to judge";
+  std::sort(shows.begin(), shows.end());
+  EXPECT_LT(shows[shows.size() / 2], 0.15) << "median share of the body that shows";
+  EXPECT_LT(shows[shows.size() * 3 / 4], 0.4) << "upper quartile";
 }
 
 std::string ReadFile(const std::string& path) {

@@ -25,7 +25,10 @@ ShadingBlock MakeShadingBlock(const HairShading& sh, const Light& light, const V
                       kAmbientUnshadowed,
                       kAmbientShadowed,
                       kRadianceMax,
-                      {0.0f, 0.0f},
+                      f(sh.opacity_dry),
+                      f(sh.opacity_wet),
+                      f(sh.scatter),
+                      {0.0f, 0.0f, 0.0f},
                       {f(l.x()), f(l.y()), f(l.z()), 0.0f},
                       {f(light.color.x()), f(light.color.y()), f(light.color.z()), 0.0f},
                       {f(eye.x()), f(eye.y()), f(eye.z()), 1.0f}};
@@ -36,10 +39,12 @@ const char* const kShadingGlsl = R"(
 layout(std140, binding = 0) uniform HairShadingBlock {
   float sh_alpha_dry, sh_alpha_wet, sh_s_dry, sh_s_wet, sh_fa_dry, sh_fa_wet, sh_ks_dry, sh_ks_wet;
   float sh_kd, sh_wet_darkening, sh_ambient, sh_ambient_unshadowed, sh_ambient_shadowed;
-  float sh_radiance_max, sh_pad0, sh_pad1;
+  float sh_radiance_max, sh_opacity_dry, sh_opacity_wet;
+  float sh_scatter, sh_pad0, sh_pad1, sh_pad2;
   vec4 sh_light_dir, sh_light_color, sh_eye;
 };
 float StrandAlpha(float f) { return mix(sh_alpha_dry, sh_alpha_wet, f); }
+float StrandOpacity(float f) { return mix(sh_opacity_dry, sh_opacity_wet, f); }
 // Kajiya-Kay at point p with wetness f, unit tangent T and light
 // transmittance `shadow` (linear RGB).
 vec3 Radiance(vec3 albedo, vec3 p, vec3 T, float f, float shadow) {
@@ -53,7 +58,8 @@ vec3 Radiance(vec3 albedo, vec3 p, vec3 T, float f, float shadow) {
   float sin_l = sqrt(max(0.0, 1.0 - tl * tl)), sin_v = sqrt(max(0.0, 1.0 - tv * tv));
   float spec = pow(max(0.0, sin_l * sin_v - tl * tv), s);  // <V, R> on the reflection cone
   vec3 io = (1.0 - fa) * ka * sh_ambient * (sh_ambient_unshadowed + sh_ambient_shadowed * shadow)
-          + fa * (sh_kd * ka * sin_l + vec3(ks * spec)) * sh_light_color.xyz * shadow;
+          + fa * (sh_kd * ka * sin_l + vec3(ks * spec)) * sh_light_color.xyz * shadow
+          + fa * sh_kd * sh_scatter * ka * ka * sh_light_color.xyz * (1.0 - shadow);
   return min(io, vec3(sh_radiance_max));
 }
 )";
@@ -102,14 +108,16 @@ void Terms(const TermsIn& t, int n, float* __restrict base, float* __restrict s,
 
 // One colour channel: the shadow-free part lit0 and the part the shadow
 // scales, lit1.
-void Lit(int n, float albedo, float amb, float kd, float lc, const float* __restrict fa,
-         const float* __restrict ks, const float* __restrict dark, const float* __restrict sin_l,
-         const float* __restrict spec, float* __restrict lit0, float* __restrict lit1) {
+void Lit(int n, float albedo, float amb, float kd, float scatter, float lc,
+         const float* __restrict fa, const float* __restrict ks, const float* __restrict dark,
+         const float* __restrict sin_l, const float* __restrict spec, float* __restrict lit0,
+         float* __restrict lit1) {
   for (int k = 0; k < n; ++k) {
     const float ka = albedo * dark[k];
-    lit0[k] = (1.0f - fa[k]) * ka * amb * kAmbientUnshadowed;
+    const float scattered = fa[k] * kd * scatter * ka * ka * lc;  // at S = 0, gone at S = 1
+    lit0[k] = (1.0f - fa[k]) * ka * amb * kAmbientUnshadowed + scattered;
     lit1[k] = (1.0f - fa[k]) * ka * amb * kAmbientShadowed +
-              fa[k] * (kd * ka * sin_l[k] + ks[k] * spec[k]) * lc;
+              fa[k] * (kd * ka * sin_l[k] + ks[k] * spec[k]) * lc - scattered;
   }
 }
 
@@ -126,8 +134,9 @@ void VertexRadiance::Compute(const HairShading& sh, const Inputs& in, int n) {
   for (int k = 0; k < n; ++k)
     spec_[k] = (1.0f - base_[k]) * s_[k] < 13.8f ? std::pow(std::max(base_[k], 0.0f), s_[k]) : 0.0f;
   for (int c = 0; c < 3; ++c)
-    Lit(n, in.albedo[c], in.ambient, static_cast<float>(sh.kd), in.light_color[c], fa_.data(),
-        ks_.data(), dark_.data(), sin_l_.data(), spec_.data(), lit0_[c].data(), lit1_[c].data());
+    Lit(n, in.albedo[c], in.ambient, static_cast<float>(sh.kd), static_cast<float>(sh.scatter),
+        in.light_color[c], fa_.data(), ks_.data(), dark_.data(), sin_l_.data(), spec_.data(),
+        lit0_[c].data(), lit1_[c].data());
 }
 
 }  // namespace hairsim

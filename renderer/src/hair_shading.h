@@ -2,11 +2,14 @@
 // for both strand paths:
 //
 //   io = (1 - fa) ka Id (kAmbientUnshadowed + kAmbientShadowed S)
-//      + fa (kd ka sin(T, L) + ks p^s) Ii S,           capped at kRadianceMax,
+//      + fa (kd ka sin(T, L) + ks p^s) Ii S
+//      + fa kd scatter ka^2 Ii (1 - S),                capped at kRadianceMax,
 //   p  = max(0, sin(T, L) sin(T, V) - (T.L)(T.V)),    ka = albedo (1 - wet_darkening f),
 //
 // with alpha, s, fa and ks interpolated from dry to wet by the vertex's
-// wetness f and S the light's transmittance (hair and body shadow).
+// wetness f and S the light's transmittance (hair and body shadow). The
+// last term is the light the hair in front scattered on (ka once more for
+// the hair it crossed), so shadowed hair keeps its hue.
 // HairShading and Light (scene.h) are the parameters of both: the compute
 // shaders read them from one uniform block (ShadingBlock, mirrored by
 // kShadingGlsl), the C++ path from the structs themselves. Both
@@ -35,18 +38,20 @@ inline constexpr float kRadianceMax = 4.0f;
 struct ShadingBlock {
   float alpha_dry, alpha_wet, s_dry, s_wet, fa_dry, fa_wet, ks_dry, ks_wet;
   float kd, wet_darkening, ambient, ambient_unshadowed, ambient_shadowed, radiance_max;
-  float pad[2];
+  float opacity_dry, opacity_wet;
+  float scatter, pad[3];
   float light_dir[4];    // xyz: towards the light, unit
   float light_color[4];  // xyz: incoming light Ii, linear RGB
   float eye[4];          // xyz: the camera, m
 };
-static_assert(sizeof(ShadingBlock) == 112);
+static_assert(sizeof(ShadingBlock) == 128);
 inline constexpr int kShadingBinding = 0;
 
 ShadingBlock MakeShadingBlock(const HairShading& shading, const Light& light, const Vec3& eye);
 
-// The block and Radiance(albedo, p, T, f, shadow) -> linear RGB, and
-// StrandAlpha(f), for the compute shaders (after kVersion).
+// The block and Radiance(albedo, p, T, f, shadow) -> linear RGB,
+// StrandAlpha(f) (the light's) and StrandOpacity(f) (the camera's), for the
+// compute shaders (after kVersion).
 extern const char* const kShadingGlsl;
 
 // The C++ Radiance at the n vertices of one strand, split as

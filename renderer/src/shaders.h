@@ -211,7 +211,7 @@ float HairTransmittance(vec3 p) {
 float Shadow(vec3 p, float bias) { return BodyLit(p, bias) * HairTransmittance(p); }
 )";
 
-// Pass 3: Kajiya-Kay shading (Radiance and StrandAlpha from
+// Pass 3: Kajiya-Kay shading (Radiance and StrandOpacity from
 // hair_shading.h) of every strand fragment, accumulated with weights that
 // favour the strands nearest the eye.
 inline constexpr const char* kHairShade = R"(
@@ -261,7 +261,7 @@ void Shade(ivec2 pix, float t, float depth01, float zview, float cov) {
     return;
   int idx = pix.y * int(u_viewport.x) + pix.x;
   float f = mix(g_w0, g_w1, t);
-  float alpha = StrandAlpha(f) * cov;
+  float alpha = StrandOpacity(f) * cov;
   vec3 io = mix(g_io0, g_io1, t);
   float w = alpha * mix(g_weight0, g_weight1, t) * 1048576.0;
   atomicAdd(accum[idx * 5 + 0], uint(w * io.r));

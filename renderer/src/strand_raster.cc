@@ -219,8 +219,8 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                          const StrandShadeInputs& in) {
   const size_t npix = static_cast<size_t>(camera.width) * camera.height;
   const HairShading& sh = in.shading;
-  const float alpha_dry = static_cast<float>(sh.alpha_dry);
-  const float alpha_wet = static_cast<float>(sh.alpha_wet);
+  const float opacity_dry = static_cast<float>(sh.opacity_dry);
+  const float opacity_wet = static_cast<float>(sh.opacity_wet);
   const float zref = static_cast<float>(in.zref), inv_layer = static_cast<float>(1.0 / in.layer);
   const Vec3f L = in.light_dir.normalized().cast<float>();
   const FragmentTables& tables = Tables();
@@ -244,10 +244,11 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           // One shadow lookup per segment, at its middle (as kHairShade).
           const float shadow = rad.Shadow(in.shadow, i);
           const Vec3f io0 = rad.Shadowed(i, shadow), io1 = rad.Shadowed(i + 1, shadow);
-          // Along the segment alpha and the depth weight are interpolated
-          // between their values at the ends (kHairShade does the same).
-          const float alpha0 = alpha_dry + (alpha_wet - alpha_dry) * g.wetness[base + i];
-          const float alpha1 = alpha_dry + (alpha_wet - alpha_dry) * g.wetness[base + i + 1];
+          // Along the segment the opacity and the depth weight are
+          // interpolated between their values at the ends (kHairShade does
+          // the same).
+          const float alpha0 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i];
+          const float alpha1 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i + 1];
           const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
           const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
           Walk(camera, a, b, i == 0, i + 2 == vps, hw, cov_scale,

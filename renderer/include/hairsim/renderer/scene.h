@@ -40,9 +40,20 @@ struct Light {
 };
 
 // Kajiya-Kay shading per the paper, Io = (1-fa) ka Id + fa (kd <L,N'> + ks <V,R>^s) Ii,
-// with Vp = [alpha, s, fa] interpolated per vertex between dry and wet.
+// with Vp = [alpha, s, fa] interpolated per vertex between dry and wet, and
+// light scattered into the hair's shadow (hair_shading.h).
 struct HairShading {
-  double alpha_dry = 0.5, alpha_wet = 0.8;             // strand opacity (self-shadowing strength)
+  double alpha_dry = 0.5, alpha_wet = 0.8;  // strand opacity (self-shadowing strength)
+  // How much of what lies behind it a drawn strand hides in the picture
+  // (alpha is the light's: how deep the hair shadows itself). A drawn
+  // strand is a bundle of hairs, nearly opaque; below alpha, its tips and
+  // thin wisps would read as grey over the background.
+  double opacity_dry = 0.85, opacity_wet = 0.95;
+  // Share of the direct light that the hair in front blocks and scatters on
+  // to a shadowed strand, tinted by the hair's albedo on the way (so hair in
+  // its own shadow darkens and deepens in hue rather than turning grey;
+  // the multiple scattering of dual-scattering hair models, in one term).
+  double scatter = 0.35;
   double shininess_dry = 40.0, shininess_wet = 160.0;  // specular exponent s
   double fa_dry = 0.6, fa_wet = 0.85;                  // share of directly lit reflection
   double kd = 0.9;                                     // diffuse coefficient
