@@ -23,11 +23,15 @@ TEST(StrandGeometry, EveryStrandFollowsItsLocalSkeletonInsideTheCrossSection) {
       const size_t strand = static_cast<size_t>(w) * m.nstrand + k;
       for (int i = 0; i < m.nnode; ++i) {
         // Curve samples at the nodes interpolate the control points: within
-        // the node's current radius of the local node.
+        // the node's current radius of the local node, and what the strand
+        // strays (its jitter on two axes, its frizz).
         const size_t v = strand * g.verts_per_strand + static_cast<size_t>(i) * sub;
         const Vec3 p(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
         const int n = m.Node(w, i);
-        EXPECT_LE((p - s.local[n]).norm(), s.radius[n] * (1 + 1e-5) + 1e-6);
+        const double u = static_cast<double>(i) / (m.nnode - 1);
+        const double reach = s.radius[n] * (1 + std::sqrt(2.0) * kStrandJitter) +
+                             kStrandFrizz * u * u * (1 - s.wetness[n]);
+        EXPECT_LE((p - s.local[n]).norm(), reach * (1 + 1e-5) + 1e-6);
         EXPECT_FLOAT_EQ(g.wetness[v], static_cast<float>(s.wetness[n]));
       }
       EXPECT_FLOAT_EQ(g.color[strand * 3], static_cast<float>(m.strand_color[strand].x()));
@@ -52,6 +56,79 @@ TEST(StrandGeometry, WetStrandsGatherTowardsTheSkeleton) {
     return sum / m.nstrand;
   };
   EXPECT_LT(spread(gw, wet), 0.2 * spread(gd, dry));
+}
+
+// Strands of a wisp do not run as parallel rails: the distance between two
+// of them changes along the wisp by a good part of the wisp's width.
+TEST(StrandGeometry, StrandsOfAWispWanderAcrossIt) {
+  const HairModel m = test::MakePresetModel("straight-medium");
+  const HairState s = MakeRestState(m);
+  StrandGeometry g;
+  BuildStrandGeometry(m, s, 1, nullptr, &g);
+  auto at = [&](int strand, int i) {
+    const size_t v = static_cast<size_t>(strand) * g.verts_per_strand + i;
+    return Vec3(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
+  };
+  double changed = 0;
+  int pairs = 0;
+  for (int w = 0; w < m.nwisp; w += 5)
+    for (int k = 1; k < m.nstrand; ++k, ++pairs) {
+      const int a = w * m.nstrand, b = a + k;
+      double lo = 1e9, hi = 0;
+      for (int i = 1; i < m.nnode / 2; ++i) {  // the upper half: little frizz
+        const double d = (at(a, i) - at(b, i)).norm();
+        lo = std::min(lo, d), hi = std::max(hi, d);
+      }
+      changed += (hi - lo) / s.radius[m.Node(w, 1)];
+    }
+  EXPECT_GT(changed / pairs, 0.2) << "mean change of a strand pair's distance, in wisp radii";
+}
+
+// Fixative bonds draw wisps into bundles: each bonded pair of nodes is
+// drawn closer together than the same state without its bonds draws them,
+// and a treated wisp's strands closer to its skeleton.
+TEST(StrandGeometry, BondedWispsAreDrawnAsBundles) {
+  const HairModel m = test::MakePresetModel("curly-medium");
+  HairState s = MakeRestState(m);
+  StepWorkspace ws(1);
+  ASSERT_TRUE(ApplyFixative(m, Region::All(), 1.0, 1.0, &s, &ws, nullptr).ok());
+  ASSERT_GT(s.bonds.size(), 10u);
+  HairState unbonded = s;
+  unbonded.bonds.clear();
+  const int sub = 2;
+  StrandGeometry bundled, apart;
+  BuildStrandGeometry(m, s, sub, nullptr, &bundled);
+  BuildStrandGeometry(m, unbonded, sub, nullptr, &apart);
+  // A wisp's drawn centre at node i: the mean of its strands there.
+  auto centre = [&](const StrandGeometry& g, int node) {
+    const int w = node / m.nnode, i = node % m.nnode;
+    Vec3 c = Vec3::Zero();
+    for (int k = 0; k < m.nstrand; ++k) {
+      const size_t v = (static_cast<size_t>(w) * m.nstrand + k) * g.verts_per_strand + i * sub;
+      c += Vec3(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
+    }
+    return Vec3(c / m.nstrand);
+  };
+  double together = 0, separate = 0;
+  for (const Bond& b : s.bonds) {
+    together += (centre(bundled, b.a) - centre(bundled, b.b)).norm();
+    separate += (centre(apart, b.a) - centre(apart, b.b)).norm();
+  }
+  EXPECT_LT(together, 0.8 * separate);
+  // Strands about their skeleton (fixative moves no node): a treated
+  // wisp's lie closer than an untreated one's.
+  StrandGeometry untreated;
+  BuildStrandGeometry(m, MakeRestState(m), sub, nullptr, &untreated);
+  auto spread = [&](const StrandGeometry& g) {
+    double sum = 0;
+    for (int strand = 0; strand < g.strand_count; ++strand) {
+      const size_t v = static_cast<size_t>(strand) * g.verts_per_strand + 4 * sub;
+      const Vec3 p(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
+      sum += (p - s.local[m.Node(strand / m.nstrand, 4)]).norm();
+    }
+    return sum;
+  };
+  EXPECT_LT(spread(apart), 0.8 * spread(untreated));
 }
 
 TEST(StrandGeometry, SameAnswerOnAnyThreadCount) {

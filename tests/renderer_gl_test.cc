@@ -445,6 +445,51 @@ TEST_F(RendererGLTest, DenseDryHairHidesTheBodyBehindIt) {
   EXPECT_LT(shows[shows.size() * 3 / 4], 0.4) << "upper quartile";
 }
 
+// Gaps between hair along the picture's rows: runs of pixels without hair
+// that have hair on both sides.
+struct Gaps {
+  int count = 0;
+  double mean_width = 0;  // pixels
+};
+Gaps GapsOf(const std::vector<char>& hair, int width, int height) {
+  Gaps out;
+  long total = 0;
+  for (int y = 0; y < height; ++y) {
+    int last_hair = -1;
+    for (int x = 0; x < width; ++x) {
+      if (!hair[static_cast<size_t>(y) * width + x]) continue;
+      if (last_hair >= 0 && x - last_hair > 1) ++out.count, total += x - last_hair - 1;
+      last_hair = x;
+    }
+  }
+  out.mean_width = out.count > 0 ? static_cast<double>(total) / out.count : 0.0;
+  return out;
+}
+
+// Fixative gathers bonded wisps into bundles: in a picture large enough to
+// resolve the strands (1280x960), treated hair shows no more gaps between
+// strands than untreated hair, and wider ones (here 6% fewer, 1.66x as
+// wide: the strands of a bundle close up, the bundles stand apart).
+TEST_F(RendererGLTest, FixativeDrawsHairInBundlesWithFewerWiderGaps) {
+  const HairState dry = MakeRestState(*model_);
+  HairState fixed = dry;
+  StepWorkspace ws(1);
+  ASSERT_TRUE(ApplyFixative(*model_, Region::All(), 1.0, 1.0, &fixed, &ws, nullptr).ok());
+  ASSERT_GT(fixed.bonds.size(), 0u);
+  StrandGeometry gd, gf;
+  BuildStrandGeometry(*model_, dry, 3, nullptr, &gd);
+  BuildStrandGeometry(*model_, fixed, 3, nullptr, &gf);
+  RenderScene sd = SceneFor(dry, &gd, NamedView::kBack, 1280, 960), sf = sd, bare = sd;
+  sf.strands = &gf;
+  bare.strands = nullptr;
+  const Image a = Render(sd), b = Render(sf), c = Render(bare);
+  const Gaps d = GapsOf(HairMask(a, c), a.width, a.height);
+  const Gaps f = GapsOf(HairMask(b, c), b.width, b.height);
+  EXPECT_LE(f.count, d.count) << "dry " << d.count << ", fixative " << f.count;
+  EXPECT_GT(f.mean_width, 1.4 * d.mean_width)
+      << "dry " << d.mean_width << " px, fixative " << f.mean_width << " px";
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;

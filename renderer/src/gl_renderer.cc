@@ -405,6 +405,8 @@ void GlRenderer::Impl::StrandUniforms(GLuint p, const FrameViews& f, bool light)
   SetFloat(p, "u_px_per_m", light ? f.ss / (2.0 * f.light_radius) : f.px_per_m_eye);
   SetInt(p, "u_ortho", light ? 1 : 0);
   SetFloat(p, "u_width_scale", f.scene->shading.width_scale);
+  SetFloat(p, "u_taper", f.scene->shading.taper);
+  SetFloat(p, "u_tip_width", f.scene->shading.tip_width);
 }
 
 void GlRenderer::Impl::ShadowUniforms(GLuint p, const FrameViews& f) {
@@ -424,7 +426,9 @@ StrandView GlRenderer::Impl::CpuView(const FrameViews& f, bool light) const {
                     static_cast<float>(light ? f.ss / (2.0 * f.light_radius) : f.px_per_m_eye),
                     light,
                     static_cast<float>(f.scene->shading.width_scale),
-                    draw_radius.data()};
+                    draw_radius.data(),
+                    static_cast<float>(f.scene->shading.taper),
+                    static_cast<float>(f.scene->shading.tip_width)};
 }
 
 // Pass 1: the body's depth and the hair's opacity map from the light.

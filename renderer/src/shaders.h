@@ -23,6 +23,15 @@ uniform vec2 u_viewport;       // pixels
 uniform float u_px_per_m;      // pixels per metre at unit view depth (perspective) or constant (ortho)
 uniform int u_ortho;
 uniform float u_width_scale;
+uniform float u_taper, u_tip_width;  // HairShading's
+
+// Width of segment i of `segs` relative to the strand's (TipTaper in
+// strand_walk.h).
+float TipTaper(int i, int segs) {
+  if (u_taper <= 0.0) return 1.0;
+  float k = clamp(((float(i) + 0.5) / float(segs) - (1.0 - u_taper)) / u_taper, 0.0, 1.0);
+  return 1.0 - (1.0 - u_tip_width) * k;
+}
 
 vec3 VertexPos(int v) { return vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]); }
 
@@ -59,7 +68,8 @@ void main() {
   vec2 a = (n0.xy * 0.5 + 0.5) * u_viewport, b = (n1.xy * 0.5 + 0.5) * u_viewport;
   float za = -(u_view * vec4(g_p0, 1.0)).z, zb = -(u_view * vec4(g_p1, 1.0)).z;
   float zmid = max(0.5 * (za + zb), 1e-3);
-  float width_px = 2.0 * g_strand.w * u_width_scale * (u_ortho == 1 ? u_px_per_m : u_px_per_m / zmid);
+  float width_px = 2.0 * g_strand.w * TipTaper(i, segs) * u_width_scale *
+                   (u_ortho == 1 ? u_px_per_m : u_px_per_m / zmid);
   float hw = max(0.5, 0.5 * width_px);   // never thinner than one pixel...
   g_cov_scale = min(1.0, width_px);      // ...thinner strands become transparent
 #ifdef SPLAT_SEGMENT

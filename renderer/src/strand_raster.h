@@ -30,7 +30,8 @@ struct StrandView {
   float px_per_m = 0;         // at unit view depth (perspective) or everywhere (ortho)
   bool ortho = false;
   float width_scale = 1;
-  const float* radius = nullptr;  // per strand as drawn (level of detail), m; 0: not drawn
+  const float* radius = nullptr;   // per strand as drawn (level of detail), m; 0: not drawn
+  float taper = 0, tip_width = 1;  // HairShading's
 };
 
 // The opacity shadow map's inputs to hair shading.

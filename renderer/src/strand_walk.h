@@ -152,6 +152,16 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
   }
 }
 
+// Width of segment i of `segs` relative to the strand's: 1, narrowing
+// linearly (at the segment's middle) over the last view.taper of the strand
+// to view.tip_width (the twin of TipTaper in shaders.h).
+inline float TipTaper(const StrandView& view, int i, int segs) {
+  if (view.taper <= 0.0f) return 1.0f;
+  const float u = (static_cast<float>(i) + 0.5f) / static_cast<float>(segs);
+  const float k = std::clamp((u - (1.0f - view.taper)) / view.taper, 0.0f, 1.0f);
+  return 1.0f - (1.0f - view.tip_width) * k;
+}
+
 // Calls seg(strand, i, a, b, hw, cov_scale) for every segment i of the
 // strands of [s0, s1) the view draws (radius > 0) that is in front of the
 // eye and within reach of the view; per strand the vertices are projected
@@ -172,8 +182,8 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
       if (!a.ok || !b.ok) continue;
       if (a.ndc_z < -1.0f && b.ndc_z < -1.0f) continue;
       const float zmid = std::max(0.5f * (a.zview + b.zview), 1e-3f);
-      const float width_px =
-          2.0f * radius * view.width_scale * (view.ortho ? view.px_per_m : view.px_per_m / zmid);
+      const float width_px = 2.0f * radius * TipTaper(view, i, vps - 1) * view.width_scale *
+                             (view.ortho ? view.px_per_m : view.px_per_m / zmid);
       const float hw = std::max(0.5f, 0.5f * width_px), cov_scale = std::min(1.0f, width_px);
       // Off the view: no pixel centre within reach (and no splat texel).
       const float reach = hw + 0.5f, w = static_cast<float>(view.width);

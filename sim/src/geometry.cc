@@ -1,10 +1,82 @@
 #include "hairsim/sim/geometry.h"
 
+#include <complex>
+
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/thread_pool.h"
+#include "rng.h"
 
 namespace hairsim {
+
+namespace {
+
+// Bundles (decision): kBundlePasses Jacobi passes, each moving every bonded
+// node toward the mean of its partners by kBundlePull of the way (scaled
+// by the fixative of the bond's weaker side; half that for its neighbours
+// along the wisp), so bonded wisps gather into one bundle; a treated
+// wisp's strands lie within (1 - kBundleTighten g) of its radius.
+constexpr int kBundlePasses = 4;
+constexpr double kBundlePull = 1.0;
+constexpr double kBundleTighten = 0.35;
+
+// Per node: how far bonds move the drawn skeleton, m (zero without bonds).
+void BundleShifts(const HairModel& m, const HairState& s, std::vector<Vec3>* shift) {
+  const int nn = m.NodeCount();
+  shift->assign(nn, Vec3::Zero());
+  if (s.bonds.empty()) return;
+  std::vector<Vec3> pull(nn);
+  std::vector<int> count(nn);
+  for (int pass = 0; pass < kBundlePasses; ++pass) {
+    std::fill(pull.begin(), pull.end(), Vec3::Zero());
+    std::fill(count.begin(), count.end(), 0);
+    for (const Bond& b : s.bonds) {  // in bond order: deterministic
+      const double g = std::min({s.fixative[b.a], s.fixative[b.b], 1.0});
+      const Vec3 d = 0.5 * kBundlePull * g *
+                     ((s.local[b.b] + (*shift)[b.b]) - (s.local[b.a] + (*shift)[b.a]));
+      pull[b.a] += d;
+      pull[b.b] -= d;
+      ++count[b.a];
+      ++count[b.b];
+    }
+    for (int n = 0; n < nn; ++n) {
+      if (count[n] == 0) continue;
+      const Vec3 p = pull[n] / count[n];
+      const int i = n % m.nnode;
+      (*shift)[n] += p;
+      if (i > 1) (*shift)[n - 1] += 0.5 * p;  // the root stays where it grows
+      if (i + 1 < m.nnode) (*shift)[n + 1] += 0.5 * p;
+    }
+  }
+}
+
+// A strand's own wandering (see kStrandJitter): three seeded phasors
+// turning at a fixed step from node to node, so a strand costs no
+// transcendental call per node.
+struct StrandWander {
+  std::complex<double> x, y, frizz;             // current phase of each wave
+  std::complex<double> step_x, step_y, step_f;  // turn per node
+  double frizz_scale;                           // [0.3, 1] of kStrandFrizz
+  StrandWander(uint64_t seed, size_t strand, int nnode) {
+    Rng rng(MixSeed(seed, 0x5742414eull + strand));
+    auto unit = [](double a) { return std::polar(1.0, a); };
+    const double per_node = 2.0 * kPi / std::max(1, nnode - 1);  // one cycle over the strand
+    x = unit(rng.Uniform(0.0, 2.0 * kPi));
+    y = unit(rng.Uniform(0.0, 2.0 * kPi));
+    frizz = unit(rng.Uniform(0.0, 2.0 * kPi));
+    step_x = unit(per_node * rng.Uniform(0.5, 1.5));
+    step_y = unit(per_node * rng.Uniform(0.5, 1.5));
+    step_f = unit(per_node * rng.Uniform(2.0, 4.0));
+    frizz_scale = rng.Uniform(0.3, 1.0);
+  }
+  void Next() {
+    x *= step_x;
+    y *= step_y;
+    frizz *= step_f;
+  }
+};
+
+}  // namespace
 
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
                          ThreadPool* pool, StrandGeometry* out) {
@@ -29,11 +101,21 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
     basis[4 * j + 2] = 0.5 * (t + 4.0 * t2 - 3.0 * t3);
     basis[4 * j + 3] = 0.5 * (-t2 + t3);
   }
+  std::vector<Vec3> shift;
+  BundleShifts(model, state, &shift);
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-    std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2);
+    std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2), drawn(nn);
+    std::vector<double> radius(nn), frizz(nn);
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);
-      const Vec3* L = &state.local[base];
+      for (int i = 0; i < nn; ++i) {
+        const int n = base + i;
+        drawn[i] = state.local[n] + shift[n];
+        radius[i] = state.radius[n] * (1.0 - kBundleTighten * std::min(state.fixative[n], 1.0));
+        const double u = static_cast<double>(i) / (nn - 1);
+        frizz[i] = kStrandFrizz * u * u * (1.0 - state.wetness[n]);
+      }
+      const Vec3* L = drawn.data();
       // Cross-section frames along the local skeleton: tangent from the
       // neighbouring nodes, normal transported from the root frame.
       Frame f = state.frame[base];
@@ -47,8 +129,14 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
       for (int k = 0; k < model.nstrand; ++k) {
         const size_t sk = static_cast<size_t>(w) * model.nstrand + k;
         const Eigen::Vector2d o = model.strand_offset[sk];
-        for (int i = 0; i < nn; ++i)
-          ctrl[i + 1] = L[i] + state.radius[base + i] * (o.x() * normal[i] + o.y() * binormal[i]);
+        StrandWander wander(model.groom.seed, sk, nn);
+        for (int i = 0; i < nn; ++i, wander.Next()) {
+          const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
+          const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());
+          const double f = frizz[i] * wander.frizz_scale;
+          ctrl[i + 1] = L[i] + (a + f * wander.frizz.real()) * normal[i] +
+                        (b + f * wander.frizz.imag()) * binormal[i];
+        }
         ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
         ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];
         for (int a = 0; a < 3; ++a)

@@ -62,6 +62,9 @@ struct HairShading {
   // Drawn width / strand diameter: each rendered strand stands for about ten
   // real hairs (9,680 strands for a head of ~100,000), so it covers as much.
   double width_scale = 8.0;
+  // A strand narrows over the last `taper` of its length to `tip_width` of
+  // its width (as hair tips thin out; thinner than a pixel, it fades).
+  double taper = 0.25, tip_width = 0.3;
 };
 
 struct BodyMesh {

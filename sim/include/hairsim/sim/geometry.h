@@ -1,6 +1,6 @@
 // Rendered strands out of the simulation: every strand as a smooth
-// Catmull-Rom curve along its wisp's local skeleton, at its fixed offset
-// inside the current cross-section. Plain arrays, no GL.
+// Catmull-Rom curve along its wisp's local skeleton, about its seeded
+// offset inside the current cross-section. Plain arrays, no GL.
 #pragma once
 
 #include <vector>
@@ -21,7 +21,17 @@ struct StrandGeometry {
   std::vector<float> color;     // per strand, linear RGB albedo (3 per strand)
 };
 
-// subdivisions >= 1 curve samples per local segment.
+// How far a strand strays from its fixed offset (decisions; see
+// BuildStrandGeometry): slow waves across the wisp of up to kStrandJitter
+// of its radius on each axis, and frizz, up to kStrandFrizz from the curve
+// at the tip (m), growing with the square of the distance along the strand
+// and gone where the hair is wet.
+inline constexpr double kStrandJitter = 0.3;
+inline constexpr double kStrandFrizz = 0.003;
+
+// subdivisions >= 1 curve samples per local segment. Where fixative bonds
+// wisps they are drawn toward each other and their strands closer
+// together, so treated hair reads as bundles.
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
                          ThreadPool* pool, StrandGeometry* out);
 
