@@ -32,8 +32,8 @@ void BundleShifts(const HairModel& m, const HairState& s, std::vector<Vec3>* shi
     std::fill(count.begin(), count.end(), 0);
     for (const Bond& b : s.bonds) {  // in bond order: deterministic
       const double g = std::min({s.fixative[b.a], s.fixative[b.b], 1.0});
-      const Vec3 d = 0.5 * kBundlePull * g *
-                     ((s.local[b.b] + (*shift)[b.b]) - (s.local[b.a] + (*shift)[b.a]));
+      const Vec3 d =
+          0.5 * kBundlePull * g * ((s.local[b.b] + (*shift)[b.b]) - (s.local[b.a] + (*shift)[b.a]));
       pull[b.a] += d;
       pull[b.b] -= d;
       ++count[b.a];
