@@ -242,12 +242,37 @@ std::string Describe(const pb::Session& s) {
   return o.str();
 }
 
+// A hair file's format: `name` if given, else the file's extension.
+pb::HairFileFormat HairFormat(std::string name, const std::string& file, const std::string& flag) {
+  if (name.empty()) {
+    const size_t dot = file.rfind('.');
+    name = dot == std::string::npos ? "" : file.substr(dot + 1);
+  }
+  if (name == "hair") return pb::HAIR_FILE_FORMAT_HAIR;
+  if (name == "data") return pb::HAIR_FILE_FORMAT_DATA;
+  if (name == "ply") return pb::HAIR_FILE_FORMAT_PLY;
+  Die(flag + " hair, data or ply (or a file ending in one), not '" + name + "'");
+}
+
 pb::Session Create(Client& c, const Args& a) {
   pb::CreateSessionRequest req;
-  req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
+  if (a.Has("--groom-file")) {
+    const std::string file = a.Get("--groom-file");
+    pb::GroomFile* f = req.mutable_groom()->mutable_file();
+    f->set_format(HairFormat(a.Get("--file-format"), file, "create: --file-format"));
+    f->set_data(ReadFile(file));
+    if (a.Has("--scale")) f->set_scale(Num(a.Get("--scale"), "--scale"));
+    f->set_z_up(a.Get("--up", "y") == "z");
+    if (a.Get("--up", "y") != "y" && a.Get("--up", "y") != "z")
+      Die("create: --up y or z, not '" + a.Get("--up") + "'");
+  } else {
+    req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
+  }
   if (a.Has("--wisps")) req.mutable_groom()->set_wisp_count(Int(a.Get("--wisps"), "--wisps"));
   if (a.Has("--strands"))
     req.mutable_groom()->set_strands_per_wisp(Int(a.Get("--strands"), "--strands"));
+  if (a.Has("--nodes"))
+    req.mutable_groom()->set_nodes_per_skeleton(Int(a.Get("--nodes"), "--nodes"));
   req.set_seed(Seed(a.Get("--seed", "1"), "--seed"));
   req.set_session_id(a.Get("--id"));
   req.set_request_id(a.Get("--request-id"));
@@ -545,6 +570,32 @@ int SnapshotCommand(Client& c, const Args& a) {
 }
 
 // 1 unless the server answers SERVING.
+
+int ExportCommand(Client& c, const Args& a) {
+  pb::ExportStrandsRequest req;
+  req.set_name(SessionName(Arg(a, 1, "NAME")));
+  if (!a.Has("--out")) Die("export: -o FILE is required");
+  const std::string file = a.Get("--out");
+  req.set_format(HairFormat(a.Get("--format"), file, "export: --format"));
+  const std::string source = a.Has("--source") ? a.Get("--source") : "rendered";
+  if (source == "rendered")
+    req.set_source(pb::STRAND_SOURCE_RENDERED);
+  else if (source == "skeletons")
+    req.set_source(pb::STRAND_SOURCE_SKELETONS);
+  else
+    Die("export: --source rendered or skeletons, not '" + source + "'");
+  if (a.Has("--subdivisions")) req.set_subdivisions(Int(a.Get("--subdivisions"), "--subdivisions"));
+  pb::ExportStrandsResponse resp;
+  c.Check(c.stub()->ExportStrands(c.Ctx(req.name()).get(), req, &resp), "export");
+  WriteFile(file, resp.file());
+  pb::ExportStrandsResponse summary = resp;
+  summary.clear_file();
+  c.Print(summary, "wrote " + file + " (" + std::to_string(resp.strand_count()) + " strands, " +
+                       std::to_string(resp.point_count()) + " points, " +
+                       std::to_string(resp.file().size()) + " bytes)");
+  return 0;
+}
+
 int HealthCommand(Client& c, const Args&) {
   auto health = grpc::health::v1::Health::NewStub(c.channel());
   grpc::health::v1::HealthCheckRequest req;
@@ -663,7 +714,9 @@ struct Command {
 const Command kCommands[] = {
     {"create",
      "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
-     "           [--interaction pairwise|volumetric]",
+     "           [--interaction pairwise|volumetric]\n"
+     "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up y|z]\n"
+     "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N",
      CreateCommand},
     {"list", "[--page-size N]", ListCommand},
     {"get", "NAME", GetCommand},
@@ -688,6 +741,10 @@ const Command kCommands[] = {
     {"nodes", "NAME [--wisp-start N] [--wisp-count N]", NodesCommand},
     {"stream", "NAME -o DIR --frames N [--fps F] [render options]", StreamCommand},
     {"snapshot", "export NAME -o FILE | snapshot import FILE [--id ID]", SnapshotCommand},
+    {"export",
+     "NAME -o FILE [--format hair|data|ply] [--source rendered|skeletons] [--subdivisions N]\n"
+     "         the hair as a hair file (the format from FILE's extension by default)",
+     ExportCommand},
     {"health", "", HealthCommand},
     {"demo", "[-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side",
      DemoCommand},

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "hairsim/renderer/encode.h"
+#include "hairsim/sim/groom_import.h"
 #include "hairsim/sim/hash.h"
 #include "names.h"
 
@@ -65,10 +66,47 @@ static Status Finite(const Vec3& v, const std::string& field) {
 // ----- Sessions -----
 
 std::string PresetFromProto(const pb::Groom& in) {
+  if (in.has_file()) return "file";
   return in.preset().empty() ? "figure5" : in.preset();
 }
 
+namespace {
+
+// Groom.file: the file's strands as wisps (groom_import.h).
+Status GroomFromFile(const pb::Groom& in, uint64_t seed, GroomDef* out) {
+  const pb::GroomFile& f = in.file();
+  HairFileFormat format;
+  if (Status s = HairFileFormatFromProto(f.format(), "groom.file.format", &format); !s.ok())
+    return s;
+  if (f.data().size() > kMaxGroomFileBytes)
+    return {StatusCode::kResourceExhausted,
+            "groom.file.data: " + std::to_string(f.data().size()) + " bytes, more than the " +
+                std::to_string(kMaxGroomFileBytes >> 20) + " MiB a request may carry"};
+  ImportOptions o;
+  o.scale = f.scale();
+  o.up = f.z_up() ? UpAxis::kZ : UpAxis::kY;
+  if (in.has_strands_per_wisp()) o.strands_per_wisp = in.strands_per_wisp();
+  if (in.has_nodes_per_skeleton()) o.nodes_per_skeleton = in.nodes_per_skeleton();
+  StrandSet strands;
+  if (Status s = ReadHairFile(format, f.data(), &strands); !s.ok())
+    return InvalidArgument("groom.file.data: " + s.message());
+  auto imported = std::make_shared<ImportedGroom>();
+  if (Status s = WispsFromStrands(strands, o, imported.get()); !s.ok())
+    return InvalidArgument("groom.file: " + s.message());
+  GroomDef g;
+  g.seed = seed;
+  g.wisp_count = imported->nwisp;
+  g.strands_per_wisp = imported->nstrand;
+  g.nodes_per_skeleton = imported->nnode;
+  g.imported = std::move(imported);
+  *out = std::move(g);
+  return ValidateGroomDef(*out);
+}
+
+}  // namespace
+
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out) {
+  if (in.has_file()) return GroomFromFile(in, seed, out);
   if (in.preset().size() > kMaxNameChars)
     return InvalidArgument("groom.preset: unknown groom preset " + Echo(in.preset()));
   Status s = GroomPreset(PresetFromProto(in), seed, out);
@@ -559,6 +597,49 @@ void StreamFrameToProto(int frame, int steps, pb::StreamFramesResponse* out) {
   out->set_frame(frame);
   out->set_steps_skipped(std::max(0, steps - 1));
   out->set_simulated_time(out->image().simulated_time());
+}
+
+Status HairFileFormatFromProto(pb::HairFileFormat in, const std::string& field,
+                               HairFileFormat* out) {
+  switch (in) {
+    case pb::HAIR_FILE_FORMAT_HAIR:
+      *out = HairFileFormat::kCyHair;
+      return Status::Ok();
+    case pb::HAIR_FILE_FORMAT_DATA:
+      *out = HairFileFormat::kUscData;
+      return Status::Ok();
+    case pb::HAIR_FILE_FORMAT_PLY:
+      *out = HairFileFormat::kPly;
+      return Status::Ok();
+    default:
+      return InvalidArgument(field + ": " +
+                             std::string(in == pb::HAIR_FILE_FORMAT_UNSPECIFIED
+                                             ? "required"
+                                             : "unknown value " + std::to_string(in)) +
+                             " (HAIR_FILE_FORMAT_HAIR, _DATA or _PLY)");
+  }
+}
+
+Status ExportRequestFromProto(const pb::ExportStrandsRequest& in, ExportRequest* out) {
+  ExportRequest r;
+  if (Status s = HairFileFormatFromProto(in.format(), "format", &r.format); !s.ok()) return s;
+  switch (in.source()) {
+    case pb::STRAND_SOURCE_UNSPECIFIED:
+    case pb::STRAND_SOURCE_RENDERED:
+      r.source = StrandSource::kRendered;
+      break;
+    case pb::STRAND_SOURCE_SKELETONS:
+      r.source = StrandSource::kSkeletons;
+      break;
+    default:
+      return InvalidArgument("source: unknown value " + std::to_string(in.source()) +
+                             " (STRAND_SOURCE_RENDERED or STRAND_SOURCE_SKELETONS)");
+  }
+  r.subdivisions = in.subdivisions() == 0 ? 4 : in.subdivisions();
+  if (r.subdivisions < 1 || r.subdivisions > 8)
+    return InvalidArgument("subdivisions: must be in [1, 8]");
+  *out = r;
+  return Status::Ok();
 }
 
 }  // namespace hairsim

@@ -19,6 +19,7 @@
 #include "hairsim/sim/region.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/step.h"
+#include "hairsim/sim/strand_export.h"
 #include "hairsim/sim/substances.h"
 #include "hairsim/v1/hairsim.pb.h"
 #include "service_limits.h"
@@ -40,7 +41,10 @@ grpc::Status ToGrpc(const Status& s);
 
 // ----- Sessions -----
 
-// The groom's preset name; "figure5" when unset.
+// The largest hair file CreateSession takes in Groom.file.data.
+inline constexpr size_t kMaxGroomFileBytes = 64u << 20;
+
+// The groom's preset name; "figure5" when unset ("file" for a groom file).
 std::string PresetFromProto(const pb::Groom& in);
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
@@ -159,5 +163,19 @@ Status StreamRequestFromProto(const pb::StreamFramesRequest& in, const ServiceLi
 // Frame `frame` of a stream, its image already set, `steps` steps after the
 // previous frame.
 void StreamFrameToProto(int frame, int steps, pb::StreamFramesResponse* out);
+
+// ----- Hair files -----
+
+// An ExportStrands call: the file's format, what it holds, and the curve
+// points per skeleton segment (RENDERED; default 4, the renderer's).
+struct ExportRequest {
+  HairFileFormat format = HairFileFormat::kCyHair;
+  StrandSource source = StrandSource::kRendered;
+  int subdivisions = 4;
+};
+Status ExportRequestFromProto(const pb::ExportStrandsRequest& in, ExportRequest* out);
+// `field` names the format in messages ("format", "groom.file.format").
+Status HairFileFormatFromProto(pb::HairFileFormat in, const std::string& field,
+                               HairFileFormat* out);
 
 }  // namespace hairsim

@@ -203,7 +203,8 @@ int main(int argc, char** argv) {
       !s.ok())
     return Usage(s.message());
   hairsim::ServiceLimits service_limits;
-  service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(SessionLimitsOf(f).max_nodes);
+  service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(
+      SessionLimitsOf(f).max_nodes, SessionLimitsOf(f).max_imported_points);
   std::unique_ptr<hairsim::TenantRegistry> tenants;
   if (!f.auth_tokens.empty()) {
     tenants = std::make_unique<hairsim::TenantRegistry>();

@@ -417,6 +417,31 @@ grpc::Status HairSimulationService::ExportSnapshot(Ctx* ctx, const v1::ExportSna
   return grpc::Status::OK;
 }
 
+grpc::Status HairSimulationService::ExportStrands(Ctx* ctx, const v1::ExportStrandsRequest* req,
+                                                  v1::ExportStrandsResponse* resp) {
+  ExportRequest er;
+  if (auto s = ExportRequestFromProto(*req, &er); !s.ok()) return ToGrpc(s);
+  std::shared_ptr<SessionEntry> e;
+  if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
+  // Position, thickness and colour: at most 28 bytes a point in any format.
+  const size_t points = ExportedPointCount(e->model, er.source, er.subdivisions);
+  if (points * 28 > limits_.max_export_bytes)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "source: " + std::to_string(points) + " points would pass the " +
+                std::to_string(limits_.max_export_bytes >> 20) +
+                " MB a response may hold (export the skeletons, or fewer subdivisions)"};
+  StrandSet strands;
+  {
+    std::lock_guard<std::mutex> lock(e->mu);
+    ExportStrandSet(e->model, e->state, er.source, er.subdivisions, e->workspace->pool(), &strands);
+    resp->set_simulated_time(e->state.time);
+  }
+  if (auto s = WriteHairFile(er.format, strands, resp->mutable_file()); !s.ok()) return ToGrpc(s);
+  resp->set_strand_count(strands.StrandCount());
+  resp->set_point_count(static_cast<int64_t>(strands.PointCount()));
+  return grpc::Status::OK;
+}
+
 grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSnapshotRequest* req,
                                                    v1::ImportSnapshotResponse* resp) {
   Caller caller;  // the snapshot becomes a session of the caller's tenant

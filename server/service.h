@@ -56,6 +56,8 @@ class HairSimulationService final : public v1::HairSimulation::Service {
                               v1::ExportSnapshotResponse*) override;
   grpc::Status ImportSnapshot(Ctx*, const v1::ImportSnapshotRequest*,
                               v1::ImportSnapshotResponse*) override;
+  grpc::Status ExportStrands(Ctx*, const v1::ExportStrandsRequest*,
+                             v1::ExportStrandsResponse*) override;
 
   // Streams end (UNAVAILABLE) at their next wait: called before the server
   // drains its calls, so a stream does not hold up shutdown.

@@ -26,6 +26,9 @@ struct ServiceLimits {
   // builds a model beside the sessions).
   size_t max_snapshot_bytes = 256u << 20;
   int max_concurrent_imports = 2;
+  // ExportStrands: the largest file one call returns (a figure-5 groom's
+  // rendered strands as .hair take 16.5 MB).
+  size_t max_export_bytes = 64u << 20;
 };
 
 }  // namespace hairsim

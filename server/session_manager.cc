@@ -125,8 +125,7 @@ Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
 }
 
 Status SessionManager::CheckFits(const GroomDef& g, const Caller& caller) {
-  if (Status s = CheckSize(g.wisp_count, g.nodes_per_skeleton, g.strands_per_wisp); !s.ok())
-    return s;
+  if (Status s = CheckSize(g); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(mu_);
   return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton, caller);
 }
@@ -172,9 +171,7 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   if (!key.request_id.empty() && !ValidRequestId(key.request_id))
     return InvalidArgument("request_id: must match [A-Za-z0-9._~-]{1,64}");
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
-  if (Status s = CheckSize(groom.wisp_count, groom.nodes_per_skeleton, groom.strands_per_wisp);
-      !s.ok())
-    return s;
+  if (Status s = CheckSize(groom); !s.ok()) return s;
   if (Status s = ValidateEnvironment(env); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -203,19 +200,26 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   return Status::Ok();
 }
 
-Status SessionManager::CheckSize(int wisps, int nodes, int strands) const {
-  if (static_cast<int64_t>(wisps) * nodes > limits_.max_nodes)
+Status SessionManager::CheckSize(const GroomDef& g) const {
+  const int64_t wisps = g.wisp_count, nodes = g.nodes_per_skeleton, strands = g.strands_per_wisp;
+  if (wisps * nodes > limits_.max_nodes)
     return {StatusCode::kResourceExhausted,
             "groom: wisp_count * nodes_per_skeleton exceeds " + std::to_string(limits_.max_nodes)};
-  if (static_cast<int64_t>(wisps) * strands > limits_.max_strands)
+  if (wisps * strands > limits_.max_strands)
     return {StatusCode::kResourceExhausted,
             "groom: wisp_count * strands_per_wisp exceeds " + std::to_string(limits_.max_strands)};
+  if (g.imported != nullptr && wisps * strands * nodes > limits_.max_imported_points)
+    return {StatusCode::kResourceExhausted,
+            "groom.file: " + std::to_string(wisps * strands * nodes) +
+                " strand points (wisps x strands per wisp x nodes) exceed " +
+                std::to_string(limits_.max_imported_points) +
+                " (fewer nodes_per_skeleton, or a file with fewer strands)"};
   return Status::Ok();
 }
 
 Status SessionManager::Import(HairModel model, HairState state, const std::string& client_id,
                               std::shared_ptr<SessionEntry>* out, const Caller& caller) {
-  if (Status s = CheckSize(model.nwisp, model.nnode, model.nstrand); !s.ok()) return s;
+  if (Status s = CheckSize(model.groom); !s.ok()) return s;
   auto e = std::make_shared<SessionEntry>();
   e->model = std::move(model);
   e->state = std::move(state);
@@ -233,7 +237,7 @@ Status SessionManager::Restore(const std::string& id, const std::string& tenant,
   if (dot == std::string::npos || dot == 0 || dot + 1 == id.size() || id.size() > 200 ||
       id.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789.-") != std::string::npos)
     return InvalidArgument("id: not a session id: " + Echo(id));
-  if (Status s = CheckSize(model.nwisp, model.nnode, model.nstrand); !s.ok()) return s;
+  if (Status s = CheckSize(model.groom); !s.ok()) return s;
   auto e = std::make_shared<SessionEntry>();
   e->id = id;
   e->model = std::move(model);

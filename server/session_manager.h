@@ -81,6 +81,9 @@ struct SessionLimits {
   int step_threads = 1;      // threads each session steps with
   int max_nodes = 400000;    // per session (wisps * nodes per skeleton)
   int max_strands = 200000;  // per session (wisps * strands per wisp): bounds render memory
+  // Per session from a hair file: its strands kept point by point (wisps x
+  // strands per wisp x nodes, 12 bytes each in the model and a snapshot).
+  int64_t max_imported_points = 4000000;
   // Nodes of all sessions together: a session holds ~1.2 KB a node (model,
   // state, step scratch) besides its touching pairs, so 2M is ~2.4 GB.
   int64_t max_total_nodes = 2000000;
@@ -159,7 +162,7 @@ class SessionManager {
 
  private:
   Status NewId(const std::string& client_id, const std::string& tenant, std::string* id);
-  Status CheckSize(int wisps, int nodes, int strands) const;
+  Status CheckSize(const GroomDef& groom) const;
   Status CheckTotal(int64_t nodes, const Caller& caller) const;  // mu_ held
   // The session an idempotency key made, if any (mu_ held): *out set and
   // OK, or ALREADY_EXISTS for another fingerprint; OK with *out null when

@@ -7,7 +7,9 @@ add_library(hairsim_sim
   src/forces.cc
   src/geometry.cc
   src/groom.cc
+  src/groom_import.cc
   src/hair_collision.cc
+  src/hair_file.cc
   src/hair_grid.cc
   src/hair_volume.cc
   src/material.cc
@@ -19,6 +21,7 @@ add_library(hairsim_sim
   src/snapshot.cc
   src/state.cc
   src/step.cc
+  src/strand_export.cc
   src/substances.cc
   src/thread_pool.cc
   src/workspace.cc

@@ -106,6 +106,23 @@ TEST(ConvertTest, GroomRefusesEachBadFieldByName) {
   refuse([](pb::Groom* g) { SetVec(2, 0, 0, g->mutable_color()); }, "groom.color");
 }
 
+// A groom file over the size a request may carry is refused before it is
+// read, by its field; one that is not its format is named too.
+TEST(ConvertTest, GroomFilesOverTheLimitOrBrokenAreRefusedByName) {
+  pb::Groom g;
+  g.mutable_file()->set_format(pb::HAIR_FILE_FORMAT_HAIR);
+  g.mutable_file()->set_data(std::string(kMaxGroomFileBytes + 1, '\0'));
+  GroomDef out;
+  Status s = GroomFromProto(g, 1, &out);
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(s.message().find("groom.file.data"), std::string::npos) << s.message();
+  g.mutable_file()->set_data("HAIR but not really");
+  s = GroomFromProto(g, 1, &out);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("groom.file.data: hair file"), std::string::npos) << s.message();
+  EXPECT_EQ(PresetFromProto(g), "file");
+}
+
 TEST(ConvertTest, EnvironmentRoundTripsAndMergesOnlySetFields) {
   Environment e = DefaultEnvironment();
   e.humidity = 0.8;

@@ -34,6 +34,25 @@ ctl step "$name" --frames 20 | grep -q "t=0.66" || fail "step did not reach 20 f
 ctl render "$name" -o "$work/frame.png" --width 200 --height 150 >/dev/null
 [ "$(head -c 8 "$work/frame.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "not a PNG"
 ctl --json nodes "$name" --wisp-count 2 | grep -q '"nodesPerWisp": *16' || fail "nodes json"
+# Hair files: the format from the extension or --format; a PLY's header
+# declares the points the call reports.
+ctl export "$name" -o "$work/hair.ply" >"$work/export.txt"
+points=$(sed -n 's/.* strands, \([0-9]*\) points.*/\1/p' "$work/export.txt")
+[ -n "$points" ] || fail "export did not report its points: $(cat "$work/export.txt")"
+head -c 300 "$work/hair.ply" | grep -aq "^element vertex $points\$" ||
+  fail "the PLY does not declare the $points points exported"
+ctl export "$name" -o "$work/skeletons.out" --format hair --source skeletons >/dev/null
+[ "$(head -c 4 "$work/skeletons.out")" = HAIR ] || fail "not a .hair file"
+if ctl export "$name" -o "$work/x.obj" 2>"$work/err"; then fail "export to .obj accepted"; fi
+grep -q "format hair, data or ply" "$work/err" || fail "export's format error is unclear: $(cat "$work/err")"
+# ... and back in: the exported strands as a new session's groom.
+from_file=$(ctl create --groom-file "$work/hair.ply" --strands 6 --id e2e-file)
+ctl get "$from_file" | grep -q "file" || fail "the session from a file does not say so: $(ctl get "$from_file")"
+ctl step "$from_file" --frames 5 | grep -q "t=0.16" || fail "the session from a file does not step"
+head -c 100 "$work/hair.ply" >"$work/cut.ply"
+if ctl create --groom-file "$work/cut.ply" 2>"$work/err"; then fail "a truncated PLY was accepted"; fi
+grep -q "groom.file.data: hair file" "$work/err" || fail "a bad groom file's error is unclear: $(cat "$work/err")"
+ctl delete "$from_file" >/dev/null
 ctl --json get "$name" | grep -q '"simulatedTime"' || fail "get json"
 if ctl get sessions/e2e.missing 2>"$work/err"; then fail "get of a missing session succeeded"; fi
 grep -q "no session" "$work/err" || fail "missing-session error does not say so"

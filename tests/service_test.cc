@@ -11,6 +11,9 @@
 #include <thread>
 
 #include "hairsim/renderer/encode.h"
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/hair_file.h"
+#include "hairsim/sim/snapshot.h"
 #include "service_fixture.h"
 
 namespace hairsim {
@@ -511,6 +514,159 @@ TEST_F(ServiceTest, NodeStatesPageThroughTheGroom) {
               "wisp_count");
 }
 
+// A session's hair as a hair file: after no step, the rendered strands read
+// back are the renderer's own (within float precision), in every format;
+// the skeletons are the global nodes. Bad requests name their field.
+TEST_F(ServiceTest, ExportStrandsGivesTheRenderersStrandsAsAHairFile) {
+  const std::string name = Create("curly-short", 12);
+  pb::GetNodeStatesRequest nr;
+  nr.set_name(name);
+  pb::GetNodeStatesResponse nodes;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->GetNodeStates(&ctx, nr, &nodes).ok());
+  }
+  // The session's own model and state, by its snapshot.
+  pb::ExportSnapshotRequest sr;
+  sr.set_name(name);
+  pb::ExportSnapshotResponse snap;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportSnapshot(&ctx, sr, &snap).ok());
+  }
+  HairModel m;
+  HairState st;
+  ASSERT_TRUE(DeserializeSnapshot(snap.snapshot(), &m, &st).ok());
+  StrandGeometry drawn;
+  BuildStrandGeometry(m, st, 4, nullptr, &drawn);
+  for (const auto& [format, core] : {std::pair{pb::HAIR_FILE_FORMAT_HAIR, HairFileFormat::kCyHair},
+                                     {pb::HAIR_FILE_FORMAT_DATA, HairFileFormat::kUscData},
+                                     {pb::HAIR_FILE_FORMAT_PLY, HairFileFormat::kPly}}) {
+    pb::ExportStrandsRequest req;
+    req.set_name(name);
+    req.set_format(format);
+    pb::ExportStrandsResponse resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportStrands(&ctx, req, &resp).ok());
+    StrandSet read;
+    ASSERT_TRUE(ReadHairFile(core, resp.file(), &read).ok()) << HairFileFormatName(core);
+    ASSERT_EQ(read.StrandCount(), drawn.strand_count);
+    EXPECT_EQ(resp.strand_count(), drawn.strand_count);
+    EXPECT_EQ(resp.point_count(), static_cast<int64_t>(read.PointCount()));
+    ASSERT_EQ(read.position.size(), drawn.position.size());
+    for (size_t k = 0; k < read.position.size(); ++k)
+      ASSERT_NEAR(read.position[k], drawn.position[k], 1e-6f) << HairFileFormatName(core) << k;
+  }
+  pb::ExportStrandsRequest req;
+  req.set_name(name);
+  req.set_format(pb::HAIR_FILE_FORMAT_PLY);
+  req.set_source(pb::STRAND_SOURCE_SKELETONS);
+  pb::ExportStrandsResponse resp;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportStrands(&ctx, req, &resp).ok());
+  }
+  StrandSet skeletons;
+  ASSERT_TRUE(ReadHairFile(HairFileFormat::kPly, resp.file(), &skeletons).ok());
+  ASSERT_EQ(skeletons.position.size(), static_cast<size_t>(nodes.global_positions_size()));
+  for (size_t k = 0; k < skeletons.position.size(); ++k)
+    ASSERT_FLOAT_EQ(skeletons.position[k], nodes.global_positions(static_cast<int>(k)));
+  auto expect = [&](const pb::ExportStrandsRequest& bad, grpc::StatusCode code,
+                    const std::string& field) {
+    pb::ExportStrandsResponse r;
+    grpc::ClientContext ctx;
+    ExpectError(stub()->ExportStrands(&ctx, bad, &r), code, field);
+  };
+  pb::ExportStrandsRequest bad = req;
+  bad.clear_format();
+  expect(bad, grpc::StatusCode::INVALID_ARGUMENT, "format");
+  bad = req;
+  bad.set_source(static_cast<pb::StrandSource>(9));
+  expect(bad, grpc::StatusCode::INVALID_ARGUMENT, "source");
+  bad = req;
+  bad.set_subdivisions(9);
+  expect(bad, grpc::StatusCode::INVALID_ARGUMENT, "subdivisions");
+  bad = req;
+  bad.set_name("sessions/nobody");
+  expect(bad, grpc::StatusCode::NOT_FOUND, "name");
+}
+
+// Real hair in: a session from a hair file (a .data of helical strands
+// hanging in front of the face, 12 nodes each) steps, and its rendered
+// strands at rest are the file's, point for point. Bad files are named.
+TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
+  StrandSet strands;
+  for (int w = 0; w < 6; ++w)
+    for (int k = 0; k < 5; ++k) {
+      strands.points_per_strand.push_back(12);
+      for (int i = 0; i < 12; ++i) {
+        const double a = 2.0 * kPi * 0.02 * i / 0.1;
+        const Vec3 p(0.04 * w + 0.003 * std::cos(1.3 * k), 0.1 - 0.02 * i,
+                     0.4 + 0.003 * std::sin(1.3 * k));
+        const Vec3 q = p + 0.01 * Vec3(std::cos(a), 0.0, std::sin(a));
+        for (int d = 0; d < 3; ++d) strands.position.push_back(static_cast<float>(q[d]));
+      }
+    }
+  std::string file;
+  ASSERT_TRUE(WriteHairFile(HairFileFormat::kUscData, strands, &file).ok());
+  pb::CreateSessionRequest req;
+  pb::GroomFile* f = req.mutable_groom()->mutable_file();
+  f->set_format(pb::HAIR_FILE_FORMAT_DATA);
+  f->set_data(file);
+  req.mutable_groom()->set_strands_per_wisp(5);
+  req.mutable_groom()->set_nodes_per_skeleton(12);
+  pb::CreateSessionResponse created;
+  {
+    grpc::ClientContext ctx;
+    const grpc::Status st = stub()->CreateSession(&ctx, req, &created);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+  }
+  EXPECT_EQ(created.session().wisps(), 6);
+  EXPECT_EQ(created.session().groom().preset(), "file");
+  pb::ExportStrandsRequest er;
+  er.set_name(created.session().name());
+  er.set_format(pb::HAIR_FILE_FORMAT_PLY);
+  er.set_subdivisions(1);
+  pb::ExportStrandsResponse exported;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportStrands(&ctx, er, &exported).ok());
+  }
+  StrandSet back;
+  ASSERT_TRUE(ReadHairFile(HairFileFormat::kPly, exported.file(), &back).ok());
+  ASSERT_EQ(back.StrandCount(), 30);
+  int matched = 0;
+  for (int a = 0; a < 30; ++a)
+    for (int b = 0; b < 30; ++b) {
+      double worst = 0;
+      for (int k = 0; k < 36; ++k)
+        worst = std::max(
+            worst, std::abs(double(strands.position[a * 36 + k]) - back.position[b * 36 + k]));
+      if (worst < 1e-5) {
+        ++matched;
+        break;
+      }
+    }
+  EXPECT_EQ(matched, 30);
+  EXPECT_TRUE(StepFrames(created.session().name(), 10).ok());
+
+  auto refused = [&](const pb::CreateSessionRequest& bad, grpc::StatusCode code,
+                     const std::string& field) {
+    pb::CreateSessionResponse r;
+    grpc::ClientContext ctx;
+    ExpectError(stub()->CreateSession(&ctx, bad, &r), code, field);
+  };
+  pb::CreateSessionRequest bad = req;
+  bad.mutable_groom()->mutable_file()->set_data(file.substr(0, file.size() / 2));
+  refused(bad, grpc::StatusCode::INVALID_ARGUMENT, "groom.file.data");
+  bad = req;
+  bad.mutable_groom()->mutable_file()->clear_format();
+  refused(bad, grpc::StatusCode::INVALID_ARGUMENT, "groom.file.format");
+  bad = req;
+  bad.mutable_groom()->mutable_file()->set_scale(-1.0);
+  refused(bad, grpc::StatusCode::INVALID_ARGUMENT, "scale");
+}
+
 TEST_F(ServiceTest, StreamFramesDeliversFramesAndAdvancesTime) {
   const std::string name = Create();
   pb::StreamFramesRequest req;
@@ -816,7 +972,7 @@ TEST_F(ServiceTest, RandomRequestsGetDocumentedCodesAndLeaveTheSessionUsable) {
     pb::Rpc##Response resp;                            \
     send(&req, &resp, &pb::HairSimulation::Stub::Rpc); \
   }
-    switch (random.Pick(12)) {
+    switch (random.Pick(13)) {
       case 0:
         HAIRSIM_SEND(CreateSession) break;
       case 1:
@@ -839,6 +995,8 @@ TEST_F(ServiceTest, RandomRequestsGetDocumentedCodesAndLeaveTheSessionUsable) {
         HAIRSIM_SEND(ImportSnapshot) break;
       case 10:
         HAIRSIM_SEND(ExportSnapshot) break;
+      case 11:
+        HAIRSIM_SEND(ExportStrands) break;
       default:
         if (random.Pick(4) == 0) HAIRSIM_SEND(DeleteSession) else HAIRSIM_SEND(GetSession)
     }

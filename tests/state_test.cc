@@ -11,29 +11,8 @@
 
 #include "hairsim/sim/snapshot.h"
 #include "hairsim/sim/substances.h"
+#include "largest_allocation.h"
 #include "sim_fixture.h"
-
-namespace hairsim {
-
-// The largest single allocation since it was last set to 0, bytes: this binary's
-// operator new records every request, so a test can check that reading a
-// crafted header allocates nothing the bytes do not hold.
-std::atomic<size_t> g_largest_allocation{0};
-}  // namespace hairsim
-
-void* operator new(size_t n) {
-  size_t prev = hairsim::g_largest_allocation.load(std::memory_order_relaxed);
-  while (n > prev && !hairsim::g_largest_allocation.compare_exchange_weak(prev, n)) {
-  }
-  if (void* p = std::malloc(n > 0 ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, size_t) noexcept {
-  std::free(p);
-}
 
 namespace hairsim {
 namespace {
@@ -110,11 +89,11 @@ TEST(State, ACraftedBondCountAllocatesNothingTheBytesDoNotHold) {
   const uint32_t nb = 64u * static_cast<uint32_t>(m.NodeCount());
   std::memcpy(&bytes[bytes.size() - 4], &nb, 4);  // no bonds: the count is the last word
   HairState r;
-  g_largest_allocation = 0;
+  test::largest_allocation = 0;
   const Status s = DeserializeState(m, bytes, &r);
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("truncated bonds"), std::string::npos) << s.message();
-  EXPECT_LT(g_largest_allocation.load(), 2 * bytes.size());
+  EXPECT_LT(test::largest_allocation.load(), 2 * bytes.size());
 }
 
 // The same for a snapshot's groom: one declaring 20,000 wisps of 64 nodes
@@ -133,13 +112,13 @@ TEST(Snapshot, AGroomTheBytesCannotHoldIsRefusedBeforeBuilding) {
   std::memcpy(&bytes[28], &nodes, 4);
   HairModel out_model;
   HairState out_state;
-  g_largest_allocation = 0;
+  test::largest_allocation = 0;
   for (const Status& s :
        {ReadSnapshotGroom(bytes, &g), DeserializeSnapshot(bytes, &out_model, &out_state)}) {
     EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
     EXPECT_NE(s.message().find("cannot hold 1280000 nodes"), std::string::npos) << s.message();
   }
-  EXPECT_LT(g_largest_allocation.load(), 2 * bytes.size());
+  EXPECT_LT(test::largest_allocation.load(), 2 * bytes.size());
 }
 
 // A snapshot carries its own material, body and state, so they are checked
@@ -200,11 +179,18 @@ TEST(Snapshot, KeepsTheHairInteractionAndLoadsVersionOneAsPairwise) {
   EXPECT_NE(refused.message().find("material.hair_interaction"), std::string::npos)
       << refused.message();
 
-  // Version 1: the same bytes without the interaction (an int) and its five
-  // volume_* doubles, which sit just before the state's size.
-  const std::string v2 = SerializeSnapshot(m, rest);
-  const size_t size_pos = v2.size() - SerializeState(rest).size() - 8;
-  std::string v1 = v2.substr(0, size_pos - 44) + v2.substr(size_pos);
+  // Version 2: the same bytes without version 3's imported-groom flag (a
+  // byte just before the state's size); version 1 also without the
+  // interaction (an int) and its five volume_* doubles before that.
+  const std::string v3 = SerializeSnapshot(m, rest);
+  const size_t size_pos = v3.size() - SerializeState(rest).size() - 8;
+  std::string v2 = v3.substr(0, size_pos - 1) + v3.substr(size_pos);
+  const uint32_t two = 2;
+  std::memcpy(&v2[4], &two, 4);
+  ASSERT_TRUE(DeserializeSnapshot(v2, &out_model, &out_state).ok());
+  EXPECT_EQ(out_model.material.hair_interaction, HairInteraction::kVolumetric);
+  EXPECT_EQ(StateHash(out_state), StateHash(rest));
+  std::string v1 = v3.substr(0, size_pos - 1 - 44) + v3.substr(size_pos);
   const uint32_t one = 1;
   std::memcpy(&v1[4], &one, 4);
   ASSERT_TRUE(DeserializeSnapshot(v1, &out_model, &out_state).ok());

@@ -6,6 +6,7 @@
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/thread_pool.h"
 #include "rng.h"
+#include "skeleton.h"
 
 namespace hairsim {
 
@@ -104,7 +105,8 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
   std::vector<Vec3> shift;
   BundleShifts(model, state, &shift);
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-    std::vector<Vec3> normal(nn), binormal(nn), ctrl(nn + 2), drawn(nn);
+    std::vector<Frame> cross(nn);
+    std::vector<Vec3> ctrl(nn + 2), drawn(nn);
     std::vector<double> radius(nn), frizz(nn);
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);
@@ -116,26 +118,28 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
         frizz[i] = kStrandFrizz * u * u * (1.0 - state.wetness[n]);
       }
       const Vec3* L = drawn.data();
-      // Cross-section frames along the local skeleton: tangent from the
-      // neighbouring nodes, normal transported from the root frame.
-      Frame f = state.frame[base];
-      for (int i = 0; i < nn; ++i) {
-        Vec3 t = (L[std::min(i + 1, nn - 1)] - L[std::max(i - 1, 0)]);
-        t = t.squaredNorm() > 1e-18 ? Vec3(t.normalized()) : f.t;
-        f = TransportFrame(f, t);
-        normal[i] = f.u;
-        binormal[i] = f.v;
-      }
+      CrossSectionFrames(state.frame[base], L, nn, cross.data());
       for (int k = 0; k < model.nstrand; ++k) {
         const size_t sk = static_cast<size_t>(w) * model.nstrand + k;
-        const Eigen::Vector2d o = model.strand_offset[sk];
-        StrandWander wander(model.groom.seed, sk, nn);
-        for (int i = 0; i < nn; ++i, wander.Next()) {
-          const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
-          const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());
-          const double f = frizz[i] * wander.frizz_scale;
-          ctrl[i + 1] = L[i] + (a + f * wander.frizz.real()) * normal[i] +
-                        (b + f * wander.frizz.imag()) * binormal[i];
+        if (!model.strand_node_offset.empty()) {
+          // An imported strand: its own offset at every node, (t, u, v).
+          const float* o = &model.strand_node_offset[sk * nn * 3];
+          const bool empty = std::isnan(o[0]);  // a slot its wisp does not fill
+          if (empty) out->radius[sk] = 0.0f;
+          for (int i = 0; i < nn; ++i, o += 3)
+            ctrl[i + 1] = empty ? L[i]
+                                : L[i] + radius[i] * (o[0] * cross[i].t + o[1] * cross[i].u +
+                                                      o[2] * cross[i].v);
+        } else {
+          const Eigen::Vector2d o = model.strand_offset[sk];
+          StrandWander wander(model.groom.seed, sk, nn);
+          for (int i = 0; i < nn; ++i, wander.Next()) {
+            const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
+            const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());
+            const double f = frizz[i] * wander.frizz_scale;
+            ctrl[i + 1] = L[i] + (a + f * wander.frizz.real()) * cross[i].u +
+                          (b + f * wander.frizz.imag()) * cross[i].v;
+          }
         }
         ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
         ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "hair_volume.h"
+#include "hairsim/sim/groom_import.h"
 #include "rng.h"
 #include "skeleton.h"
 
@@ -133,6 +134,23 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
   if (Status s = ValidateMaterialDef(material); !s.ok()) return s;
   if (Status s = ValidateBodyDef(body); !s.ok()) return s;
+  if (const ImportedGroom* g = groom.imported.get(); g != nullptr) {
+    const size_t nodes = static_cast<size_t>(g->nwisp) * g->nnode;
+    if (g->nwisp != groom.wisp_count || g->nstrand != groom.strands_per_wisp ||
+        g->nnode != groom.nodes_per_skeleton || g->skeleton.size() != nodes ||
+        g->radius.size() != static_cast<size_t>(g->nwisp) ||
+        g->frame_hint.size() != static_cast<size_t>(g->nwisp) ||
+        g->offset.size() != nodes * g->nstrand * 3 ||
+        g->strand_color.size() != static_cast<size_t>(g->nwisp) * g->nstrand)
+      return InvalidArgument("groom.imported: its counts and arrays disagree with the groom's");
+    for (const Vec3& p : g->skeleton)
+      if (!(p.cwiseAbs().maxCoeff() <= 5.0))
+        return InvalidArgument("groom.imported: a skeleton point is not within 5 m");
+    for (size_t w = 0; w < g->radius.size(); ++w)
+      if (!(g->radius[w] > 0.0 && g->radius[w] <= 1.0) || !g->frame_hint[w].allFinite())
+        return InvalidArgument("groom.imported: wisp " + std::to_string(w) +
+                               " has no radius in (0, 1] m or no frame");
+  }
   HairModel m;
   m.groom = groom;
   m.material = material;
@@ -165,21 +183,32 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       material.strand_density * kPi * material.strand_radius * material.strand_radius;  // kg/m
   std::vector<Frame> frames(m.nnode);
 
+  const ImportedGroom* imported = groom.imported.get();
   for (int w = 0; w < m.nwisp; ++w) {
     Rng rng(MixSeed(groom.seed, static_cast<uint64_t>(w)));
-    // Root: on the ellipsoid surface, lifted by the dry radius so that the
-    // root's capsule starts outside the head.
-    const Vec3 q = scalp[w];
-    const Vec3 surface = body.head_center + q.cwiseProduct(body.head_radii);
-    Vec3 normal;
-    HeadSignedDistance(body, HeadPose{}, surface, &normal);
-    const Vec3 root = surface + normal * clearance;
-    m.root_position[w] = root;
-    m.section[w] = Classify(q);
-
-    const double length = groom.length * (1.0 + groom.length_jitter * rng.Uniform(-1.0, 1.0));
-    const double seg = length / (m.nnode - 1);
-    const std::vector<Vec3> path = CombPath(body, root, normal, seg, m.nnode, clearance, rng);
+    std::vector<Vec3> path;
+    Vec3 normal;  // the root frame's u hint
+    double seg = 0.0;
+    if (imported != nullptr) {
+      // Imported: the file's skeleton, its root where the file has it.
+      path.assign(imported->skeleton.begin() + static_cast<ptrdiff_t>(w) * m.nnode,
+                  imported->skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * m.nnode);
+      normal = imported->frame_hint[w];
+      m.section[w] = Classify(HeadUnit(body, path[0]).normalized());
+      for (int i = 0; i < m.nnode; ++i) m.dry_radius[m.Node(w, i)] = imported->radius[w];
+    } else {
+      // Root: on the ellipsoid surface, lifted by the dry radius so that the
+      // root's capsule starts outside the head.
+      const Vec3 q = scalp[w];
+      const Vec3 surface = body.head_center + q.cwiseProduct(body.head_radii);
+      HeadSignedDistance(body, HeadPose{}, surface, &normal);
+      const Vec3 root = surface + normal * clearance;
+      m.section[w] = Classify(q);
+      const double length = groom.length * (1.0 + groom.length_jitter * rng.Uniform(-1.0, 1.0));
+      seg = length / (m.nnode - 1);
+      path = CombPath(body, root, normal, seg, m.nnode, clearance, rng);
+    }
+    m.root_position[w] = path[0];
     const int base = m.Node(w, 0);
     for (int i = 0; i < m.nnode; ++i) m.rest_position[base + i] = path[i];
 
@@ -189,11 +218,14 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     ComputeWispFrames(m, HeadPose{}, w, m.rest_position.data(), frames.data());
 
     // Curl or wave as a 2-D offset o(s) in each segment's (u, v) plane; the
-    // local segment is the global one plus the chord o_i - o_(i-1).
-    const double phase = rng.Uniform(0.0, 2.0 * kPi);
-    const double wave_dir = rng.Uniform(0.0, 2.0 * kPi);
-    const double radius = groom.curl_radius * (1.0 + 0.15 * rng.Uniform(-1.0, 1.0));
+    // local segment is the global one plus the chord o_i - o_(i-1). An
+    // imported skeleton has its curls in itself: no offset.
+    const double phase = imported ? 0.0 : rng.Uniform(0.0, 2.0 * kPi);
+    const double wave_dir = imported ? 0.0 : rng.Uniform(0.0, 2.0 * kPi);
+    const double radius =
+        imported ? 0.0 : groom.curl_radius * (1.0 + 0.15 * rng.Uniform(-1.0, 1.0));
     auto offset = [&](int i) -> Eigen::Vector2d {
+      if (imported != nullptr) return Eigen::Vector2d::Zero();
       const double s = i * seg;
       const double ramp = std::min(1.0, s / (1.5 * seg + 1e-12));  // curls start below the root
       const double a = 2.0 * kPi * s / groom.curl_period + phase;
@@ -243,6 +275,15 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       }
     }
 
+    if (imported != nullptr) {
+      for (int k = 0; k < m.nstrand; ++k) {
+        const size_t sk = static_cast<size_t>(w) * m.nstrand + k;
+        m.strand_offset[sk] = Eigen::Vector2d::Zero();  // unused: strand_node_offset
+        m.strand_color[sk] = imported->strand_color[sk];
+      }
+      m.color[w] = m.strand_color[static_cast<size_t>(w) * m.nstrand];
+      continue;
+    }
     // Rendered strands: seeded offsets uniform in the unit disk, albedo jitter.
     for (int k = 0; k < m.nstrand; ++k) {
       const double r = std::sqrt(rng.Uniform()), a = rng.Uniform(0.0, 2.0 * kPi);
@@ -253,6 +294,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     }
     m.color[w] = groom.color;
   }
+  if (imported != nullptr) m.strand_node_offset = imported->offset;
   m.rest_density = RestHairDensity(m);
   *out = std::move(m);
   return Status::Ok();

@@ -55,6 +55,16 @@ void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const
     PlaceNode(model, base + i, x + base + i, frames + i, local + i);
 }
 
+void CrossSectionFrames(const Frame& root, const Vec3* local, int nnode, Frame* frames) {
+  Frame f = root;
+  for (int i = 0; i < nnode; ++i) {
+    Vec3 t = local[std::min(i + 1, nnode - 1)] - local[std::max(i - 1, 0)];
+    t = t.squaredNorm() > 1e-18 ? Vec3(t.normalized()) : f.t;
+    f = TransportFrame(f, t);
+    frames[i] = f;
+  }
+}
+
 int LimitGlobalLengths(const HairModel& model, int w, Vec3* x) {
   int count = 0;
   const int base = model.Node(w, 0);

@@ -41,6 +41,12 @@ void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* 
 void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
                       Frame* frames, Vec3* local);
 
+// The frames strands are placed in across a wisp (BuildStrandGeometry, and
+// the import that measures strands against them): root frame `root`
+// transported node to node along the curve through `local` (nnode points),
+// each node's tangent from its neighbours (one-sided at the ends).
+void CrossSectionFrames(const Frame& root, const Vec3* local, int nnode, Frame* frames);
+
 // Keeps each global segment of wisp w no longer than its local length
 // (docs/MODEL.md 1: the global segment may never exceed dl_i), walking from the
 // root. Returns how many segments were shortened.

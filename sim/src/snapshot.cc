@@ -2,13 +2,48 @@
 
 #include <cstring>
 
+#include "hairsim/sim/groom_import.h"
+
 namespace hairsim {
 namespace {
 
 constexpr char kMagic[4] = {'H', 'S', 'S', 'N'};
 // Version 2 added the hair-hair interaction and its volume_* fields; a
 // version 1 snapshot (the pairwise model, the only one then) still loads.
-constexpr uint32_t kVersion = 2;
+// Version 3 added the imported groom (a flag, then its arrays).
+constexpr uint32_t kVersion = 3;
+
+// Bytes of an imported groom's arrays for a groom of these counts.
+uint64_t ImportedBytes(const GroomDef& g) {
+  const uint64_t wisps = static_cast<uint64_t>(g.wisp_count);
+  const uint64_t slots = wisps * static_cast<uint64_t>(g.strands_per_wisp);
+  return wisps * g.nodes_per_skeleton * 24 + wisps * (8 + 24) +
+         slots * g.nodes_per_skeleton * 3 * 4 + slots * 24 + 4 + 4 + 8;
+}
+
+// The imported groom's arrays, in both directions (sizes from the groom's
+// counts, set before a read).
+template <typename F>
+void VisitImported(ImportedGroom& m, F&& f) {
+  for (Vec3& v : m.skeleton) f(v.x()), f(v.y()), f(v.z());
+  for (double& r : m.radius) f(r);
+  for (Vec3& v : m.frame_hint) f(v.x()), f(v.y()), f(v.z());
+  for (float& o : m.offset) f(o);
+  for (Vec3& c : m.strand_color) f(c.x()), f(c.y()), f(c.z());
+  f(m.strands), f(m.dropped), f(m.scale);
+}
+
+void SizeImported(const GroomDef& g, ImportedGroom* m) {
+  m->nwisp = g.wisp_count;
+  m->nstrand = g.strands_per_wisp;
+  m->nnode = g.nodes_per_skeleton;
+  const size_t wisps = g.wisp_count, slots = wisps * g.strands_per_wisp;
+  m->skeleton.resize(wisps * g.nodes_per_skeleton);
+  m->radius.resize(wisps);
+  m->frame_hint.resize(wisps);
+  m->offset.resize(slots * g.nodes_per_skeleton * 3);
+  m->strand_color.resize(slots);
+}
 
 // Every field of the definitions of a snapshot of `version`, listed once
 // for both directions.
@@ -50,6 +85,11 @@ std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
   MaterialDef m = model.material;
   BodyDef b = model.body;
   VisitDefs(kVersion, g, m, b, [&](auto& v) { put(v); });
+  put(static_cast<uint8_t>(g.imported != nullptr));
+  if (g.imported != nullptr) {
+    ImportedGroom copy = *g.imported;
+    VisitImported(copy, [&](auto& v) { put(v); });
+  }
   const std::string s = SerializeState(state);
   out.reserve(out.size() + 8 + s.size());
   put(static_cast<uint64_t>(s.size()));
@@ -89,6 +129,21 @@ Status ReadHeader(const std::string& bytes, Header* h) {
   if (version < 1 || version > kVersion)
     return BadSnapshot("unsupported version " + std::to_string(version));
   VisitDefs(version, h->groom, h->material, h->body, [&](auto& v) { get(v); });
+  uint8_t imported = 0;
+  if (version >= 3) get(imported);
+  if (ok && imported > 1) return BadSnapshot("bad imported-groom flag");
+  if (ok && imported == 1) {
+    const GroomDef& g = h->groom;
+    if (Status s = ValidateGroomDef(g); !s.ok()) return BadSnapshot(s.message());
+    // Its arrays are sized by the groom's counts: the bytes must hold them first.
+    if (ImportedBytes(g) > bytes.size() - pos)
+      return BadSnapshot("truncated: the imported groom needs " + std::to_string(ImportedBytes(g)) +
+                         " bytes");
+    auto m = std::make_shared<ImportedGroom>();
+    SizeImported(g, m.get());
+    VisitImported(*m, [&](auto& v) { get(v); });
+    h->groom.imported = std::move(m);
+  }
   uint64_t size = 0;
   get(size);
   if (!ok || size != bytes.size() - pos) return BadSnapshot("truncated");
@@ -109,10 +164,17 @@ Status ReadHeader(const std::string& bytes, Header* h) {
 
 }  // namespace
 
-size_t MaxSnapshotBytes(int64_t max_nodes) {
+size_t MaxSnapshotBytes(int64_t max_nodes, int64_t max_imported_points) {
   const size_t empty = SerializeSnapshot(HairModel{}, HairState{}).size();
+  // An imported groom: per node 24 bytes, per wisp (a third of a node at
+  // most) 32, per strand point 12 and per strand (a third of a point at
+  // most) 24, and its three counts.
+  const size_t imported = max_imported_points > 0
+                              ? static_cast<size_t>(max_nodes) * (24 + 11) +
+                                    static_cast<size_t>(max_imported_points) * (12 + 8) + 16
+                              : 0;
   return empty + static_cast<size_t>(max_nodes) * kStateBytesPerNode +
-         kMaxBonds * kStateBytesPerBond;
+         kMaxBonds * kStateBytesPerBond + imported;
 }
 
 Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom) {

@@ -3,12 +3,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "hairsim/sim/math.h"
 #include "hairsim/sim/status.h"
 
 namespace hairsim {
+
+struct ImportedGroom;  // groom_import.h
 
 enum class HairStyle { kStraight, kWavy, kCurly };
 enum class HairLength { kShort, kMedium, kLong };
@@ -26,6 +29,10 @@ struct GroomDef {
   Vec3 color = Vec3(0.30, 0.20, 0.12);  // linear RGB albedo of the hair
   double color_jitter = 0.06;           // relative per-strand albedo variation
   uint64_t seed = 1;
+  // Hair from a file (groom_import.h) instead of the generated style: its
+  // skeletons, strands and colours; wisp_count, strands_per_wisp and
+  // nodes_per_skeleton must be its counts, and the style fields are unused.
+  std::shared_ptr<const ImportedGroom> imported;
 };
 
 inline GroomDef DefaultGroomDef() {

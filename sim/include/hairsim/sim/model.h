@@ -59,6 +59,11 @@ struct HairModel {
   // current radius (|offset| <= 1), so strands move inward as the radius shrinks.
   std::vector<Eigen::Vector2d> strand_offset;
   std::vector<Vec3> strand_color;
+  // Imported grooms only (empty otherwise): each strand slot's offset from
+  // the wisp's skeleton at every node, (t, u, v) in its cross-section
+  // frame, in units of the current radius (nwisp * nstrand * nnode * 3);
+  // NaN for a slot its wisp does not fill (not drawn).
+  std::vector<float> strand_node_offset;
 };
 
 // Builds a model from definitions. Deterministic in groom.seed.

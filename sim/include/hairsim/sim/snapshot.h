@@ -24,7 +24,9 @@ Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState
 Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom);
 
 // Bytes of the largest snapshot of a session of at most `max_nodes` nodes
-// (and kMaxBonds bonds): what an importer need accept, and no more.
-size_t MaxSnapshotBytes(int64_t max_nodes);
+// (and kMaxBonds bonds), and an imported groom of at most
+// `max_imported_points` strand points (wisps x strands x nodes; 0: none):
+// what an importer need accept, and no more.
+size_t MaxSnapshotBytes(int64_t max_nodes, int64_t max_imported_points = 0);
 
 }  // namespace hairsim

@@ -1,0 +1,54 @@
+// Real hair in: the strands of a hair file (hair_file.h) made into the
+// wisps hairsim simulates. Strands are grouped by where they grow and how
+// they run (balanced median splits of root and mid-length positions, so
+// every wisp holds the same number of strands, give or take one), each
+// wisp's global skeleton is the mean of its strands resampled by arc
+// length to the model's node count, and each strand is kept as its offset
+// from that skeleton at every node, in the skeleton's frame, in units of
+// the wisp's radius: the imported look rides on the simulated skeleton.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "hairsim/sim/hair_file.h"
+#include "hairsim/sim/math.h"
+#include "hairsim/sim/status.h"
+
+namespace hairsim {
+
+enum class UpAxis { kY, kZ };
+
+struct ImportOptions {
+  // Metres per file unit; 0: guessed from the hair's extent (hair tools
+  // write centimetres as often as metres: extents over 5 units are taken as
+  // centimetres, over 500 as millimetres).
+  double scale = 0.0;
+  UpAxis up = UpAxis::kY;       // the file's up axis; +Z up files are turned to +Y up
+  int strands_per_wisp = 20;    // [1, 256]
+  int nodes_per_skeleton = 16;  // [3, 64]
+};
+
+// The imported groom, in the head frame (+Y up), as BuildModel takes it.
+struct ImportedGroom {
+  int nwisp = 0, nstrand = 0, nnode = 0;
+  std::vector<Vec3> skeleton;    // nwisp * nnode: the rest global skeleton, m
+  std::vector<double> radius;    // per wisp: the cross-section that holds its strands, m
+  std::vector<Vec3> frame_hint;  // per wisp: the u axis of the root frame
+  // Per strand slot and node (nwisp * nstrand * nnode * 3): the strand's
+  // offset from the skeleton in the node's cross-section frame (t, u, v),
+  // in wisp radii; a slot a short wisp does not fill holds NaN and is not
+  // drawn.
+  std::vector<float> offset;
+  std::vector<Vec3> strand_color;  // per strand slot, linear RGB
+  int strands = 0;                 // strands kept
+  int dropped = 0;                 // strands the file held that were left out
+  double scale = 1.0;              // metres per file unit used
+};
+
+// InvalidArgument naming the problem for a set that has no strand, options
+// out of range, or hair that does not fit (after scaling, every point
+// within 5 m of the origin).
+Status WispsFromStrands(const StrandSet& strands, const ImportOptions& options, ImportedGroom* out);
+
+}  // namespace hairsim

@@ -1,0 +1,934 @@
+// Hair files: a reader and a writer per format, over bytes in memory.
+//
+// Reading goes bytes -> RawStrands (every strand the file holds, as it
+// holds it) -> StrandSet (the strands kept: at least 3 points, all finite).
+// Every count a file declares is checked against the limits and against
+// the bytes left before anything is sized by it, so an allocation never
+// exceeds what the bytes can hold. Values are copied out with memcpy: the
+// arrays of a file need not be aligned.
+#include "hairsim/sim/hair_file.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <initializer_list>
+#include <limits>
+#include <utility>
+
+namespace hairsim {
+namespace {
+
+// The formats are little-endian and the readers copy their arrays straight
+// into floats and ints.
+static_assert(std::endian::native == std::endian::little, "hair files need a little-endian host");
+static_assert(std::numeric_limits<float>::is_iec559 && sizeof(float) == 4);
+
+Status Bad(const std::string& why) {
+  return InvalidArgument("hair file: " + why);
+}
+std::string Str(uint64_t v) {
+  return std::to_string(v);
+}
+
+// A read position in the bytes. Every read checks what is left and reads
+// nothing when too little is.
+class Cursor {
+ public:
+  explicit Cursor(std::string_view bytes) : bytes_(bytes) {}
+  size_t left() const { return bytes_.size() - pos_; }
+
+  template <typename T>
+  bool Get(T* v) {
+    return GetArray(1, v);
+  }
+  // n values of T into `out` (room for n).
+  template <typename T>
+  bool GetArray(uint64_t n, T* out) {
+    if (n > left() / sizeof(T)) return false;
+    if (n > 0) std::memcpy(out, bytes_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+    return true;
+  }
+  bool Skip(uint64_t n) {
+    if (n > left()) return false;
+    pos_ += n;
+    return true;
+  }
+
+ private:
+  std::string_view bytes_;
+  size_t pos_ = 0;
+};
+
+// Every strand of a file before the drop rule. Invariant: `points` sums to
+// position.size() / 3; thickness is empty or 1 per point, color empty or 3.
+struct RawStrands {
+  std::vector<uint64_t> points;  // points of each strand
+  std::vector<float> position;   // 3 per point, strand after strand
+  std::vector<float> thickness;  // per point, or empty
+  std::vector<float> color;      // 3 per point, or empty
+};
+
+bool AllFinite(const float* v, size_t n) {
+  return std::all_of(v, v + n, [](float x) { return std::isfinite(x); });
+}
+
+// Moves `n` points' worth (`per_point` values each) from point `from` back to
+// point `to` <= `from`; nothing for an absent (empty) array.
+void MovePointsBack(std::vector<float>* v, size_t per_point, size_t from, size_t to, size_t n) {
+  if (v->empty() || from == to) return;
+  const auto first = v->begin() + static_cast<std::ptrdiff_t>(from * per_point);
+  std::copy(first, first + static_cast<std::ptrdiff_t>(n * per_point),
+            v->begin() + static_cast<std::ptrdiff_t>(to * per_point));
+}
+
+// The strands of `raw` with at least 3 points, all finite, compacted in
+// place and moved into `out`; the others are counted in out->dropped.
+void KeepGoodStrands(RawStrands* raw, StrandSet* out) {
+  *out = StrandSet{};
+  size_t read = 0;   // first point of the strand at hand in `raw`
+  size_t write = 0;  // points kept so far
+  for (const uint64_t n : raw->points) {
+    const bool keep = n >= 3 && AllFinite(raw->position.data() + 3 * read, 3 * n);
+    if (keep) {
+      MovePointsBack(&raw->position, 3, read, write, n);
+      MovePointsBack(&raw->thickness, 1, read, write, n);
+      MovePointsBack(&raw->color, 3, read, write, n);
+      out->points_per_strand.push_back(static_cast<int>(n));
+      write += n;
+    } else {
+      ++out->dropped;
+    }
+    read += n;
+  }
+  raw->position.resize(3 * write);
+  if (!raw->thickness.empty()) raw->thickness.resize(write);
+  if (!raw->color.empty()) raw->color.resize(3 * write);
+  out->position = std::move(raw->position);
+  out->thickness = std::move(raw->thickness);
+  out->color = std::move(raw->color);
+}
+
+// The points of `s`, once its arrays are found to agree: every strand has
+// at least 2 points, position 3 per point, thickness and colour absent or
+// 1 and 3 per point, and the counts within what a hair file may hold.
+Status CheckStrandSet(const StrandSet& s, uint64_t* points) {
+  if (s.points_per_strand.size() > kMaxHairFileStrands)
+    return Bad("the set has " + Str(s.points_per_strand.size()) + " strands, more than " +
+               Str(kMaxHairFileStrands));
+  uint64_t total = 0;
+  for (size_t i = 0; i < s.points_per_strand.size(); ++i) {
+    const int n = s.points_per_strand[i];
+    if (n < 2)
+      return Bad("strand " + Str(i) + " has " + std::to_string(n) +
+                 " points, a strand needs at least 2");
+    total += static_cast<uint64_t>(n);
+  }
+  if (total > kMaxHairFilePoints)
+    return Bad("the set has " + Str(total) + " points, more than " + Str(kMaxHairFilePoints));
+  if (s.position.size() != 3 * total)
+    return Bad(Str(s.position.size()) + " position values for " + Str(total) +
+               " points (needs 3 per point)");
+  if (!s.thickness.empty() && s.thickness.size() != total)
+    return Bad(Str(s.thickness.size()) + " thickness values for " + Str(total) + " points");
+  if (!s.color.empty() && s.color.size() != 3 * total)
+    return Bad(Str(s.color.size()) + " colour values for " + Str(total) +
+               " points (needs 3 per point)");
+  *points = total;
+  return Status::Ok();
+}
+
+template <typename T>
+void Put(std::string* out, T v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+void PutFloats(std::string* out, const std::vector<float>& v) {
+  out->append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+}
+
+std::string TrailingBytes(size_t n, const char* after) {
+  return Str(n) + " bytes after " + after + " (the file is longer than it declares)";
+}
+
+// ---- Cem Yuksel's .hair ----------------------------------------------------
+
+constexpr size_t kCyHeaderBytes = 128;
+constexpr size_t kCyInfoBytes = 88;
+constexpr char kCyMagic[4] = {'H', 'A', 'I', 'R'};
+constexpr uint32_t kCySegments = 1, kCyPoints = 2, kCyThickness = 4, kCyTransparency = 8,
+                   kCyColor = 16;
+// A segment count is a uint16: a strand has at most 65535 + 1 points.
+constexpr uint64_t kCyMaxStrandPoints = 65536;
+
+// The header's counts; its defaults (thickness, transparency, colour) only
+// stand for arrays the file leaves out, and a StrandSet leaves them out too.
+struct CyHeader {
+  uint32_t strands = 0;
+  uint32_t points = 0;
+  uint32_t flags = 0;
+  uint32_t default_segments = 0;  // segments of every strand without a segments array
+};
+
+Status ReadCyHeader(Cursor* c, CyHeader* h) {
+  if (c->left() < kCyHeaderBytes)
+    return Bad("truncated: the .hair header needs 128 bytes, " + Str(c->left()) + " given");
+  char magic[4];
+  c->GetArray(4, magic);
+  if (std::memcmp(magic, kCyMagic, 4) != 0) return Bad("not a .hair file (no HAIR magic)");
+  c->Get(&h->strands), c->Get(&h->points), c->Get(&h->flags), c->Get(&h->default_segments);
+  c->Skip(kCyHeaderBytes - 20);  // default thickness, transparency, colour; info
+  if (h->strands > kMaxHairFileStrands)
+    return Bad("declares " + Str(h->strands) + " strands, more than " + Str(kMaxHairFileStrands));
+  if (h->points > kMaxHairFilePoints)
+    return Bad("declares " + Str(h->points) + " points, more than " + Str(kMaxHairFilePoints));
+  if (!(h->flags & kCyPoints)) return Bad(".hair file without a points array (flag 2 unset)");
+  return Status::Ok();
+}
+
+// Points of each strand: from the segments array, or the header's default.
+Status ReadCyStrandPoints(Cursor* c, const CyHeader& h, std::vector<uint64_t>* points) {
+  if (h.flags & kCySegments) {
+    std::vector<uint16_t> segments;
+    if (h.strands > c->left() / 2)
+      return Bad("truncated: the segments array of " + Str(h.strands) + " strands needs " +
+                 Str(2 * uint64_t{h.strands}) + " bytes, " + Str(c->left()) + " left");
+    segments.resize(h.strands);
+    c->GetArray(h.strands, segments.data());
+    points->assign(segments.begin(), segments.end());
+    for (uint64_t& n : *points) ++n;
+  } else {
+    points->assign(h.strands, uint64_t{h.default_segments} + 1);
+  }
+  uint64_t sum = 0;
+  for (const uint64_t n : *points) sum += n;  // <= 4e6 * 2^32: no overflow
+  if (sum != h.points)
+    return Bad("the header declares " + Str(h.points) + " points, its strands hold " + Str(sum));
+  return Status::Ok();
+}
+
+// A per-point array of `values` floats, into `out`, or skipped when `out`
+// is null.
+Status ReadCyArray(Cursor* c, const char* what, uint64_t values, std::vector<float>* out) {
+  if (values > c->left() / sizeof(float))
+    return Bad("truncated: the " + std::string(what) + " array needs " + Str(4 * values) +
+               " bytes, " + Str(c->left()) + " left");
+  if (!out) {
+    c->Skip(4 * values);
+    return Status::Ok();
+  }
+  out->resize(values);
+  c->GetArray(values, out->data());
+  return Status::Ok();
+}
+
+Status ReadCyHair(std::string_view bytes, RawStrands* raw) {
+  Cursor c(bytes);
+  CyHeader h;
+  if (Status s = ReadCyHeader(&c, &h); !s.ok()) return s;
+  if (Status s = ReadCyStrandPoints(&c, h, &raw->points); !s.ok()) return s;
+  const uint64_t p = h.points;
+  if (Status s = ReadCyArray(&c, "points", 3 * p, &raw->position); !s.ok()) return s;
+  if (h.flags & kCyThickness)
+    if (Status s = ReadCyArray(&c, "thickness", p, &raw->thickness); !s.ok()) return s;
+  if (h.flags & kCyTransparency)
+    if (Status s = ReadCyArray(&c, "transparency", p, nullptr); !s.ok()) return s;
+  if (h.flags & kCyColor)
+    if (Status s = ReadCyArray(&c, "colour", 3 * p, &raw->color); !s.ok()) return s;
+  if (c.left() != 0) return Bad(TrailingBytes(c.left(), "the last array of the .hair file"));
+  return Status::Ok();
+}
+
+// Whether the strands need a segments array: they do unless all are as long
+// as the first, and one is longer than a uint16 segment count allows (the
+// header's uint32 default count then stands for them all). False, with an
+// error in `status`, when they need one and cannot have it.
+bool NeedsCySegments(const std::vector<int>& points, Status* status) {
+  const bool uniform =
+      std::all_of(points.begin(), points.end(), [&](int n) { return n == points.front(); });
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (static_cast<uint64_t>(points[i]) <= kCyMaxStrandPoints) continue;
+    if (!uniform)
+      *status = Bad("strand " + Str(i) + " has " + std::to_string(points[i]) +
+                    " points: a .hair strand has at most 65536 (a uint16 segment count) unless "
+                    "all strands are as long");
+    return false;
+  }
+  return true;
+}
+
+Status WriteCyHair(const StrandSet& s, std::string* out) {
+  uint64_t points = 0;
+  if (Status st = CheckStrandSet(s, &points); !st.ok()) return st;
+  Status st;
+  const bool segments = NeedsCySegments(s.points_per_strand, &st);
+  if (!st.ok()) return st;
+  // Header: counts, which arrays follow, the defaults cyHairFile uses, info.
+  uint32_t flags = kCyPoints;
+  if (segments) flags |= kCySegments;
+  if (!s.thickness.empty()) flags |= kCyThickness;
+  if (!s.color.empty()) flags |= kCyColor;
+  out->append(kCyMagic, 4);
+  Put(out, static_cast<uint32_t>(s.points_per_strand.size()));
+  Put(out, static_cast<uint32_t>(points));
+  Put(out, flags);
+  Put(out, static_cast<uint32_t>(segments ? 0 : s.points_per_strand.front() - 1));
+  for (const float v : {1.0f, 0.0f, 1.0f, 1.0f, 1.0f}) Put(out, v);  // thickness, transp., rgb
+  std::string info(kCyInfoBytes, '\0');
+  info.replace(0, 7, "hairsim");
+  *out += info;
+  // The arrays, in the order of their flags.
+  if (segments)
+    for (const int n : s.points_per_strand) Put(out, static_cast<uint16_t>(n - 1));
+  PutFloats(out, s.position);
+  PutFloats(out, s.thickness);
+  PutFloats(out, s.color);
+  return Status::Ok();
+}
+
+// ---- USC-HairSalon .data ---------------------------------------------------
+
+// The points of every strand of a .data file, checking the layout without
+// copying any point (so that the copy can be sized exactly).
+Status ScanUscData(std::string_view bytes, std::vector<uint64_t>* points) {
+  Cursor c(bytes);
+  int32_t strands = 0;
+  if (!c.Get(&strands))
+    return Bad("truncated: a .data file starts with a 4-byte strand count, " + Str(c.left()) +
+               " bytes given");
+  if (strands < 0) return Bad("negative strand count " + std::to_string(strands));
+  const auto count = static_cast<uint64_t>(strands);
+  if (count > kMaxHairFileStrands)
+    return Bad("declares " + Str(count) + " strands, more than " + Str(kMaxHairFileStrands));
+  if (count > c.left() / 4)
+    return Bad("truncated: " + Str(count) + " strands need at least " + Str(4 * count) +
+               " bytes, " + Str(c.left()) + " left");
+  points->reserve(count);
+  uint64_t total = 0;
+  for (uint64_t i = 0; i < count; ++i) {
+    auto where = [&] { return "strand " + Str(i) + " of " + Str(count); };
+    int32_t n = 0;
+    if (!c.Get(&n))
+      return Bad("truncated: " + where() + " needs 4 bytes for its point count, " + Str(c.left()) +
+                 " left");
+    if (n < 0) return Bad(where() + ": negative point count " + std::to_string(n));
+    total += static_cast<uint64_t>(n);
+    if (total > kMaxHairFilePoints)
+      return Bad(where() + " brings the points to " + Str(total) + ", more than " +
+                 Str(kMaxHairFilePoints));
+    if (!c.Skip(12 * static_cast<uint64_t>(n)))
+      return Bad("truncated: " + where() + " needs " + Str(12 * static_cast<uint64_t>(n)) +
+                 " bytes, " + Str(c.left()) + " left");
+    points->push_back(static_cast<uint64_t>(n));
+  }
+  if (c.left() != 0) return Bad(TrailingBytes(c.left(), "the last strand of the .data file"));
+  return Status::Ok();
+}
+
+Status ReadUscData(std::string_view bytes, RawStrands* raw) {
+  if (Status s = ScanUscData(bytes, &raw->points); !s.ok()) return s;
+  uint64_t total = 0;
+  for (const uint64_t n : raw->points) total += n;
+  raw->position.resize(3 * total);
+  // The scan checked the layout: copy each strand's points after its count.
+  Cursor c(bytes);
+  c.Skip(4);
+  float* to = raw->position.data();
+  for (const uint64_t n : raw->points) {
+    c.Skip(4);
+    c.GetArray(3 * n, to);
+    to += 3 * n;
+  }
+  return Status::Ok();
+}
+
+Status WriteUscData(const StrandSet& s, std::string* out) {
+  uint64_t points = 0;
+  if (Status st = CheckStrandSet(s, &points); !st.ok()) return st;
+  // Positions only: a .data file has no thickness or colour.
+  out->reserve(4 + 4 * s.points_per_strand.size() + 12 * points);
+  Put(out, static_cast<int32_t>(s.points_per_strand.size()));
+  const char* from = reinterpret_cast<const char*>(s.position.data());
+  for (const int n : s.points_per_strand) {
+    Put(out, static_cast<int32_t>(n));
+    out->append(from, 12 * static_cast<size_t>(n));
+    from += 12 * static_cast<size_t>(n);
+  }
+  return Status::Ok();
+}
+
+// ---- PLY strands -----------------------------------------------------------
+
+enum class PlyType : uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat, kDouble };
+
+bool ParsePlyType(std::string_view name, PlyType* t) {
+  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
+      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},     {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},   {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16}, {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},   {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat},   {"float32", PlyType::kFloat}, {"double", PlyType::kDouble},
+      {"float64", PlyType::kDouble}};
+  for (const auto& [n, type] : kNames) {
+    if (n == name) {
+      *t = type;
+      return true;
+    }
+  }
+  return false;
+}
+size_t PlySize(PlyType t) {
+  constexpr size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+  return kSizes[static_cast<int>(t)];
+}
+bool PlyIsInt(PlyType t) {
+  return t != PlyType::kFloat && t != PlyType::kDouble;
+}
+
+struct PlyProperty {
+  std::string name;
+  PlyType type = PlyType::kFloat;  // a scalar's type, or a list's item type
+  bool list = false;
+  PlyType count_type = PlyType::kUint8;  // a list's length type (an int type)
+};
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+struct PlyHeader {
+  bool binary = false;  // binary_little_endian; else ascii
+  std::vector<PlyElement> elements;
+  size_t body = 0;  // offset of the first byte after the end_header line
+};
+
+std::vector<std::string_view> SplitWords(std::string_view line) {
+  std::vector<std::string_view> words;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    const size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    if (i > start) words.push_back(line.substr(start, i - start));
+  }
+  return words;
+}
+
+bool ParseCount(std::string_view s, uint64_t* v) {
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return ec == std::errc() && end == s.data() + s.size();
+}
+
+// One header line (its words, at least one) into `h`: what is wrong with
+// it, or empty.
+std::string ParsePlyLine(const std::vector<std::string_view>& w, bool* have_format, PlyHeader* h) {
+  const std::string_view key = w[0];
+  if (key == "comment" || key == "obj_info") return "";
+  if (key == "format") {
+    if (*have_format) return "a second format line";
+    if (w.size() != 3 || w[2] != "1.0") return "needs 'format <encoding> 1.0'";
+    if (w[1] == "binary_big_endian")
+      return "binary_big_endian is not supported (ascii and binary_little_endian are)";
+    if (w[1] != "ascii" && w[1] != "binary_little_endian")
+      return "unknown encoding '" + std::string(w[1]) + "'";
+    h->binary = w[1] == "binary_little_endian";
+    *have_format = true;
+    return "";
+  }
+  if (!*have_format) return "'" + std::string(key) + "' before the format line";
+  if (key == "element") {
+    PlyElement e;
+    if (w.size() != 3 || !ParseCount(w[2], &e.count)) return "needs 'element <name> <count>'";
+    e.name = w[1];
+    h->elements.push_back(std::move(e));
+    return "";
+  }
+  if (key == "property") {
+    if (h->elements.empty()) return "a property before any element";
+    PlyProperty p;
+    p.list = w.size() == 5 && w[1] == "list";
+    if (p.list && (!ParsePlyType(w[2], &p.count_type) || !PlyIsInt(p.count_type) ||
+                   !ParsePlyType(w[3], &p.type)))
+      return "needs 'property list <int type> <type> <name>'";
+    if (!p.list && (w.size() != 3 || !ParsePlyType(w[1], &p.type)))
+      return "needs 'property <type> <name>' or 'property list <int type> <type> <name>'";
+    p.name = w.back();
+    h->elements.back().properties.push_back(std::move(p));
+    return "";
+  }
+  return "unknown keyword '" + std::string(key) + "'";
+}
+
+Status ParsePlyHeader(std::string_view bytes, PlyHeader* h) {
+  size_t pos = 0;
+  bool have_format = false;
+  for (int line_no = 1;; ++line_no) {
+    const size_t eol = bytes.find('\n', pos);
+    if (eol == std::string_view::npos)
+      return Bad(line_no == 1 ? "not a PLY file (no 'ply' line)"
+                              : "truncated: the ply header has no end_header line");
+    std::string_view line = bytes.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = eol + 1;
+    if (line_no == 1) {
+      if (line != "ply") return Bad("not a PLY file (no 'ply' line)");
+      continue;
+    }
+    const std::vector<std::string_view> words = SplitWords(line);
+    if (words.empty()) continue;
+    if (words[0] == "end_header" && words.size() == 1) {
+      if (!have_format) return Bad("ply header without a format line");
+      h->body = pos;
+      return Status::Ok();
+    }
+    if (const std::string why = ParsePlyLine(words, &have_format, h); !why.empty())
+      return Bad("ply header line " + std::to_string(line_no) + ": " + why);
+  }
+}
+
+// What the reader does with each property of the file.
+enum class PlyRole : uint8_t { kSkip, kX, kY, kZ, kStrandId, kStrandSegments, kStrandPoints };
+struct PlyPlan {
+  std::vector<std::vector<PlyRole>> roles;  // per element, per property
+  size_t vertex = 0;                        // index of the vertex element
+  bool strand_element = false;  // counts from a strand element; else from per-vertex ids
+};
+
+bool IsOneOf(std::string_view s, std::initializer_list<std::string_view> names) {
+  return std::find(names.begin(), names.end(), s) != names.end();
+}
+
+// Roles of the vertex element's x, y and z, and the index of its first
+// strand id property in `id` (SIZE_MAX: none).
+Status PlanPlyVertex(const PlyElement& e, std::vector<PlyRole>* roles, size_t* id) {
+  if (e.count > kMaxHairFilePoints)
+    return Bad("declares " + Str(e.count) + " vertices, more than " + Str(kMaxHairFilePoints));
+  constexpr PlyRole kAxes[3] = {PlyRole::kX, PlyRole::kY, PlyRole::kZ};
+  bool seen[3] = {false, false, false};
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const PlyProperty& p = e.properties[i];
+    const int axis = p.name == "x" ? 0 : p.name == "y" ? 1 : p.name == "z" ? 2 : -1;
+    if (axis >= 0) {
+      if (p.list || PlyIsInt(p.type))
+        return Bad("ply: vertex property " + p.name + " must be a float or a double");
+      if (seen[axis]) return Bad("ply: two vertex properties " + p.name);
+      seen[axis] = true;
+      (*roles)[i] = kAxes[axis];
+    } else if (IsOneOf(p.name, {"strand", "strand_index", "strand_id"}) && *id == SIZE_MAX) {
+      *id = i;
+    }
+  }
+  if (!seen[0] || !seen[1] || !seen[2]) return Bad("ply: the vertex element lacks x, y or z");
+  return Status::Ok();
+}
+
+// The property of a strand element that counts its points (its role in
+// `role`), or false when it has none.
+bool FindStrandCount(const PlyElement& e, size_t* index, PlyRole* role) {
+  if (!IsOneOf(e.name, {"strand", "strands", "curve"})) return false;
+  for (size_t i = 0; i < e.properties.size(); ++i) {
+    const std::string& n = e.properties[i].name;
+    const bool segments = IsOneOf(n, {"segment_count", "segments"});
+    if (segments || IsOneOf(n, {"vertex_count", "num_vertices", "count"})) {
+      *index = i;
+      *role = segments ? PlyRole::kStrandSegments : PlyRole::kStrandPoints;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Which properties the reader keeps: the vertex element's x, y, z, and
+// either the first strand element's count (preferred when both are there)
+// or the vertex element's strand id.
+Status PlanPly(const PlyHeader& h, PlyPlan* plan) {
+  plan->roles.resize(h.elements.size());
+  size_t vertex = SIZE_MAX, strand = SIZE_MAX, count = 0;
+  PlyRole count_role = PlyRole::kSkip;
+  for (size_t e = 0; e < h.elements.size(); ++e) {
+    plan->roles[e].assign(h.elements[e].properties.size(), PlyRole::kSkip);
+    if (h.elements[e].name == "vertex") {
+      if (vertex != SIZE_MAX) return Bad("ply: two vertex elements");
+      vertex = e;
+    } else if (strand == SIZE_MAX && FindStrandCount(h.elements[e], &count, &count_role)) {
+      strand = e;
+    }
+  }
+  if (vertex == SIZE_MAX) return Bad("ply: no vertex element");
+  size_t id = SIZE_MAX;
+  if (Status s = PlanPlyVertex(h.elements[vertex], &plan->roles[vertex], &id); !s.ok()) return s;
+  plan->vertex = vertex;
+  if (strand != SIZE_MAX) {
+    const PlyElement& e = h.elements[strand];
+    const PlyProperty& p = e.properties[count];
+    if (p.list || !PlyIsInt(p.type))
+      return Bad("ply: " + e.name + " property " + p.name + " must be an int type");
+    if (e.count > kMaxHairFileStrands)
+      return Bad("declares " + Str(e.count) + " strands, more than " + Str(kMaxHairFileStrands));
+    plan->roles[strand][count] = count_role;
+    plan->strand_element = true;
+    return Status::Ok();
+  }
+  if (id == SIZE_MAX)
+    return Bad(
+        "ply: no strands: needs a vertex property strand, strand_index or strand_id, or an "
+        "element strand, strands or curve with segment_count, segments, vertex_count, "
+        "num_vertices or count");
+  const PlyProperty& p = h.elements[vertex].properties[id];
+  if (p.list || !PlyIsInt(p.type))
+    return Bad("ply: vertex property " + p.name + " must be an int type");
+  plan->roles[vertex][id] = PlyRole::kStrandId;
+  return Status::Ok();
+}
+
+// Values of a binary little-endian PLY body.
+class PlyBinary {
+ public:
+  static constexpr bool kBinary = true;
+  explicit PlyBinary(std::string_view body) : c_(body) {}
+  size_t left() const { return c_.left(); }
+  // One value of type t into v (exact: every PLY int fits a double).
+  bool Read(PlyType t, double* v) {
+    switch (t) {
+      case PlyType::kInt8:
+        return Get<int8_t>(v);
+      case PlyType::kUint8:
+        return Get<uint8_t>(v);
+      case PlyType::kInt16:
+        return Get<int16_t>(v);
+      case PlyType::kUint16:
+        return Get<uint16_t>(v);
+      case PlyType::kInt32:
+        return Get<int32_t>(v);
+      case PlyType::kUint32:
+        return Get<uint32_t>(v);
+      case PlyType::kFloat:
+        return Get<float>(v);
+      case PlyType::kDouble:
+        return Get<double>(v);
+    }
+    return false;
+  }
+  bool SkipValues(PlyType t, uint64_t n) {
+    if (n > c_.left() / PlySize(t)) return Fail();
+    return c_.Skip(n * PlySize(t));
+  }
+  bool SkipBytes(uint64_t n) { return c_.Skip(n) || Fail(); }
+  bool AtEnd() const { return c_.left() == 0; }
+  const std::string& error() const { return error_; }
+
+ private:
+  template <typename T>
+  bool Get(double* v) {
+    T x;
+    if (!c_.Get(&x)) return Fail();
+    *v = static_cast<double>(x);
+    return true;
+  }
+  bool Fail() {
+    error_ = "truncated (" + Str(c_.left()) + " bytes left)";
+    return false;
+  }
+  Cursor c_;
+  std::string error_;
+};
+
+// Values of an ASCII PLY body: words separated by white space (lines are
+// not told apart), each parsed as its property's type.
+class PlyAscii {
+ public:
+  static constexpr bool kBinary = false;
+  explicit PlyAscii(std::string_view body) : text_(body) {}
+  size_t left() const { return text_.size() - pos_; }
+  bool Read(PlyType t, double* v) {
+    const std::string_view w = NextWord();
+    if (w.empty()) return Fail("the data ends");
+    const char* end = w.data() + w.size();
+    if (PlyIsInt(t)) {
+      int64_t i = 0;
+      const auto r = std::from_chars(w.data(), end, i);
+      if (r.ec != std::errc() || r.ptr != end || !FitsInt(t, i))
+        return Fail("'" + std::string(w) + "' is not a value of its int type");
+      *v = static_cast<double>(i);
+      return true;
+    }
+    if (t == PlyType::kFloat && ParseFloat<float>(w, v)) return true;
+    if (ParseFloat<double>(w, v)) return true;
+    return Fail("'" + std::string(w) + "' is not a number");
+  }
+  bool SkipValues(PlyType t, uint64_t n) {
+    double v = 0;
+    for (uint64_t i = 0; i < n; ++i)
+      if (!Read(t, &v)) return false;
+    return true;
+  }
+  bool AtEnd() {
+    SkipSpace();
+    return pos_ == text_.size();
+  }
+  const std::string& error() const { return error_; }
+
+ private:
+  static bool FitsInt(PlyType t, int64_t i) {
+    constexpr int64_t kMin[] = {-128, 0, -32768, 0, INT32_MIN, 0};
+    constexpr int64_t kMax[] = {127, 255, 32767, 65535, INT32_MAX, UINT32_MAX};
+    const int k = static_cast<int>(t);
+    return i >= kMin[k] && i <= kMax[k];
+  }
+  // A float word read as T (a float value as a float, so that its
+  // rounding is the float's own); false when it is not one.
+  template <typename T>
+  static bool ParseFloat(std::string_view w, double* v) {
+    T x = 0;
+    const auto r = std::from_chars(w.data(), w.data() + w.size(), x);
+    if (r.ec != std::errc() || r.ptr != w.data() + w.size()) return false;
+    *v = static_cast<double>(x);
+    return true;
+  }
+  static bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+  void SkipSpace() {
+    while (pos_ < text_.size() && IsSpace(text_[pos_])) ++pos_;
+  }
+  std::string_view NextWord() {
+    SkipSpace();
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
+    return text_.substr(start, pos_ - start);
+  }
+  bool Fail(std::string why) {
+    error_ = std::move(why);
+    return false;
+  }
+  std::string_view text_;
+  size_t pos_ = 0;
+  std::string error_;
+};
+
+// Strands of a PLY as its body gives them: positions, and points per
+// strand from a strand element or from runs of equal per-vertex ids.
+struct PlyStrands {
+  RawStrands raw;
+  std::vector<std::pair<int64_t, uint64_t>> runs;  // (strand id, first vertex) of each run
+};
+
+// One kept value of element instance `i` into `out`; `xyz` gathers a vertex.
+Status TakePlyValue(PlyRole role, double v, uint64_t i, float* xyz, PlyStrands* out) {
+  switch (role) {
+    case PlyRole::kX:
+    case PlyRole::kY:
+    case PlyRole::kZ:
+      xyz[static_cast<int>(role) - static_cast<int>(PlyRole::kX)] = static_cast<float>(v);
+      break;
+    case PlyRole::kStrandId: {
+      const auto id = static_cast<int64_t>(v);
+      if (!out->runs.empty() && out->runs.back().first == id) {
+        ++out->raw.points.back();
+        break;
+      }
+      if (out->runs.size() == kMaxHairFileStrands)
+        return Bad("ply: vertex " + Str(i) + " starts strand " + Str(kMaxHairFileStrands + 1) +
+                   ", more than " + Str(kMaxHairFileStrands));
+      out->runs.emplace_back(id, i);
+      out->raw.points.push_back(1);
+      break;
+    }
+    case PlyRole::kStrandSegments:
+    case PlyRole::kStrandPoints:
+      if (v < 0)
+        return Bad("ply: strand " + Str(i) + ": negative count " +
+                   std::to_string(static_cast<int64_t>(v)));
+      out->raw.points.push_back(static_cast<uint64_t>(v) + (role == PlyRole::kStrandSegments));
+      break;
+    case PlyRole::kSkip:
+      break;
+  }
+  return Status::Ok();
+}
+
+// The fewest bytes one instance of `e` takes in the body: each value's
+// size, or in ASCII a word of one character and a separator each (the last
+// word of the file needs no separator: one byte of slack).
+uint64_t MinPlyInstanceBytes(const PlyElement& e, bool binary) {
+  if (!binary) return 2 * e.properties.size();
+  uint64_t n = 0;
+  for (const PlyProperty& p : e.properties) n += PlySize(p.list ? p.count_type : p.type);
+  return n;
+}
+
+bool NoList(const PlyElement& e) {
+  return std::none_of(e.properties.begin(), e.properties.end(),
+                      [](const PlyProperty& p) { return p.list; });
+}
+bool KeepsNothing(const std::vector<PlyRole>& roles) {
+  return std::all_of(roles.begin(), roles.end(), [](PlyRole r) { return r == PlyRole::kSkip; });
+}
+
+// Every instance of element `e` (the vertex element when `vertex`): what
+// `roles` keeps of it into `out`, the rest read and left.
+template <typename Source>
+Status ReadPlyElement(const PlyElement& e, const std::vector<PlyRole>& roles, bool vertex,
+                      Source* src, PlyStrands* out) {
+  if (e.properties.empty()) return Status::Ok();  // nothing in the body
+  // The count the bytes can hold, before sizing anything by it.
+  const uint64_t min_bytes = MinPlyInstanceBytes(e, Source::kBinary);
+  if (e.count > (src->left() + (Source::kBinary ? 0 : 1)) / min_bytes)
+    return Bad("truncated: " + Str(e.count) + " " + e.name + " elements need at least " +
+               Str(min_bytes) + " bytes each, " + Str(src->left()) + " left");
+  // An element the reader keeps nothing of, with no lists, in one skip.
+  if constexpr (Source::kBinary) {
+    if (NoList(e) && KeepsNothing(roles)) {
+      src->SkipBytes(e.count * min_bytes);
+      return Status::Ok();
+    }
+  }
+  if (vertex) out->raw.position.reserve(3 * e.count);
+  if (!vertex && !KeepsNothing(roles)) out->raw.points.reserve(e.count);
+  for (uint64_t i = 0; i < e.count; ++i) {
+    float xyz[3] = {0, 0, 0};
+    for (size_t k = 0; k < e.properties.size(); ++k) {
+      const PlyProperty& p = e.properties[k];
+      auto fail = [&](const std::string& why) {
+        return Bad("ply: " + e.name + " " + Str(i) + " of " + Str(e.count) + ", property " +
+                   p.name + ": " + why);
+      };
+      double v = 0;
+      if (!src->Read(p.list ? p.count_type : p.type, &v)) return fail(src->error());
+      if (p.list) {
+        if (v < 0) return fail("negative list length");
+        if (!src->SkipValues(p.type, static_cast<uint64_t>(v))) return fail(src->error());
+      } else if (Status s = TakePlyValue(roles[k], v, i, xyz, out); !s.ok()) {
+        return s;
+      }
+    }
+    if (vertex) out->raw.position.insert(out->raw.position.end(), xyz, xyz + 3);
+  }
+  return Status::Ok();
+}
+
+// A strand id that comes back after another one: its vertices are not consecutive.
+Status CheckPlyRuns(std::vector<std::pair<int64_t, uint64_t>> runs) {
+  std::sort(runs.begin(), runs.end());
+  for (size_t i = 1; i < runs.size(); ++i)
+    if (runs[i].first == runs[i - 1].first)
+      return Bad("ply: strand " + std::to_string(runs[i].first) + " at vertex " +
+                 Str(runs[i - 1].second) + " and again at vertex " + Str(runs[i].second) +
+                 ": a strand's vertices must be consecutive");
+  return Status::Ok();
+}
+
+template <typename Source>
+Status ReadPlyBody(const PlyHeader& h, const PlyPlan& plan, Source* src, RawStrands* raw) {
+  PlyStrands got;
+  for (size_t e = 0; e < h.elements.size(); ++e)
+    if (Status s = ReadPlyElement(h.elements[e], plan.roles[e], e == plan.vertex, src, &got);
+        !s.ok())
+      return s;
+  if (!src->AtEnd()) return Bad(TrailingBytes(src->left(), "the last element of the ply file"));
+  const uint64_t vertices = h.elements[plan.vertex].count;
+  if (plan.strand_element) {
+    uint64_t sum = 0;
+    for (const uint64_t n : got.raw.points) sum += n;  // <= 4e6 * 2^32: no overflow
+    if (sum != vertices)
+      return Bad("ply: the strands hold " + Str(sum) + " points, the vertex element has " +
+                 Str(vertices));
+  } else if (Status s = CheckPlyRuns(std::move(got.runs)); !s.ok()) {
+    return s;
+  }
+  *raw = std::move(got.raw);
+  return Status::Ok();
+}
+
+Status ReadPly(std::string_view bytes, RawStrands* raw) {
+  PlyHeader h;
+  if (Status s = ParsePlyHeader(bytes, &h); !s.ok()) return s;
+  PlyPlan plan;
+  if (Status s = PlanPly(h, &plan); !s.ok()) return s;
+  const std::string_view body = bytes.substr(h.body);
+  if (h.binary) {
+    PlyBinary src(body);
+    return ReadPlyBody(h, plan, &src, raw);
+  }
+  PlyAscii src(body);
+  return ReadPlyBody(h, plan, &src, raw);
+}
+
+Status WritePly(const StrandSet& s, std::string* out) {
+  uint64_t points = 0;
+  if (Status st = CheckStrandSet(s, &points); !st.ok()) return st;
+  // Positions and segment counts: the strands' thickness and colour are not written.
+  *out += "ply\nformat binary_little_endian 1.0\ncomment hairsim\n";
+  *out += "element vertex " + Str(points) + "\nproperty float x\nproperty float y\n";
+  *out += "property float z\nelement strand " + Str(s.points_per_strand.size()) + "\n";
+  *out += "property int segment_count\nend_header\n";
+  PutFloats(out, s.position);
+  for (const int n : s.points_per_strand) Put(out, static_cast<int32_t>(n - 1));
+  return Status::Ok();
+}
+
+Status ReadRaw(HairFileFormat format, std::string_view bytes, RawStrands* raw) {
+  switch (format) {
+    case HairFileFormat::kCyHair:
+      return ReadCyHair(bytes, raw);
+    case HairFileFormat::kUscData:
+      return ReadUscData(bytes, raw);
+    case HairFileFormat::kPly:
+      return ReadPly(bytes, raw);
+  }
+  return Bad("unknown format");
+}
+
+}  // namespace
+
+const char* HairFileFormatName(HairFileFormat format) {
+  switch (format) {
+    case HairFileFormat::kCyHair:
+      return "hair";
+    case HairFileFormat::kUscData:
+      return "data";
+    case HairFileFormat::kPly:
+      return "ply";
+  }
+  return "?";
+}
+
+bool ParseHairFileFormat(const std::string& name, HairFileFormat* out) {
+  for (const HairFileFormat f :
+       {HairFileFormat::kCyHair, HairFileFormat::kUscData, HairFileFormat::kPly}) {
+    if (name == HairFileFormatName(f)) {
+      *out = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+Status ReadHairFile(HairFileFormat format, std::string_view bytes, StrandSet* out) {
+  *out = StrandSet{};
+  RawStrands raw;
+  if (Status s = ReadRaw(format, bytes, &raw); !s.ok()) return s;
+  KeepGoodStrands(&raw, out);
+  return Status::Ok();
+}
+
+Status WriteHairFile(HairFileFormat format, const StrandSet& strands, std::string* out) {
+  out->clear();
+  std::string bytes;
+  Status s = Bad("unknown format");
+  switch (format) {
+    case HairFileFormat::kCyHair:
+      s = WriteCyHair(strands, &bytes);
+      break;
+    case HairFileFormat::kUscData:
+      s = WriteUscData(strands, &bytes);
+      break;
+    case HairFileFormat::kPly:
+      s = WritePly(strands, &bytes);
+      break;
+  }
+  if (s.ok()) *out = std::move(bytes);
+  return s;
+}
+
+}  // namespace hairsim

@@ -1,0 +1,226 @@
+// Real hair in: strands made into wisps, a model built from them, and the
+// strands drawn back out.
+#include "hairsim/sim/groom_import.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "hairsim/sim/geometry.h"
+#include "hairsim/sim/model.h"
+#include "hairsim/sim/snapshot.h"
+#include "hairsim/sim/state.h"
+#include "hairsim/sim/step.h"
+
+namespace hairsim {
+namespace {
+
+// A grid of rows x cols wisps hanging in front of the default head (clear
+// of the body), each of `per` strands: a curling skeleton (nnode points,
+// equally spaced along it) and each strand a fixed offset from it within
+// 4 mm. Roots 3 cm apart: wisps that cannot be confused. Strand s belongs
+// to wisp s / per.
+StrandSet GridOfWisps(int rows, int cols, int per, int nnode) {
+  StrandSet out;
+  const BodyDef body;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      for (int k = 0; k < per; ++k) {
+        const Vec3 root =
+            body.head_center + Vec3(0.03 * (c - 0.5 * (cols - 1)), body.head_radii.y(),
+                                    0.35 + 0.03 * (r - 0.5 * (rows - 1)));
+        const double a = 2.0 * kPi * k / per;
+        const Vec3 off(0.004 * std::cos(a) * (k % 2 ? 1.0 : 0.5), 0.0,
+                       0.004 * std::sin(a) * (k % 2 ? 1.0 : 0.5));
+        out.points_per_strand.push_back(nnode);
+        for (int i = 0; i < nnode; ++i) {
+          // Straight down from the root, curling 1 cm about the vertical.
+          const double s = 0.02 * i, ang = 2.0 * kPi * s / 0.1;
+          const double curl = 0.01;  // a helix: points equally spaced along it
+          const Vec3 p = root + off + Vec3(curl * std::cos(ang), -s, curl * std::sin(ang));
+          for (int d = 0; d < 3; ++d) out.position.push_back(static_cast<float>(p[d]));
+        }
+      }
+  return out;
+}
+
+GroomDef ImportedGroomDef(const ImportedGroom& g) {
+  GroomDef def;
+  def.wisp_count = g.nwisp;
+  def.strands_per_wisp = g.nstrand;
+  def.nodes_per_skeleton = g.nnode;
+  def.imported = std::make_shared<ImportedGroom>(g);
+  return def;
+}
+
+// The strands imported in wisps of `per` and skeletons of `nnode`, built
+// into a model.
+HairModel ImportedModel(const StrandSet& strands, int per, int nnode) {
+  ImportOptions o;
+  o.strands_per_wisp = per;
+  o.nodes_per_skeleton = nnode;
+  ImportedGroom g;
+  EXPECT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  HairModel m;
+  EXPECT_TRUE(BuildModel(ImportedGroomDef(g), MaterialDef{}, BodyDef{}, &m).ok());
+  return m;
+}
+
+TEST(GroomImport, StrandsGroupIntoTheWispsTheyCameFrom) {
+  const int per = 8, nnode = 12;
+  const StrandSet strands = GridOfWisps(4, 4, per, nnode);
+  ImportOptions o;
+  o.scale = 1.0;
+  o.strands_per_wisp = per;
+  o.nodes_per_skeleton = nnode;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  ASSERT_EQ(g.nwisp, 16);
+  EXPECT_EQ(g.strands, 16 * per);
+  // Each imported wisp's skeleton is one source wisp's mean: its root within
+  // a millimetre of that wisp's root centre, a different source each time.
+  std::set<int> sources;
+  for (int w = 0; w < g.nwisp; ++w) {
+    const Vec3 root = g.skeleton[static_cast<size_t>(w) * nnode];
+    int best = -1;
+    double best_d = 1e9;
+    for (int src = 0; src < 16; ++src) {
+      const float* p = &strands.position[static_cast<size_t>(src) * per * nnode * 3];
+      Vec3 mean = Vec3::Zero();
+      for (int k = 0; k < per; ++k)
+        mean += Vec3(p[k * nnode * 3], p[k * nnode * 3 + 1], p[k * nnode * 3 + 2]) / per;
+      if ((mean - root).norm() < best_d) best_d = (mean - root).norm(), best = src;
+    }
+    EXPECT_LT(best_d, 1e-3) << "wisp " << w;
+    sources.insert(best);
+  }
+  EXPECT_EQ(sources.size(), 16u);
+}
+
+// Imported, built into a model and drawn at rest with one curve point per
+// node, the strands come back where the file had them.
+TEST(GroomImport, AModelOfImportedHairDrawsTheFilesStrandsAtRest) {
+  const int per = 6, nnode = 10;
+  const StrandSet strands = GridOfWisps(2, 3, per, nnode);
+  ImportOptions o;
+  o.strands_per_wisp = per;
+  o.nodes_per_skeleton = nnode;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  EXPECT_EQ(g.scale, 1.0);  // a 20 cm groom: metres
+  HairModel m;
+  ASSERT_TRUE(BuildModel(ImportedGroomDef(g), MaterialDef{}, BodyDef{}, &m).ok());
+  const HairState s = MakeRestState(m);
+  StrandGeometry drawn;
+  BuildStrandGeometry(m, s, 1, nullptr, &drawn);
+  ASSERT_EQ(drawn.strand_count, static_cast<int>(strands.points_per_strand.size()));
+  // Every file strand is one drawn strand (in some slot), point for point.
+  int matched = 0;
+  for (int f = 0; f < drawn.strand_count; ++f) {
+    const float* a = &strands.position[static_cast<size_t>(f) * nnode * 3];
+    for (int d = 0; d < drawn.strand_count; ++d) {
+      const float* b = &drawn.position[static_cast<size_t>(d) * nnode * 3];
+      double worst = 0;
+      for (int k = 0; k < nnode * 3; ++k) worst = std::max(worst, std::abs(double(a[k]) - b[k]));
+      if (worst < 1e-5) {
+        ++matched;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(matched, drawn.strand_count);
+}
+
+TEST(GroomImport, UnitsAreGuessedAndZUpTurnedToYUp) {
+  StrandSet cm = GridOfWisps(1, 2, 4, 6);
+  for (float& v : cm.position) v *= 100.0f;  // centimetres
+  ImportOptions o;
+  o.strands_per_wisp = 4;
+  o.nodes_per_skeleton = 6;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(cm, o, &g).ok());
+  EXPECT_DOUBLE_EQ(g.scale, 0.01);
+  // +Z up: hair hanging along -z in the file hangs along -y here.
+  StrandSet z_up;
+  z_up.points_per_strand = {3};
+  z_up.position = {0, 0, 0.2f, 0, 0, 0.1f, 0, 0, 0.0f};
+  o.up = UpAxis::kZ;
+  o.strands_per_wisp = 1;
+  o.nodes_per_skeleton = 3;
+  ASSERT_TRUE(WispsFromStrands(z_up, o, &g).ok());
+  EXPECT_NEAR(g.skeleton[0].y(), 0.2, 1e-6);
+  EXPECT_NEAR(g.skeleton[2].y(), 0.0, 1e-6);
+}
+
+TEST(GroomImport, ShortWispsLeaveSlotsThatAreNotDrawnAndBadInputIsNamed) {
+  StrandSet strands = GridOfWisps(1, 2, 5, 6);  // 10 strands in wisps of 4: 4, 3, 3
+  ImportOptions o;
+  o.strands_per_wisp = 4;
+  o.nodes_per_skeleton = 6;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  EXPECT_EQ(g.nwisp, 3);
+  HairModel m;
+  ASSERT_TRUE(BuildModel(ImportedGroomDef(g), MaterialDef{}, BodyDef{}, &m).ok());
+  StrandGeometry drawn;
+  BuildStrandGeometry(m, MakeRestState(m), 2, nullptr, &drawn);
+  int shown = 0;
+  for (float r : drawn.radius) shown += r > 0.0f;
+  EXPECT_EQ(shown, 10);
+  EXPECT_EQ(drawn.strand_count, 12);
+
+  auto message = [&](const StrandSet& s, const ImportOptions& opt) {
+    ImportedGroom out;
+    const Status st = WispsFromStrands(s, opt, &out);
+    EXPECT_FALSE(st.ok());
+    return st.message();
+  };
+  EXPECT_NE(message(StrandSet{}, o).find("no strand"), std::string::npos);
+  ImportOptions bad = o;
+  bad.strands_per_wisp = 0;
+  EXPECT_NE(message(strands, bad).find("strands_per_wisp"), std::string::npos);
+  bad = o;
+  bad.scale = 1000.0;  // 20 cm of hair become 200 m
+  EXPECT_NE(message(strands, bad).find("set scale"), std::string::npos);
+  // A model whose counts disagree with the import is refused, not built.
+  GroomDef def = ImportedGroomDef(g);
+  def.wisp_count = 4;
+  HairModel unused;
+  EXPECT_FALSE(BuildModel(def, MaterialDef{}, BodyDef{}, &unused).ok());
+}
+
+// A session of imported hair survives a snapshot: the same strands drawn,
+// and a snapshot cut inside the imported groom is refused.
+TEST(GroomImport, ASnapshotKeepsTheImportedGroom) {
+  const HairModel m = ImportedModel(GridOfWisps(2, 2, 5, 8), 5, 8);
+  const HairState s = MakeRestState(m);
+  const std::string bytes = SerializeSnapshot(m, s);
+  HairModel back;
+  HairState back_state;
+  ASSERT_TRUE(DeserializeSnapshot(bytes, &back, &back_state).ok());
+  ASSERT_NE(back.groom.imported, nullptr);
+  StrandGeometry a, b;
+  BuildStrandGeometry(m, s, 2, nullptr, &a);
+  BuildStrandGeometry(back, back_state, 2, nullptr, &b);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(SerializeSnapshot(back, back_state), bytes);
+  // The imported arrays start after the definitions: cut in their middle.
+  const size_t state_bytes = SerializeState(s).size() + 8;
+  const std::string cut = bytes.substr(0, (bytes.size() - state_bytes) / 2 + 200);
+  EXPECT_FALSE(DeserializeSnapshot(cut, &back, &back_state).ok());
+}
+
+// Imported hair simulates: it steps a second without diverging and hangs.
+TEST(GroomImport, ImportedHairSteps) {
+  const HairModel m = ImportedModel(GridOfWisps(3, 3, 4, 12), 4, 12);
+  HairState s = MakeRestState(m);
+  StepWorkspace ws(2);
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(Step(m, StepOptions{}, &ws, &s, nullptr).ok());
+  for (const Vec3& x : s.x) ASSERT_TRUE(x.allFinite());
+  EXPECT_LT(s.x[m.Node(0, 11)].y(), s.x[m.Node(0, 0)].y());
+}
+
+}  // namespace
+}  // namespace hairsim
