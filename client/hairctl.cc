@@ -279,7 +279,25 @@ pb::Session Create(Client& c, const Args& a) {
   // Unset: the server's default.
   if (a.Has("--interaction")) req.set_hair_interaction(ParseInteraction(a.Get("--interaction")));
   pb::CreateSessionResponse resp;
-  c.Check(c.stub()->CreateSession(c.Ctx().get(), req, &resp), "create");
+  if (!req.groom().has_file()) {
+    c.Check(c.stub()->CreateSession(c.Ctx().get(), req, &resp), "create");
+    return resp.session();
+  }
+  // A groom file goes up in chunks (UploadGroom), whatever its size.
+  std::string data = std::move(*req.mutable_groom()->mutable_file()->mutable_data());
+  req.mutable_groom()->mutable_file()->clear_data();
+  auto ctx = c.Ctx();
+  auto writer = c.stub()->UploadGroom(ctx.get(), &resp);
+  pb::UploadGroomRequest msg;
+  *msg.mutable_session() = req;
+  constexpr size_t kChunk = 1u << 20;
+  for (size_t at = 0; at == 0 || at < data.size(); at += kChunk) {
+    msg.set_chunk(data.substr(at, kChunk));
+    if (!writer->Write(msg)) break;  // the server refused: Finish says why
+    msg.clear_session();
+  }
+  writer->WritesDone();
+  c.Check(writer->Finish(), "create");
   return resp.session();
 }
 

@@ -73,15 +73,16 @@ std::string PresetFromProto(const pb::Groom& in) {
 namespace {
 
 // Groom.file: the file's strands as wisps (groom_import.h).
-Status GroomFromFile(const pb::Groom& in, uint64_t seed, GroomDef* out) {
+Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, GroomDef* out) {
   const pb::GroomFile& f = in.file();
   HairFileFormat format;
   if (Status s = HairFileFormatFromProto(f.format(), "groom.file.format", &format); !s.ok())
     return s;
-  if (f.data().size() > kMaxGroomFileBytes)
+  if (f.data().size() > max_bytes)
     return {StatusCode::kResourceExhausted,
             "groom.file.data: " + std::to_string(f.data().size()) + " bytes, more than the " +
-                std::to_string(kMaxGroomFileBytes >> 20) + " MiB a request may carry"};
+                std::to_string(max_bytes >> 20) + " MiB a request may carry (UploadGroom takes " +
+                std::to_string(kMaxUploadBytes >> 20) + " MiB)"};
   ImportOptions o;
   o.scale = f.scale();
   o.up = f.z_up() ? UpAxis::kZ : UpAxis::kY;
@@ -105,8 +106,8 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, GroomDef* out) {
 
 }  // namespace
 
-Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out) {
-  if (in.has_file()) return GroomFromFile(in, seed, out);
+Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes) {
+  if (in.has_file()) return GroomFromFile(in, seed, max_file_bytes, out);
   if (in.preset().size() > kMaxNameChars)
     return InvalidArgument("groom.preset: unknown groom preset " + Echo(in.preset()));
   Status s = GroomPreset(PresetFromProto(in), seed, out);

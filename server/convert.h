@@ -41,12 +41,15 @@ grpc::Status ToGrpc(const Status& s);
 
 // ----- Sessions -----
 
-// The largest hair file CreateSession takes in Groom.file.data.
+// The largest hair file CreateSession takes in Groom.file.data, and
+// UploadGroom in its chunks.
 inline constexpr size_t kMaxGroomFileBytes = 64u << 20;
+inline constexpr size_t kMaxUploadBytes = 256u << 20;
 
 // The groom's preset name; "figure5" when unset ("file" for a groom file).
 std::string PresetFromProto(const pb::Groom& in);
-Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out);
+Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
+                      size_t max_file_bytes = kMaxGroomFileBytes);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
 pb::HairInteraction HairInteractionToProto(HairInteraction interaction);
 // A new session's material: the defaults, with its hair interaction

@@ -65,24 +65,65 @@ grpc::Status HairSimulationService::Find(Ctx* ctx, const std::string& name,
 
 grpc::Status HairSimulationService::CreateSession(Ctx* ctx, const v1::CreateSessionRequest* req,
                                                   v1::CreateSessionResponse* resp) {
+  return Create(ctx, *req, kMaxGroomFileBytes, resp);
+}
+
+grpc::Status HairSimulationService::Create(Ctx* ctx, const v1::CreateSessionRequest& req,
+                                           size_t max_file_bytes, v1::CreateSessionResponse* resp) {
   Caller caller;
   if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   GroomDef groom;
-  if (auto s = GroomFromProto(req->groom(), req->seed(), &groom); !s.ok()) return ToGrpc(s);
+  if (auto s = GroomFromProto(req.groom(), req.seed(), &groom, max_file_bytes); !s.ok())
+    return ToGrpc(s);
   MaterialDef material;
-  if (auto s = MaterialFromProto(*req, &material); !s.ok()) return ToGrpc(s);
+  if (auto s = MaterialFromProto(req, &material); !s.ok()) return ToGrpc(s);
   Environment env;
-  if (auto s = EnvironmentFromProto(req->environment(), &env); !s.ok()) return ToGrpc(s);
+  if (auto s = EnvironmentFromProto(req.environment(), &env); !s.ok()) return ToGrpc(s);
   std::shared_ptr<SessionEntry> e;
   // Idempotency keys are the caller's: one tenant's key is not another's.
-  const SessionManager::RequestKey key{caller.tenant, req->request_id(),
-                                       CreateRequestFingerprint(*req)};
-  if (auto s = sessions_->Create(groom, PresetFromProto(req->groom()), env, req->session_id(), key,
+  const SessionManager::RequestKey key{caller.tenant, req.request_id(),
+                                       CreateRequestFingerprint(req)};
+  if (auto s = sessions_->Create(groom, PresetFromProto(req.groom()), env, req.session_id(), key,
                                  &e, caller, material);
       !s.ok())
     return ToGrpc(s);
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
+}
+
+grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
+                                                grpc::ServerReader<v1::UploadGroomRequest>* reader,
+                                                v1::CreateSessionResponse* resp) {
+  Caller caller;  // refused before it sends the file
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
+  v1::UploadGroomRequest first;
+  if (!reader->Read(&first) || !first.has_session() || !first.session().groom().has_file())
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "session: the first message must carry the request, with its groom.file"};
+  // A few uploads at a time: each holds its file in memory.
+  if (imports_.fetch_add(1) >= limits_.max_concurrent_imports) {
+    --imports_;
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "groom.file: " + std::to_string(limits_.max_concurrent_imports) +
+                " uploads or imports are in progress; retry"};
+  }
+  struct Release {
+    std::atomic<int>* n;
+    ~Release() { --*n; }
+  } release{&imports_};
+  v1::CreateSessionRequest req = std::move(*first.mutable_session());
+  std::string* data = req.mutable_groom()->mutable_file()->mutable_data();
+  data->append(first.chunk());
+  for (v1::UploadGroomRequest next; reader->Read(&next);) {
+    if (next.has_session())
+      return {grpc::StatusCode::INVALID_ARGUMENT, "session: only in the first message"};
+    if (data->size() + next.chunk().size() > kMaxUploadBytes)
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED, "chunk: the file passes the " +
+                                                        std::to_string(kMaxUploadBytes >> 20) +
+                                                        " MiB an upload may carry"};
+    data->append(next.chunk());
+  }
+  return Create(ctx, req, kMaxUploadBytes, resp);
 }
 
 grpc::Status HairSimulationService::GetSession(Ctx* ctx, const v1::GetSessionRequest* req,

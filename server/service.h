@@ -37,6 +37,8 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   grpc::Status CreateSession(Ctx*, const v1::CreateSessionRequest*,
                              v1::CreateSessionResponse*) override;
   grpc::Status GetSession(Ctx*, const v1::GetSessionRequest*, v1::GetSessionResponse*) override;
+  grpc::Status UploadGroom(Ctx*, grpc::ServerReader<v1::UploadGroomRequest>*,
+                           v1::CreateSessionResponse*) override;
   grpc::Status ListSessions(Ctx*, const v1::ListSessionsRequest*,
                             v1::ListSessionsResponse*) override;
   grpc::Status DeleteSession(Ctx*, const v1::DeleteSessionRequest*,
@@ -68,6 +70,9 @@ class HairSimulationService final : public v1::HairSimulation::Service {
 
  private:
   using Clock = std::chrono::steady_clock;
+  // CreateSession's work, for a groom file of at most max_file_bytes.
+  grpc::Status Create(Ctx* ctx, const v1::CreateSessionRequest& req, size_t max_file_bytes,
+                      v1::CreateSessionResponse* resp);
   // The caller's tenant from its bearer token, or UNAUTHENTICATED.
   grpc::Status Authenticate(Ctx* ctx, Caller* caller) const;
   // Session `name` of the caller's tenant (NOT_FOUND for another's).

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 
+#include "hairsim/sim/groom_import.h"
 #include "names.h"
 
 namespace hairsim {
@@ -184,7 +185,9 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   // Build outside the table lock: building the model is the slow part of a
   // create, and every other call needs the table.
   auto e = std::make_shared<SessionEntry>();
-  if (Status s = BuildModel(groom, material, BodyDef{}, &e->model); !s.ok()) return s;
+  // Hair from a file grows on the head fitted to its roots.
+  const BodyDef body = groom.imported != nullptr ? groom.imported->body : BodyDef{};
+  if (Status s = BuildModel(groom, material, body, &e->model); !s.ok()) return s;
   e->state = MakeRestState(e->model);
   e->state.env = env;
   e->preset = preset;

@@ -190,6 +190,65 @@ TEST(GroomImport, ShortWispsLeaveSlotsThatAreNotDrawnAndBadInputIsNamed) {
   EXPECT_FALSE(BuildModel(def, MaterialDef{}, BodyDef{}, &unused).ok());
 }
 
+// Hair rooted on a head 1.2 times the default's, 3 cm to the side and 2 cm
+// up: the default head is fitted to it (scaled and moved, neck and
+// shoulders with it), and the hair rests outside it. Roots that lie on no
+// head (the grid in front of the face) keep the default body.
+TEST(GroomImport, TheHeadIsFittedToTheRoots) {
+  const BodyDef ref;
+  const double s = 1.2, lift = 0.006 + 0.001;
+  const Vec3 at(0.03, 0.02, 0.0);
+  StrandSet strands;
+  for (int k = 0; k < 200; ++k) {
+    // Roots over the top of the scaled head (y above its centre), lifted.
+    const double polar = 1.2 * std::acos(1.0 - (k + 0.5) / 200.0), az = 2.4 * k;
+    const Vec3 unit(std::sin(polar) * std::cos(az), std::cos(polar),
+                    std::sin(polar) * std::sin(az));
+    const Vec3 root =
+        at + ref.head_center + unit.cwiseProduct(s * ref.head_radii + Vec3::Constant(lift));
+    strands.points_per_strand.push_back(3);
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 p = root + (0.02 * i) * unit;  // straight out of the scalp
+      for (int d = 0; d < 3; ++d) strands.position.push_back(static_cast<float>(p[d]));
+    }
+  }
+  ImportOptions o;
+  o.scale = 1.0;
+  o.strands_per_wisp = 1;
+  o.nodes_per_skeleton = 3;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  ASSERT_TRUE(g.head_fitted);
+  EXPECT_LT((g.body.head_center - (ref.head_center + at)).norm(), 0.004);
+  EXPECT_NEAR(g.body.head_radii.y(), s * ref.head_radii.y(), 0.006);
+  EXPECT_NEAR(g.body.neck.radius, s * ref.neck.radius, 0.004);
+  EXPECT_LT((g.body.neck.a - (at + ref.head_center + s * (ref.neck.a - ref.head_center))).norm(),
+            0.006);
+  // A generated groom's own strands find the head they were grown on.
+  GroomDef generated;
+  ASSERT_TRUE(GroomPreset("curly-medium", 3, &generated).ok());
+  HairModel m;
+  ASSERT_TRUE(BuildModel(generated, MaterialDef{}, BodyDef{}, &m).ok());
+  StrandGeometry drawn;
+  BuildStrandGeometry(m, MakeRestState(m), 1, nullptr, &drawn);
+  StrandSet own;
+  own.points_per_strand.assign(drawn.strand_count, drawn.verts_per_strand);
+  own.position = drawn.position;
+  o.strands_per_wisp = m.nstrand;
+  o.nodes_per_skeleton = m.nnode;
+  ImportedGroom back;
+  ASSERT_TRUE(WispsFromStrands(own, o, &back).ok());
+  ASSERT_TRUE(back.head_fitted);
+  EXPECT_LT((back.body.head_center - ref.head_center).norm(), 0.01);
+  EXPECT_NEAR(back.body.head_radii.y(), ref.head_radii.y(), 0.01);
+  ImportedGroom grid;
+  o.strands_per_wisp = 1;
+  o.nodes_per_skeleton = 3;
+  ASSERT_TRUE(WispsFromStrands(GridOfWisps(2, 2, 4, 6), o, &grid).ok());
+  EXPECT_FALSE(grid.head_fitted);
+  EXPECT_EQ(grid.body.head_radii, ref.head_radii);
+}
+
 // A session of imported hair survives a snapshot: the same strands drawn,
 // and a snapshot cut inside the imported groom is refused.
 TEST(GroomImport, ASnapshotKeepsTheImportedGroom) {

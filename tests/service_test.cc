@@ -665,6 +665,41 @@ TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
   bad = req;
   bad.mutable_groom()->mutable_file()->set_scale(-1.0);
   refused(bad, grpc::StatusCode::INVALID_ARGUMENT, "scale");
+
+  // The same file uploaded in 100-byte chunks makes the same hair.
+  auto upload = [&](const std::vector<pb::UploadGroomRequest>& messages,
+                    pb::CreateSessionResponse* r) {
+    grpc::ClientContext ctx;
+    auto writer = stub()->UploadGroom(&ctx, r);
+    for (const auto& m : messages)
+      if (!writer->Write(m)) break;
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  std::vector<pb::UploadGroomRequest> messages(1);
+  *messages[0].mutable_session() = req;
+  messages[0].mutable_session()->mutable_groom()->mutable_file()->clear_data();
+  for (size_t at = 0; at < file.size(); at += 100) {
+    if (at > 0) messages.emplace_back();
+    messages.back().set_chunk(file.substr(at, 100));
+  }
+  pb::CreateSessionResponse uploaded;
+  const grpc::Status up = upload(messages, &uploaded);
+  ASSERT_TRUE(up.ok()) << up.error_message();
+  EXPECT_EQ(uploaded.session().wisps(), 6);
+  er.set_name(uploaded.session().name());
+  pb::ExportStrandsResponse again;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportStrands(&ctx, er, &again).ok());
+  }
+  EXPECT_EQ(again.file(), exported.file());
+  // The request only first; a stream without it is named.
+  std::vector<pb::UploadGroomRequest> late = messages;
+  *late[1].mutable_session() = req;
+  pb::CreateSessionResponse r;
+  ExpectError(upload(late, &r), grpc::StatusCode::INVALID_ARGUMENT, "session");
+  ExpectError(upload({messages[1]}, &r), grpc::StatusCode::INVALID_ARGUMENT, "session");
 }
 
 TEST_F(ServiceTest, StreamFramesDeliversFramesAndAdvancesTime) {

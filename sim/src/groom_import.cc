@@ -86,6 +86,70 @@ void Split(const std::vector<Eigen::Matrix<double, 6, 1>>& feature, std::vector<
   Split(feature, order, mid, end, groups - left_groups, ends);
 }
 
+// Lloyd iterations of a k-means over the features from the median splits'
+// groups, each cluster holding at most `per` strands: every strand, in
+// order of its distance to its kNearest nearest centroids, joins the
+// nearest with room (the splits cut through wisps that lie side by side;
+// this gathers each wisp's strands). Rewrites order and ends as groups.
+// Skipped past kMaxWork strand-centroid distances an iteration.
+void Refine(const std::vector<Eigen::Matrix<double, 6, 1>>& feature, int per,
+            std::vector<int>* order, std::vector<int>* ends) {
+  constexpr int kIterations = 6, kNearest = 8;
+  constexpr int64_t kMaxWork = 200'000'000;
+  const int strands = static_cast<int>(feature.size()), wisps = static_cast<int>(ends->size());
+  if (static_cast<int64_t>(strands) * wisps > kMaxWork || wisps < 2) return;
+  std::vector<int> cluster(strands);
+  for (int w = 0, begin = 0; w < wisps; begin = (*ends)[w], ++w)
+    for (int k = begin; k < (*ends)[w]; ++k) cluster[(*order)[k]] = w;
+  const int near = std::min(kNearest, wisps);
+  struct Candidate {
+    double d;
+    int strand, wisp;
+  };
+  std::vector<Eigen::Matrix<double, 6, 1>> centroid(wisps);
+  std::vector<int> size(wisps);
+  std::vector<Candidate> candidates;
+  std::vector<std::pair<double, int>> dist(wisps);
+  for (int it = 0; it < kIterations; ++it) {
+    for (auto& c : centroid) c.setZero();
+    std::fill(size.begin(), size.end(), 0);
+    for (int s = 0; s < strands; ++s) centroid[cluster[s]] += feature[s], ++size[cluster[s]];
+    for (int w = 0; w < wisps; ++w)
+      if (size[w] > 0) centroid[w] /= size[w];
+    candidates.clear();
+    for (int s = 0; s < strands; ++s) {
+      for (int w = 0; w < wisps; ++w) dist[w] = {(feature[s] - centroid[w]).squaredNorm(), w};
+      std::partial_sort(dist.begin(), dist.begin() + near, dist.end());
+      for (int k = 0; k < near; ++k) candidates.push_back({dist[k].first, s, dist[k].second});
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.d != b.d ? a.d < b.d : a.strand != b.strand ? a.strand < b.strand : a.wisp < b.wisp;
+    });
+    std::vector<int> next(strands, -1);
+    std::fill(size.begin(), size.end(), 0);
+    for (const Candidate& c : candidates)
+      if (next[c.strand] < 0 && size[c.wisp] < per) next[c.strand] = c.wisp, ++size[c.wisp];
+    for (int s = 0; s < strands; ++s) {  // none of its nearest had room: the nearest that has
+      if (next[s] >= 0) continue;
+      int best = -1;
+      for (int w = 0; w < wisps; ++w)
+        if (size[w] < per && (best < 0 || (feature[s] - centroid[w]).squaredNorm() <
+                                              (feature[s] - centroid[best]).squaredNorm()))
+          best = w;
+      next[s] = best, ++size[best];
+    }
+    cluster.swap(next);
+  }
+  // Groups in cluster order, strands in index order within each.
+  std::vector<int> by(strands);
+  std::iota(by.begin(), by.end(), 0);
+  std::stable_sort(by.begin(), by.end(), [&](int a, int b) { return cluster[a] < cluster[b]; });
+  *order = by;
+  ends->assign(wisps, 0);
+  for (int s : by) ++(*ends)[cluster[s]];
+  for (int w = 1; w < wisps; ++w) (*ends)[w] += (*ends)[w - 1];
+}
+
 // The cross-section frames BuildStrandGeometry places strands in, along a
 // skeleton at rest (see CrossSectionFrames).
 void RestFrames(const Polyline& skeleton, const Vec3& hint, std::vector<Frame>* frames) {
@@ -104,6 +168,78 @@ Vec3 StrandColor(const StrandSet& in, int strand, size_t first) {
     for (int c = 0; c < 3; ++c) sum[c] += in.color[3 * (first + k) + c];
   const Vec3 mean = sum / n;
   return mean.allFinite() ? mean.cwiseMax(0.0).cwiseMin(1.0) : Vec3(0.30, 0.20, 0.12);
+}
+
+// The default head in the roots' place (see ImportedGroom::body). In the
+// default head's proportions (coordinates over its radii) its ellipsoid is
+// a unit sphere, so a sphere |q - c|^2 = R^2 fit to the roots there, by
+// linear least squares in (c, R^2 - |c|^2), gives its centre and scale; the
+// head's surface is `lift` below the roots (where a generated groom's roots
+// sit). False where the roots lie on no such cap.
+bool FitHead(const std::vector<Vec3>& roots, double lift, BodyDef* out) {
+  const BodyDef ref;
+  if (roots.size() < 8) return false;
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+  for (const Vec3& p : roots) {
+    const Vec3 q = (p - ref.head_center).cwiseQuotient(ref.head_radii);
+    const Eigen::Vector4d row(2 * q.x(), 2 * q.y(), 2 * q.z(), 1.0);
+    ata += row * row.transpose();
+    atb += row * q.squaredNorm();
+  }
+  const Eigen::Vector4d x = ata.ldlt().solve(atb);
+  const Vec3 c = x.head<3>();
+  const double r2 = x[3] + c.squaredNorm();
+  if (!x.allFinite() || !(r2 > 0.0)) return false;
+  const double r = std::sqrt(r2);
+  double residual = 0.0;
+  for (const Vec3& p : roots) {
+    const Vec3 q = (p - ref.head_center).cwiseQuotient(ref.head_radii);
+    residual += std::pow((q - c).norm() - r, 2);
+  }
+  if (std::sqrt(residual / roots.size()) > 0.1 * r) return false;
+  // The roots' sphere, less the lift, in metres: the head's scale.
+  const double scale = r - lift / ref.head_radii.minCoeff();
+  if (!(scale > 0.4 && scale < 2.5)) return false;
+  const Vec3 center = ref.head_center + c.cwiseProduct(ref.head_radii);
+  auto place = [&](const Vec3& p) { return center + scale * (p - ref.head_center); };
+  BodyDef b;
+  b.head_center = center;
+  b.head_radii = scale * ref.head_radii;
+  b.neck = {place(ref.neck.a), place(ref.neck.b), scale * ref.neck.radius};
+  b.shoulders = {place(ref.shoulders.a), place(ref.shoulders.b), scale * ref.shoulders.radius};
+  if (!ValidateBodyDef(b).ok()) return false;
+  *out = b;
+  return true;
+}
+
+// Caps every node's radius at kRadiusCap times the groom's median: a wisp
+// the grouping left wide (strands of two neighbouring wisps) would collide
+// as a capsule far fatter than its hair; its strands are drawn where they
+// are all the same (offsets above 1).
+void CapRadii(ImportedGroom* g) {
+  constexpr double kRadiusCap = 2.0;
+  std::vector<double> sorted = g->radius;
+  if (sorted.empty()) return;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double cap = kRadiusCap * sorted[sorted.size() / 2];
+  for (double& r : g->radius) r = std::min(r, cap);
+}
+
+// Moves each wisp whose root is nearer the head than its root radius + 1
+// mm out along the head's normal by the difference, as a generated groom's
+// roots stand off: a root capsule that starts in the head is pushed out at
+// its far node by up to ten times its depth every step (body_collision.cc)
+// and levers its wisp up into the air.
+void ClearRoots(ImportedGroom* g) {
+  for (int w = 0; w < g->nwisp; ++w) {
+    Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * g->nnode];
+    Vec3 normal;
+    const double d = HeadSignedDistance(g->body, HeadPose{}, skeleton[0], &normal);
+    const double need = g->radius[static_cast<size_t>(w) * g->nnode] + 0.001;
+    if (d >= need) continue;
+    for (int i = 0; i < g->nnode; ++i) skeleton[i] += (need - d) * normal;
+  }
 }
 
 Status Validate(const StrandSet& in, const ImportOptions& o) {
@@ -143,6 +279,7 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   std::vector<int> order(strands), ends;
   std::iota(order.begin(), order.end(), 0);
   Split(feature, &order, 0, strands, wisps, &ends);
+  Refine(feature, per, &order, &ends);
 
   ImportedGroom g;
   g.nwisp = wisps;
@@ -152,7 +289,7 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   g.dropped = in.dropped;
   g.scale = scale;
   g.skeleton.resize(static_cast<size_t>(wisps) * nn);
-  g.radius.assign(wisps, 0.0);
+  g.radius.assign(static_cast<size_t>(wisps) * nn, 0.0);
   g.frame_hint.resize(wisps);
   g.offset.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
   g.strand_color.assign(static_cast<size_t>(wisps) * per, Vec3(0.30, 0.20, 0.12));
@@ -166,17 +303,29 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
     // Root frame's u: away from the hair's middle, across the first segment.
     const Vec3 t1 = (skeleton[1] - skeleton[0]).normalized();
     g.frame_hint[w] = t1.unitOrthogonal();
+    // Each node's radius: the disk whose strands would spread as these do,
+    // sqrt(2) times their RMS distance from the skeleton (at least 1 mm). A
+    // wisp gathered at its roots can fan out along its length; a strand
+    // beyond the radius is drawn there all the same (offsets above 1).
+    double* radius = &g.radius[static_cast<size_t>(w) * nn];
+    for (int i = 0; i < nn; ++i) {
+      double sum2 = 0.0;
+      for (int k = begin; k < end; ++k)
+        sum2 += (resampled[order[k]][i] - skeleton[i]).squaredNorm();
+      radius[i] = std::max(1e-3, std::sqrt(2.0 * sum2 / n));
+    }
+  }
+  CapRadii(&g);
+  for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w) {
+    const int end = ends[w];
+    const double* radius = &g.radius[static_cast<size_t>(w) * nn];
+    const Polyline skeleton(g.skeleton.begin() + static_cast<ptrdiff_t>(w) * nn,
+                            g.skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * nn);
     RestFrames(skeleton, g.frame_hint[w], &frames);
-    // Offsets in metres first; the radius holds them all (at least 1 mm).
-    double radius = 1e-3;
-    for (int k = begin; k < end; ++k)
-      for (int i = 0; i < nn; ++i)
-        radius = std::max(radius, (resampled[order[k]][i] - skeleton[i]).norm());
-    g.radius[w] = radius;
     for (int k = begin; k < end; ++k) {
       const int slot = k - begin, s = order[k];
       for (int i = 0; i < nn; ++i) {
-        const Vec3 d = (resampled[s][i] - skeleton[i]) / radius;
+        const Vec3 d = (resampled[s][i] - skeleton[i]) / radius[i];
         float* o3 = &g.offset[((static_cast<size_t>(w) * per + slot) * nn + i) * 3];
         o3[0] = static_cast<float>(d.dot(frames[i].t));
         o3[1] = static_cast<float>(d.dot(frames[i].u));
@@ -185,6 +334,13 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
       g.strand_color[static_cast<size_t>(w) * per + slot] = StrandColor(in, s, first[s]);
     }
   }
+  // The head from every strand's root, the lift a generated groom gives.
+  std::vector<Vec3> roots(strands);
+  for (int s = 0; s < strands; ++s) roots[s] = resampled[s][0];
+  double root_radius = 0.0;  // mean over the wisps, m
+  for (int w = 0; w < wisps; ++w) root_radius += g.radius[static_cast<size_t>(w) * nn] / wisps;
+  g.head_fitted = FitHead(roots, root_radius + 0.001, &g.body);
+  ClearRoots(&g);
   *out = std::move(g);
   return Status::Ok();
 }

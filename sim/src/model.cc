@@ -138,18 +138,19 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     const size_t nodes = static_cast<size_t>(g->nwisp) * g->nnode;
     if (g->nwisp != groom.wisp_count || g->nstrand != groom.strands_per_wisp ||
         g->nnode != groom.nodes_per_skeleton || g->skeleton.size() != nodes ||
-        g->radius.size() != static_cast<size_t>(g->nwisp) ||
-        g->frame_hint.size() != static_cast<size_t>(g->nwisp) ||
+        g->radius.size() != nodes || g->frame_hint.size() != static_cast<size_t>(g->nwisp) ||
         g->offset.size() != nodes * g->nstrand * 3 ||
         g->strand_color.size() != static_cast<size_t>(g->nwisp) * g->nstrand)
       return InvalidArgument("groom.imported: its counts and arrays disagree with the groom's");
     for (const Vec3& p : g->skeleton)
       if (!(p.cwiseAbs().maxCoeff() <= 5.0))
         return InvalidArgument("groom.imported: a skeleton point is not within 5 m");
-    for (size_t w = 0; w < g->radius.size(); ++w)
-      if (!(g->radius[w] > 0.0 && g->radius[w] <= 1.0) || !g->frame_hint[w].allFinite())
-        return InvalidArgument("groom.imported: wisp " + std::to_string(w) +
-                               " has no radius in (0, 1] m or no frame");
+    for (size_t n = 0; n < g->radius.size(); ++n)
+      if (!(g->radius[n] > 0.0 && g->radius[n] <= 1.0))
+        return InvalidArgument("groom.imported: node " + std::to_string(n) +
+                               " has no radius in (0, 1] m");
+    for (const Vec3& hint : g->frame_hint)
+      if (!hint.allFinite()) return InvalidArgument("groom.imported: a wisp has no root frame");
   }
   HairModel m;
   m.groom = groom;
@@ -195,7 +196,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
                   imported->skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * m.nnode);
       normal = imported->frame_hint[w];
       m.section[w] = Classify(HeadUnit(body, path[0]).normalized());
-      for (int i = 0; i < m.nnode; ++i) m.dry_radius[m.Node(w, i)] = imported->radius[w];
+      for (int i = 0; i < m.nnode; ++i) m.dry_radius[m.Node(w, i)] = imported->radius[m.Node(w, i)];
     } else {
       // Root: on the ellipsoid surface, lifted by the dry radius so that the
       // root's capsule starts outside the head.

@@ -17,7 +17,7 @@ constexpr uint32_t kVersion = 3;
 uint64_t ImportedBytes(const GroomDef& g) {
   const uint64_t wisps = static_cast<uint64_t>(g.wisp_count);
   const uint64_t slots = wisps * static_cast<uint64_t>(g.strands_per_wisp);
-  return wisps * g.nodes_per_skeleton * 24 + wisps * (8 + 24) +
+  return wisps * g.nodes_per_skeleton * (24 + 8) + wisps * 24 +
          slots * g.nodes_per_skeleton * 3 * 4 + slots * 24 + 4 + 4 + 8;
 }
 
@@ -39,7 +39,7 @@ void SizeImported(const GroomDef& g, ImportedGroom* m) {
   m->nnode = g.nodes_per_skeleton;
   const size_t wisps = g.wisp_count, slots = wisps * g.strands_per_wisp;
   m->skeleton.resize(wisps * g.nodes_per_skeleton);
-  m->radius.resize(wisps);
+  m->radius.resize(wisps * g.nodes_per_skeleton);
   m->frame_hint.resize(wisps);
   m->offset.resize(slots * g.nodes_per_skeleton * 3);
   m->strand_color.resize(slots);
@@ -166,11 +166,11 @@ Status ReadHeader(const std::string& bytes, Header* h) {
 
 size_t MaxSnapshotBytes(int64_t max_nodes, int64_t max_imported_points) {
   const size_t empty = SerializeSnapshot(HairModel{}, HairState{}).size();
-  // An imported groom: per node 24 bytes, per wisp (a third of a node at
-  // most) 32, per strand point 12 and per strand (a third of a point at
+  // An imported groom: per node 32 bytes, per wisp (a third of a node at
+  // most) 24, per strand point 12 and per strand (a third of a point at
   // most) 24, and its three counts.
   const size_t imported = max_imported_points > 0
-                              ? static_cast<size_t>(max_nodes) * (24 + 11) +
+                              ? static_cast<size_t>(max_nodes) * (32 + 8) +
                                     static_cast<size_t>(max_imported_points) * (12 + 8) + 16
                               : 0;
   return empty + static_cast<size_t>(max_nodes) * kStateBytesPerNode +

@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "hairsim/sim/body.h"
 #include "hairsim/sim/hair_file.h"
 #include "hairsim/sim/math.h"
 #include "hairsim/sim/status.h"
@@ -44,6 +45,13 @@ struct ImportedGroom {
   int strands = 0;                 // strands kept
   int dropped = 0;                 // strands the file held that were left out
   double scale = 1.0;              // metres per file unit used
+  // The body the hair grows on: the default head scaled and moved to the
+  // strands' roots where they lie on a head-like cap (a sphere in the
+  // default head's proportions fits them within 10% of its radius), neck
+  // and shoulders following it; else the default body. A session of this
+  // groom uses it; a snapshot keeps it as the model's body.
+  BodyDef body;
+  bool head_fitted = false;
 };
 
 // InvalidArgument naming the problem for a set that has no strand, options
