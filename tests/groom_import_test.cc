@@ -12,6 +12,7 @@
 #include "hairsim/sim/snapshot.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/step.h"
+#include "sim/src/collision.h"
 
 namespace hairsim {
 namespace {
@@ -144,7 +145,7 @@ TEST(GroomImport, UnitsAreGuessedAndZUpTurnedToYUp) {
   // +Z up: hair hanging along -z in the file hangs along -y here.
   StrandSet z_up;
   z_up.points_per_strand = {3};
-  z_up.position = {0, 0, 0.2f, 0, 0, 0.1f, 0, 0, 0.0f};
+  z_up.position = {0.5f, 0, 0.2f, 0.5f, 0, 0.1f, 0.5f, 0, 0.0f};  // beside the head
   o.up = UpAxis::kZ;
   o.strands_per_wisp = 1;
   o.nodes_per_skeleton = 3;
@@ -247,6 +248,39 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
   ASSERT_TRUE(WispsFromStrands(GridOfWisps(2, 2, 4, 6), o, &grid).ok());
   EXPECT_FALSE(grid.head_fitted);
   EXPECT_EQ(grid.body.head_radii, ref.head_radii);
+}
+
+// A generated groom's own strands, imported, rest as it did: nothing starts
+// inside the body (where the file has strands on the scalp the skeleton is
+// lifted clear), and after a second no wisp has sprung up (its tip within
+// 2 cm of where it hung; before the lift, wisps rose by up to 33 cm).
+TEST(GroomImport, ImportedCurlyHairRestsOnTheHeadAsItWasGrown) {
+  GroomDef generated;
+  ASSERT_TRUE(GroomPreset("curly-long", 5, &generated).ok());
+  HairModel source;
+  ASSERT_TRUE(BuildModel(generated, MaterialDef{}, BodyDef{}, &source).ok());
+  StrandGeometry drawn;
+  BuildStrandGeometry(source, MakeRestState(source), 4, nullptr, &drawn);
+  StrandSet strands;
+  strands.points_per_strand.assign(drawn.strand_count, drawn.verts_per_strand);
+  strands.position = drawn.position;
+  ImportOptions o;
+  o.strands_per_wisp = source.nstrand;
+  ImportedGroom g;
+  ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  GroomDef def = ImportedGroomDef(g);
+  HairModel m;
+  ASSERT_TRUE(BuildModel(def, MaterialDef{}, g.body, &m).ok());
+  HairState s = MakeRestState(m);
+  EXPECT_LT(MaxBodyPenetration(m, s), 1e-4);
+  std::vector<double> hung(m.nwisp);
+  for (int w = 0; w < m.nwisp; ++w) hung[w] = s.x[m.Node(w, m.nnode - 1)].y();
+  StepWorkspace ws(2);
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(Step(m, StepOptions{}, &ws, &s, nullptr).ok());
+  double rose = 0;
+  for (int w = 0; w < m.nwisp; ++w)
+    rose = std::max(rose, s.x[m.Node(w, m.nnode - 1)].y() - hung[w]);
+  EXPECT_LT(rose, 0.02);
 }
 
 // A session of imported hair survives a snapshot: the same strands drawn,

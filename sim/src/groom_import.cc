@@ -150,14 +150,6 @@ void Refine(const std::vector<Eigen::Matrix<double, 6, 1>>& feature, int per,
   for (int w = 1; w < wisps; ++w) (*ends)[w] += (*ends)[w - 1];
 }
 
-// The cross-section frames BuildStrandGeometry places strands in, along a
-// skeleton at rest (see CrossSectionFrames).
-void RestFrames(const Polyline& skeleton, const Vec3& hint, std::vector<Frame>* frames) {
-  const Vec3 t1 = (skeleton[1] - skeleton[0]).normalized();
-  CrossSectionFrames(MakeFrame(t1, hint), skeleton.data(), static_cast<int>(skeleton.size()),
-                     frames->data());
-}
-
 // The mean of a strand's point colours, in [0, 1], or brown where the file
 // has none (or none that is finite).
 Vec3 StrandColor(const StrandSet& in, int strand, size_t first) {
@@ -226,19 +218,36 @@ void CapRadii(ImportedGroom* g) {
   for (double& r : g->radius) r = std::min(r, cap);
 }
 
-// Moves each wisp whose root is nearer the head than its root radius + 1
-// mm out along the head's normal by the difference, as a generated groom's
-// roots stand off: a root capsule that starts in the head is pushed out at
-// its far node by up to ten times its depth every step (body_collision.cc)
-// and levers its wisp up into the air.
-void ClearRoots(ImportedGroom* g) {
+// Lifts each wisp off the body where its rest skeleton comes nearer than
+// its radius + 1 mm (as a generated groom is combed clear of it): from the
+// root out, each node and all beyond it move out along the contact normal
+// by what it lacks, its strands with it. Hair a file lays on the scalp
+// would otherwise start inside the body, and the body pass pushes a
+// capsule's far node out by up to ten times its depth a step
+// (body_collision.cc), levering wisps up into the air.
+void ClearBody(ImportedGroom* g) {
+  const int nn = g->nnode;
   for (int w = 0; w < g->nwisp; ++w) {
-    Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * g->nnode];
-    Vec3 normal;
-    const double d = HeadSignedDistance(g->body, HeadPose{}, skeleton[0], &normal);
-    const double need = g->radius[static_cast<size_t>(w) * g->nnode] + 0.001;
-    if (d >= need) continue;
-    for (int i = 0; i < g->nnode; ++i) skeleton[i] += (need - d) * normal;
+    Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * nn];
+    Vec3 total = Vec3::Zero();
+    for (int i = 0; i < nn; ++i) {
+      skeleton[i] += total;
+      for (int it = 0; it < 4; ++it) {
+        double s;
+        // Node i ends capsule i and starts capsule i + 1 (of node i + 1's radius).
+        const double* r = &g->radius[static_cast<size_t>(w) * nn];
+        const double reach = std::max(r[i], r[std::min(i + 1, nn - 1)]) + 0.001;
+        const BodyContact c =
+            CapsuleBodyContact(g->body, HeadPose{}, skeleton[i], skeleton[i], reach, &s);
+        if (c.depth <= 0.0) break;
+        skeleton[i] += c.depth * c.normal;
+        total += c.depth * c.normal;
+      }
+      for (int k = 0; k < g->nstrand; ++k) {
+        float* p = &g->points[((static_cast<size_t>(w) * g->nstrand + k) * nn + i) * 3];
+        for (int d = 0; d < 3; ++d) p[d] += static_cast<float>(total[d]);
+      }
+    }
   }
 }
 
@@ -291,9 +300,8 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   g.skeleton.resize(static_cast<size_t>(wisps) * nn);
   g.radius.assign(static_cast<size_t>(wisps) * nn, 0.0);
   g.frame_hint.resize(wisps);
-  g.offset.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
+  g.points.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
   g.strand_color.assign(static_cast<size_t>(wisps) * per, Vec3(0.30, 0.20, 0.12));
-  std::vector<Frame> frames(nn);
   for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w) {
     const int end = ends[w], n = end - begin;
     Polyline skeleton(nn, Vec3::Zero());
@@ -316,31 +324,21 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
     }
   }
   CapRadii(&g);
-  for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w) {
-    const int end = ends[w];
-    const double* radius = &g.radius[static_cast<size_t>(w) * nn];
-    const Polyline skeleton(g.skeleton.begin() + static_cast<ptrdiff_t>(w) * nn,
-                            g.skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * nn);
-    RestFrames(skeleton, g.frame_hint[w], &frames);
-    for (int k = begin; k < end; ++k) {
+  for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w)
+    for (int k = begin; k < ends[w]; ++k) {
       const int slot = k - begin, s = order[k];
-      for (int i = 0; i < nn; ++i) {
-        const Vec3 d = (resampled[s][i] - skeleton[i]) / radius[i];
-        float* o3 = &g.offset[((static_cast<size_t>(w) * per + slot) * nn + i) * 3];
-        o3[0] = static_cast<float>(d.dot(frames[i].t));
-        o3[1] = static_cast<float>(d.dot(frames[i].u));
-        o3[2] = static_cast<float>(d.dot(frames[i].v));
-      }
+      float* p = &g.points[(static_cast<size_t>(w) * per + slot) * nn * 3];
+      for (int i = 0; i < nn; ++i)
+        for (int d = 0; d < 3; ++d) p[3 * i + d] = static_cast<float>(resampled[s][i][d]);
       g.strand_color[static_cast<size_t>(w) * per + slot] = StrandColor(in, s, first[s]);
     }
-  }
   // The head from every strand's root, the lift a generated groom gives.
   std::vector<Vec3> roots(strands);
   for (int s = 0; s < strands; ++s) roots[s] = resampled[s][0];
   double root_radius = 0.0;  // mean over the wisps, m
   for (int w = 0; w < wisps; ++w) root_radius += g.radius[static_cast<size_t>(w) * nn] / wisps;
   g.head_fitted = FitHead(roots, root_radius + 0.001, &g.body);
-  ClearRoots(&g);
+  ClearBody(&g);
   *out = std::move(g);
   return Status::Ok();
 }

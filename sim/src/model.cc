@@ -127,6 +127,79 @@ std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& no
   return p;
 }
 
+// A path smoothed by weights (1, 2, 3, 2, 1) over its neighbours (the
+// ends clamped), its first point kept: an imported wisp's global skeleton,
+// its curls averaged out.
+std::vector<Vec3> SmoothPath(const std::vector<Vec3>& p) {
+  const int n = static_cast<int>(p.size());
+  std::vector<Vec3> out(n);
+  out[0] = p[0];
+  for (int i = 1; i < n; ++i) {
+    Vec3 sum = Vec3::Zero();
+    for (int j = -2; j <= 2; ++j) sum += (3.0 - std::abs(j)) * p[std::clamp(i + j, 0, n - 1)];
+    out[i] = sum / 9.0;
+  }
+  return out;
+}
+
+// Lifts wisp w's rest skeleton off the body where a local capsule of its
+// rest would start inside it (an imported groom lies where its file put it,
+// a generated one is combed clear): the node at the capsule's far end and
+// every node beyond (from the near end if the contact is nearer it) move
+// out along the contact normal by its depth, until
+// none is left or 2 nnode moves. True if it moved anything (the rest
+// lengths and frames are then stale).
+bool LiftOffBody(const BodyDef& body, int w, HairModel* m) {
+  const int nn = m->nnode, base = m->Node(w, 0);
+  std::vector<Frame> frames(nn);
+  std::vector<Vec3> local(nn);
+  bool moved = false;
+  for (int moves = 0; moves < 2 * nn; ++moves) {
+    ComputeSkeletons(*m, HeadPose{}, w, m->rest_position.data(), frames.data(), local.data());
+    int i = 1;
+    BodyContact c;
+    double s = 0.0;
+    for (; i < nn; ++i) {
+      c = CapsuleBodyContact(body, HeadPose{}, local[i - 1], local[i], m->dry_radius[base + i], &s);
+      if (c.depth > 0.0) break;
+    }
+    if (i == nn) break;
+    // From the capsule's near node when it is deepest there (not the root).
+    const int from = s < 0.5 && i > 1 ? i - 1 : i;
+    for (int j = from; j < nn; ++j) m->rest_position[base + j] += (c.depth + 1e-4) * c.normal;
+    moved = true;
+  }
+  return moved;
+}
+
+// Each imported strand's points as offsets (t, u, v) from the rest local
+// skeleton, in its cross-section frames and node radii: what
+// BuildStrandGeometry draws at rest is the file's strand.
+std::vector<float> ImportedStrandOffsets(const HairModel& m, const ImportedGroom& g) {
+  const int nn = m.nnode;
+  std::vector<float> out(g.points.size());
+  std::vector<Frame> frames(nn), cross(nn);
+  std::vector<Vec3> local(nn);
+  for (int w = 0; w < m.nwisp; ++w) {
+    const int base = m.Node(w, 0);
+    // ComputeSkeletons indexes x by node over all wisps; frames and local
+    // are this wisp's.
+    ComputeSkeletons(m, HeadPose{}, w, m.rest_position.data(), frames.data(), local.data());
+    CrossSectionFrames(frames[0], local.data(), nn, cross.data());
+    for (int k = 0; k < m.nstrand; ++k) {
+      const size_t at = (static_cast<size_t>(w) * m.nstrand + k) * nn * 3;
+      for (int i = 0; i < nn; ++i) {
+        const float* p = &g.points[at + 3 * i];
+        const Vec3 d = (Vec3(p[0], p[1], p[2]) - local[i]) / m.dry_radius[base + i];
+        out[at + 3 * i] = static_cast<float>(d.dot(cross[i].t));  // NaN stays NaN
+        out[at + 3 * i + 1] = static_cast<float>(d.dot(cross[i].u));
+        out[at + 3 * i + 2] = static_cast<float>(d.dot(cross[i].v));
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Status BuildModel(const GroomDef& groom, const MaterialDef& material, const BodyDef& body,
@@ -139,7 +212,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     if (g->nwisp != groom.wisp_count || g->nstrand != groom.strands_per_wisp ||
         g->nnode != groom.nodes_per_skeleton || g->skeleton.size() != nodes ||
         g->radius.size() != nodes || g->frame_hint.size() != static_cast<size_t>(g->nwisp) ||
-        g->offset.size() != nodes * g->nstrand * 3 ||
+        g->points.size() != nodes * g->nstrand * 3 ||
         g->strand_color.size() != static_cast<size_t>(g->nwisp) * g->nstrand)
       return InvalidArgument("groom.imported: its counts and arrays disagree with the groom's");
     for (const Vec3& p : g->skeleton)
@@ -187,13 +260,18 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   const ImportedGroom* imported = groom.imported.get();
   for (int w = 0; w < m.nwisp; ++w) {
     Rng rng(MixSeed(groom.seed, static_cast<uint64_t>(w)));
-    std::vector<Vec3> path;
-    Vec3 normal;  // the root frame's u hint
+    std::vector<Vec3> path, curl;  // global skeleton; an imported wisp's curl about it
+    Vec3 normal;                   // the root frame's u hint
     double seg = 0.0;
     if (imported != nullptr) {
-      // Imported: the file's skeleton, its root where the file has it.
-      path.assign(imported->skeleton.begin() + static_cast<ptrdiff_t>(w) * m.nnode,
-                  imported->skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * m.nnode);
+      // Imported: the mean strand split as a generated wisp is, into a
+      // smooth global skeleton and the curl the local one carries.
+      const std::vector<Vec3> mean(
+          imported->skeleton.begin() + static_cast<ptrdiff_t>(w) * m.nnode,
+          imported->skeleton.begin() + static_cast<ptrdiff_t>(w + 1) * m.nnode);
+      path = SmoothPath(mean);
+      curl.resize(m.nnode);
+      for (int i = 0; i < m.nnode; ++i) curl[i] = mean[i] - path[i];
       normal = imported->frame_hint[w];
       m.section[w] = Classify(HeadUnit(body, path[0]).normalized());
       for (int i = 0; i < m.nnode; ++i) m.dry_radius[m.Node(w, i)] = imported->radius[m.Node(w, i)];
@@ -213,20 +291,14 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     const int base = m.Node(w, 0);
     for (int i = 0; i < m.nnode; ++i) m.rest_position[base + i] = path[i];
 
-    // Rest frames: the root frame's tangent is the first segment's direction.
-    const Vec3 t1 = (path[1] - path[0]).normalized();
-    m.root_frame[w] = MakeFrame(t1, normal);
-    ComputeWispFrames(m, HeadPose{}, w, m.rest_position.data(), frames.data());
-
     // Curl or wave as a 2-D offset o(s) in each segment's (u, v) plane; the
     // local segment is the global one plus the chord o_i - o_(i-1). An
-    // imported skeleton has its curls in itself: no offset.
+    // imported wisp's chord is its curl's, in the segment's plane.
     const double phase = imported ? 0.0 : rng.Uniform(0.0, 2.0 * kPi);
     const double wave_dir = imported ? 0.0 : rng.Uniform(0.0, 2.0 * kPi);
     const double radius =
         imported ? 0.0 : groom.curl_radius * (1.0 + 0.15 * rng.Uniform(-1.0, 1.0));
     auto offset = [&](int i) -> Eigen::Vector2d {
-      if (imported != nullptr) return Eigen::Vector2d::Zero();
       const double s = i * seg;
       const double ramp = std::min(1.0, s / (1.5 * seg + 1e-12));  // curls start below the root
       const double a = 2.0 * kPi * s / groom.curl_period + phase;
@@ -241,19 +313,32 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       }
       return Eigen::Vector2d::Zero();
     };
-    for (int i = 1; i < m.nnode; ++i) {
-      const int n = base + i;
-      const Eigen::Vector2d chord = offset(i) - offset(i - 1);
-      const double dg = (path[i] - path[i - 1]).norm();
-      const double d = chord.norm();
-      m.rest_global_length[n] = dg;
-      m.local_length[n] = std::sqrt(dg * dg + d * d);
-      const double psi = d > 0.0 ? std::atan2(chord.y(), chord.x()) : 0.0;
-      m.style_dir[n] = Eigen::Vector2d(std::cos(psi), std::sin(psi));
-      const Frame& parent = frames[i - 1];
-      const Vec3 t = frames[i].t;
-      m.rest_bend_dir[n] = Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v));
-    }
+    // Rest frames (the root frame's tangent is the first segment's
+    // direction) and each segment's rest lengths, style and bend.
+    auto set_rest = [&] {
+      for (int i = 0; i < m.nnode; ++i) path[i] = m.rest_position[base + i];
+      const Vec3 t1 = (path[1] - path[0]).normalized();
+      m.root_frame[w] = MakeFrame(t1, normal);
+      ComputeWispFrames(m, HeadPose{}, w, m.rest_position.data(), frames.data());
+      for (int i = 1; i < m.nnode; ++i) {
+        const int n = base + i;
+        const Vec3 c3 = imported != nullptr ? Vec3(curl[i] - curl[i - 1]) : Vec3::Zero();
+        const Eigen::Vector2d chord =
+            imported != nullptr ? Eigen::Vector2d(c3.dot(frames[i].u), c3.dot(frames[i].v))
+                                : Eigen::Vector2d(offset(i) - offset(i - 1));
+        const double dg = (path[i] - path[i - 1]).norm();
+        const double d = chord.norm();
+        m.rest_global_length[n] = dg;
+        m.local_length[n] = std::sqrt(dg * dg + d * d);
+        const double psi = d > 0.0 ? std::atan2(chord.y(), chord.x()) : 0.0;
+        m.style_dir[n] = Eigen::Vector2d(std::cos(psi), std::sin(psi));
+        const Frame& parent = frames[i - 1];
+        const Vec3 t = frames[i].t;
+        m.rest_bend_dir[n] = Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v));
+      }
+    };
+    set_rest();
+    if (imported != nullptr && LiftOffBody(body, w, &m)) set_rest();
 
     // Masses (heavier near the root) and stiffnesses (stiffer near the root),
     // both per strand times the strands of the wisp.
@@ -295,7 +380,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     }
     m.color[w] = groom.color;
   }
-  if (imported != nullptr) m.strand_node_offset = imported->offset;
+  if (imported != nullptr) m.strand_node_offset = ImportedStrandOffsets(m, *imported);
   m.rest_density = RestHairDensity(m);
   *out = std::move(m);
   return Status::Ok();

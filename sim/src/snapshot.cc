@@ -28,7 +28,7 @@ void VisitImported(ImportedGroom& m, F&& f) {
   for (Vec3& v : m.skeleton) f(v.x()), f(v.y()), f(v.z());
   for (double& r : m.radius) f(r);
   for (Vec3& v : m.frame_hint) f(v.x()), f(v.y()), f(v.z());
-  for (float& o : m.offset) f(o);
+  for (float& p : m.points) f(p);
   for (Vec3& c : m.strand_color) f(c.x()), f(c.y()), f(c.z());
   f(m.strands), f(m.dropped), f(m.scale);
 }
@@ -41,7 +41,7 @@ void SizeImported(const GroomDef& g, ImportedGroom* m) {
   m->skeleton.resize(wisps * g.nodes_per_skeleton);
   m->radius.resize(wisps * g.nodes_per_skeleton);
   m->frame_hint.resize(wisps);
-  m->offset.resize(slots * g.nodes_per_skeleton * 3);
+  m->points.resize(slots * g.nodes_per_skeleton * 3);
   m->strand_color.resize(slots);
 }
 

@@ -59,6 +59,17 @@ export function forwardingService(upstream: Transport): Partial<ServiceImpl<type
           }
         };
         break;
+      case "client_streaming":
+        // UploadGroom: the caller's messages stream on to hairsimd as they
+        // come (over HTTP/2; a browser cannot send a client stream).
+        impl[name] = async (reqs: AsyncIterable<unknown>, ctx: HandlerContext) => {
+          try {
+            return await call[name](reqs, callOptions(ctx));
+          } catch (e) {
+            throw relayed(e);
+          }
+        };
+        break;
       default:
         throw new Error(`forward: ${method.methodKind} method ${name} is not forwarded`);
     }

@@ -1,11 +1,13 @@
 // Real hair in: the strands of a hair file (hair_file.h) made into the
 // wisps hairsim simulates. Strands are grouped by where they grow and how
-// they run (balanced median splits of root and mid-length positions, so
-// every wisp holds the same number of strands, give or take one), each
-// wisp's global skeleton is the mean of its strands resampled by arc
-// length to the model's node count, and each strand is kept as its offset
-// from that skeleton at every node, in the skeleton's frame, in units of
-// the wisp's radius: the imported look rides on the simulated skeleton.
+// they run (balanced median splits of root and mid-length positions, then
+// capacity-bounded k-means, so every wisp holds the same number of
+// strands, give or take one); each wisp's skeleton is the mean of its
+// strands resampled by arc length to the model's node count (BuildModel
+// splits it into a smooth global skeleton and the local one's curl); each
+// strand is kept point by point, and BuildModel turns it into offsets from
+// the local skeleton in its frames: the imported look rides on the
+// simulated skeleton.
 #pragma once
 
 #include <memory>
@@ -33,14 +35,15 @@ struct ImportOptions {
 // The imported groom, in the head frame (+Y up), as BuildModel takes it.
 struct ImportedGroom {
   int nwisp = 0, nstrand = 0, nnode = 0;
-  std::vector<Vec3> skeleton;    // nwisp * nnode: the rest global skeleton, m
-  std::vector<double> radius;    // per wisp: the cross-section that holds its strands, m
+  // nwisp * nnode: each wisp's mean strand, m. BuildModel takes its
+  // smoothed path as the global skeleton and the rest as the curl of the
+  // local one (the dual skeleton of a generated groom).
+  std::vector<Vec3> skeleton;
+  std::vector<double> radius;    // per node: the cross-section that holds its strands, m
   std::vector<Vec3> frame_hint;  // per wisp: the u axis of the root frame
   // Per strand slot and node (nwisp * nstrand * nnode * 3): the strand's
-  // offset from the skeleton in the node's cross-section frame (t, u, v),
-  // in wisp radii; a slot a short wisp does not fill holds NaN and is not
-  // drawn.
-  std::vector<float> offset;
+  // point at rest, m; NaN for a slot a short wisp does not fill (not drawn).
+  std::vector<float> points;
   std::vector<Vec3> strand_color;  // per strand slot, linear RGB
   int strands = 0;                 // strands kept
   int dropped = 0;                 // strands the file held that were left out
