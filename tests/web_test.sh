@@ -99,6 +99,15 @@ a=$(sed -n 's/.*"name":"\(sessions\/[^"]*\)".*/\1/p' "$work/reply")
 [ "$(as $tok_b GetSession "{\"name\":\"$a\"}")" = 404 ] || fail "salon-b saw salon-a's session"
 [ "$(as $tok_b ListSessions '{}')" = 200 ] && [ "$(cat "$work/reply")" = '{}' ] ||
   fail "salon-b lists $(cat "$work/reply")"
+# A client stream (UploadGroom, HTTP/2) through the TLS gateway: a PLY
+# exported from salon-a's session makes a new one.
+[ "$(as $tok_a ExportStrands "{\"name\":\"$a\",\"format\":\"HAIR_FILE_FORMAT_PLY\"}")" = 200 ] ||
+  fail "salon-a export: $(head -c 300 "$work/reply")"
+sed -n 's/.*"file":"\([^"]*\)".*/\1/p' "$work/reply" | base64 -d >"$work/exported.ply"
+uploaded=$(node "$(dirname "$gateway")/upload-check.js" "$url" "$work/ca.crt" $tok_a "$work/exported.ply") ||
+  fail "UploadGroom through the gateway failed: $uploaded"
+[ "$(as $tok_a GetSession "{\"name\":\"$uploaded\"}")" = 200 ] ||
+  fail "the uploaded session is not salon-a's: $(cat "$work/reply")"
 # Plain HTTP to the TLS gateway is refused.
 if curl -s --max-time 5 -o /dev/null "http://${url#https://}"; then fail "the TLS gateway spoke plain HTTP"; fi
 echo "web: all checks passed"

@@ -1,6 +1,7 @@
 # The salon: the browser page and its Connect gateway, built with Node 20
 # from the packages `npm ci` put in node_modules (scripts/setup runs it).
-# Output: build/web/gateway.js, build/web/www/ and build/web/gateway-bench.js.
+# Output: build/web/gateway.js, build/web/www/, build/web/gateway-bench.js and
+# build/web/upload-check.js.
 option(HAIRSIM_WEB "Build the salon page and gateway, and run the web tests" ON)
 if(NOT HAIRSIM_WEB)
   return()
@@ -11,7 +12,7 @@ if(NOT HAIRSIM_NODE OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/.bin/
                       "scripts/setup, or configure with -DHAIRSIM_WEB=OFF")
 endif()
 file(GLOB_RECURSE web_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.ts
-     ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.ts
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.ts ${CMAKE_CURRENT_SOURCE_DIR}/test/*.ts
      ${CMAKE_CURRENT_SOURCE_DIR}/www/*)
 set(web_out ${CMAKE_BINARY_DIR}/web)
 add_custom_command(

@@ -33,6 +33,10 @@ await esbuild.build({
   platform: "node", target: "node20", format: "esm", outfile: join(out, "gateway-bench.js"),
 });
 await esbuild.build({
+  ...common, entryPoints: [join(here, "test", "upload_check.ts")],
+  platform: "node", target: "node20", format: "esm", outfile: join(out, "upload-check.js"),
+});
+await esbuild.build({
   ...common, entryPoints: [join(here, "src", "page", "main.ts")],
   platform: "browser", target: "es2022", format: "esm", minify: true,
   outfile: join(out, "www", "app.js"),
