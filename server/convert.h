@@ -42,9 +42,10 @@ grpc::Status ToGrpc(const Status& s);
 // ----- Sessions -----
 
 // The largest hair file CreateSession takes in Groom.file.data, and
-// UploadGroom in its chunks.
+// UploadGroom in its chunks (under the router's 256 MiB request bodies,
+// deploy/k8s/nginx.conf, with room for the stream's framing).
 inline constexpr size_t kMaxGroomFileBytes = 64u << 20;
-inline constexpr size_t kMaxUploadBytes = 256u << 20;
+inline constexpr size_t kMaxUploadBytes = 240u << 20;
 
 // The groom's preset name; "figure5" when unset ("file" for a groom file).
 std::string PresetFromProto(const pb::Groom& in);
