@@ -262,9 +262,9 @@ pb::Session Create(Client& c, const Args& a) {
     f->set_format(HairFormat(a.Get("--file-format"), file, "create: --file-format"));
     f->set_data(ReadFile(file));
     if (a.Has("--scale")) f->set_scale(Num(a.Get("--scale"), "--scale"));
-    f->set_z_up(a.Get("--up", "y") == "z");
-    if (a.Get("--up", "y") != "y" && a.Get("--up", "y") != "z")
-      Die("create: --up y or z, not '" + a.Get("--up") + "'");
+    const std::string up = a.Get("--up", "y");
+    if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
+    f->set_z_up(up == "z");
   } else {
     req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
   }
@@ -587,15 +587,13 @@ int SnapshotCommand(Client& c, const Args& a) {
   return 0;
 }
 
-// 1 unless the server answers SERVING.
-
 int ExportCommand(Client& c, const Args& a) {
   pb::ExportStrandsRequest req;
   req.set_name(SessionName(Arg(a, 1, "NAME")));
   if (!a.Has("--out")) Die("export: -o FILE is required");
   const std::string file = a.Get("--out");
   req.set_format(HairFormat(a.Get("--format"), file, "export: --format"));
-  const std::string source = a.Has("--source") ? a.Get("--source") : "rendered";
+  const std::string source = a.Get("--source", "rendered");
   if (source == "rendered")
     req.set_source(pb::STRAND_SOURCE_RENDERED);
   else if (source == "skeletons")
@@ -614,6 +612,7 @@ int ExportCommand(Client& c, const Args& a) {
   return 0;
 }
 
+// 1 unless the server answers SERVING.
 int HealthCommand(Client& c, const Args&) {
   auto health = grpc::health::v1::Health::NewStub(c.channel());
   grpc::health::v1::HealthCheckRequest req;

@@ -26,6 +26,30 @@ static grpc::Status Invalid(const std::string& m) {
   return {grpc::StatusCode::INVALID_ARGUMENT, m};
 }
 
+namespace {
+
+// One of the few snapshot imports or groom uploads that may hold their
+// bytes and build a model beside the sessions at once
+// (ServiceLimits::max_concurrent_imports), given back when it goes.
+class ImportSlot {
+ public:
+  ImportSlot(std::atomic<int>* held, int most) : held_(held), taken_(held->fetch_add(1) < most) {
+    if (!taken_) --*held_;
+  }
+  ~ImportSlot() {
+    if (taken_) --*held_;
+  }
+  ImportSlot(const ImportSlot&) = delete;
+  ImportSlot& operator=(const ImportSlot&) = delete;
+  bool taken() const { return taken_; }
+
+ private:
+  std::atomic<int>* held_;
+  bool taken_;
+};
+
+}  // namespace
+
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
                                              ServiceLimits limits, const TenantRegistry* tenants,
                                              SessionStore* store, Metrics* metrics)
@@ -101,16 +125,11 @@ grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "session: the first message must carry the request, with its groom.file"};
   // A few uploads at a time: each holds its file in memory.
-  if (imports_.fetch_add(1) >= limits_.max_concurrent_imports) {
-    --imports_;
+  const ImportSlot slot(&imports_, limits_.max_concurrent_imports);
+  if (!slot.taken())
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
             "groom.file: " + std::to_string(limits_.max_concurrent_imports) +
                 " uploads or imports are in progress; retry"};
-  }
-  struct Release {
-    std::atomic<int>* n;
-    ~Release() { --*n; }
-  } release{&imports_};
   v1::CreateSessionRequest req = std::move(*first.mutable_session());
   std::string* data = req.mutable_groom()->mutable_file()->mutable_data();
   data->append(first.chunk());
@@ -495,21 +514,22 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSna
   GroomDef groom;
   if (auto s = ReadSnapshotGroom(req->snapshot(), &groom); !s.ok()) return ToGrpc(s);
   if (auto s = sessions_->CheckFits(groom, caller); !s.ok()) return ToGrpc(s);
-  // A few imports at a time: each builds a model beside the sessions.
-  if (imports_.fetch_add(1) >= limits_.max_concurrent_imports) {
-    --imports_;
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "snapshot: " + std::to_string(limits_.max_concurrent_imports) +
-                " imports are in progress; retry"};
-  }
-  HairModel m;
-  HairState st;
-  const Status read = DeserializeSnapshot(req->snapshot(), &m, &st);
   std::shared_ptr<SessionEntry> e;
-  const Status added =
-      read.ok() ? sessions_->Import(std::move(m), std::move(st), req->session_id(), &e, caller)
+  Status added = Status::Ok();
+  {
+    // A few imports at a time: each builds a model beside the sessions.
+    const ImportSlot slot(&imports_, limits_.max_concurrent_imports);
+    if (!slot.taken())
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "snapshot: " + std::to_string(limits_.max_concurrent_imports) +
+                  " imports are in progress; retry"};
+    HairModel m;
+    HairState st;
+    const Status read = DeserializeSnapshot(req->snapshot(), &m, &st);
+    added = read.ok()
+                ? sessions_->Import(std::move(m), std::move(st), req->session_id(), &e, caller)
                 : read;
-  --imports_;
+  }
   if (!added.ok()) return ToGrpc(added);
   {
     std::lock_guard<std::mutex> lock(e->mu);

@@ -116,7 +116,7 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   SessionStore* store_;
   Metrics* metrics_;             // may be null
   RenderCache render_cache_;     // the sessions' render buffers
-  std::atomic<int> imports_{0};  // ImportSnapshot calls building a model now
+  std::atomic<int> imports_{0};  // snapshot imports and groom uploads in progress (ImportSlot)
   std::mutex shutdown_mu_;
   std::condition_variable shutdown_cv_;
   bool shutting_down_ = false;  // guarded by shutdown_mu_

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <string>
 
+#include "hairsim/sim/groom.h"
 #include "skeleton.h"
 
 namespace hairsim {
@@ -153,13 +154,14 @@ void Refine(const std::vector<Eigen::Matrix<double, 6, 1>>& feature, int per,
 // The mean of a strand's point colours, in [0, 1], or brown where the file
 // has none (or none that is finite).
 Vec3 StrandColor(const StrandSet& in, int strand, size_t first) {
-  if (in.color.empty()) return Vec3(0.30, 0.20, 0.12);
+  const Vec3 brown = GroomDef{}.color;
+  if (in.color.empty()) return brown;
   Vec3 sum = Vec3::Zero();
   const int n = in.points_per_strand[strand];
   for (int k = 0; k < n; ++k)
     for (int c = 0; c < 3; ++c) sum[c] += in.color[3 * (first + k) + c];
   const Vec3 mean = sum / n;
-  return mean.allFinite() ? mean.cwiseMax(0.0).cwiseMin(1.0) : Vec3(0.30, 0.20, 0.12);
+  return mean.allFinite() ? mean.cwiseMax(0.0).cwiseMin(1.0) : brown;
 }
 
 // The default head in the roots' place (see ImportedGroom::body). In the
@@ -229,14 +231,14 @@ void ClearBody(ImportedGroom* g) {
   const int nn = g->nnode;
   for (int w = 0; w < g->nwisp; ++w) {
     Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * nn];
+    const double* r = &g->radius[static_cast<size_t>(w) * nn];
     Vec3 total = Vec3::Zero();
     for (int i = 0; i < nn; ++i) {
       skeleton[i] += total;
+      // Node i ends capsule i and starts capsule i + 1 (of node i + 1's radius).
+      const double reach = std::max(r[i], r[std::min(i + 1, nn - 1)]) + 0.001;
       for (int it = 0; it < 4; ++it) {
         double s;
-        // Node i ends capsule i and starts capsule i + 1 (of node i + 1's radius).
-        const double* r = &g->radius[static_cast<size_t>(w) * nn];
-        const double reach = std::max(r[i], r[std::min(i + 1, nn - 1)]) + 0.001;
         const BodyContact c =
             CapsuleBodyContact(g->body, HeadPose{}, skeleton[i], skeleton[i], reach, &s);
         if (c.depth <= 0.0) break;
@@ -299,18 +301,14 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   g.scale = scale;
   g.skeleton.resize(static_cast<size_t>(wisps) * nn);
   g.radius.assign(static_cast<size_t>(wisps) * nn, 0.0);
-  g.frame_hint.resize(wisps);
   g.points.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
-  g.strand_color.assign(static_cast<size_t>(wisps) * per, Vec3(0.30, 0.20, 0.12));
+  g.strand_color.assign(static_cast<size_t>(wisps) * per, GroomDef{}.color);
   for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w) {
     const int end = ends[w], n = end - begin;
     Polyline skeleton(nn, Vec3::Zero());
     for (int k = begin; k < end; ++k)
       for (int i = 0; i < nn; ++i) skeleton[i] += resampled[order[k]][i] / n;
     for (int i = 0; i < nn; ++i) g.skeleton[static_cast<size_t>(w) * nn + i] = skeleton[i];
-    // Root frame's u: away from the hair's middle, across the first segment.
-    const Vec3 t1 = (skeleton[1] - skeleton[0]).normalized();
-    g.frame_hint[w] = t1.unitOrthogonal();
     // Each node's radius: the disk whose strands would spread as these do,
     // sqrt(2) times their RMS distance from the skeleton (at least 1 mm). A
     // wisp gathered at its roots can fan out along its length; a strand

@@ -146,9 +146,9 @@ std::vector<Vec3> SmoothPath(const std::vector<Vec3>& p) {
 // rest would start inside it (an imported groom lies where its file put it,
 // a generated one is combed clear): the node at the capsule's far end and
 // every node beyond (from the near end if the contact is nearer it) move
-// out along the contact normal by its depth, until
-// none is left or 2 nnode moves. True if it moved anything (the rest
-// lengths and frames are then stale).
+// out along the contact normal by its depth, until none is left or 2 nnode
+// moves. True if it moved anything (the rest lengths and frames are then
+// stale).
 bool LiftOffBody(const BodyDef& body, int w, HairModel* m) {
   const int nn = m->nnode, base = m->Node(w, 0);
   std::vector<Frame> frames(nn);
@@ -211,8 +211,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     const size_t nodes = static_cast<size_t>(g->nwisp) * g->nnode;
     if (g->nwisp != groom.wisp_count || g->nstrand != groom.strands_per_wisp ||
         g->nnode != groom.nodes_per_skeleton || g->skeleton.size() != nodes ||
-        g->radius.size() != nodes || g->frame_hint.size() != static_cast<size_t>(g->nwisp) ||
-        g->points.size() != nodes * g->nstrand * 3 ||
+        g->radius.size() != nodes || g->points.size() != nodes * g->nstrand * 3 ||
         g->strand_color.size() != static_cast<size_t>(g->nwisp) * g->nstrand)
       return InvalidArgument("groom.imported: its counts and arrays disagree with the groom's");
     for (const Vec3& p : g->skeleton)
@@ -222,8 +221,12 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       if (!(g->radius[n] > 0.0 && g->radius[n] <= 1.0))
         return InvalidArgument("groom.imported: node " + std::to_string(n) +
                                " has no radius in (0, 1] m");
-    for (const Vec3& hint : g->frame_hint)
-      if (!hint.allFinite()) return InvalidArgument("groom.imported: a wisp has no root frame");
+    for (int w = 0; w < g->nwisp; ++w)
+      if (!((g->skeleton[static_cast<size_t>(w) * g->nnode + 1] -
+             g->skeleton[static_cast<size_t>(w) * g->nnode])
+                .squaredNorm() > 0.0))
+        return InvalidArgument("groom.imported: wisp " + std::to_string(w) +
+                               " has no first segment to frame its root");
   }
   HairModel m;
   m.groom = groom;
@@ -272,7 +275,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       path = SmoothPath(mean);
       curl.resize(m.nnode);
       for (int i = 0; i < m.nnode; ++i) curl[i] = mean[i] - path[i];
-      normal = imported->frame_hint[w];
+      normal = (mean[1] - mean[0]).normalized().unitOrthogonal();  // any u across the root
       m.section[w] = Classify(HeadUnit(body, path[0]).normalized());
       for (int i = 0; i < m.nnode; ++i) m.dry_radius[m.Node(w, i)] = imported->radius[m.Node(w, i)];
     } else {

@@ -17,8 +17,8 @@ constexpr uint32_t kVersion = 3;
 uint64_t ImportedBytes(const GroomDef& g) {
   const uint64_t wisps = static_cast<uint64_t>(g.wisp_count);
   const uint64_t slots = wisps * static_cast<uint64_t>(g.strands_per_wisp);
-  return wisps * g.nodes_per_skeleton * (24 + 8) + wisps * 24 +
-         slots * g.nodes_per_skeleton * 3 * 4 + slots * 24 + 4 + 4 + 8;
+  return wisps * g.nodes_per_skeleton * (24 + 8) + slots * g.nodes_per_skeleton * 3 * 4 +
+         slots * 24 + 4 + 4 + 8;
 }
 
 // The imported groom's arrays, in both directions (sizes from the groom's
@@ -27,7 +27,6 @@ template <typename F>
 void VisitImported(ImportedGroom& m, F&& f) {
   for (Vec3& v : m.skeleton) f(v.x()), f(v.y()), f(v.z());
   for (double& r : m.radius) f(r);
-  for (Vec3& v : m.frame_hint) f(v.x()), f(v.y()), f(v.z());
   for (float& p : m.points) f(p);
   for (Vec3& c : m.strand_color) f(c.x()), f(c.y()), f(c.z());
   f(m.strands), f(m.dropped), f(m.scale);
@@ -40,7 +39,6 @@ void SizeImported(const GroomDef& g, ImportedGroom* m) {
   const size_t wisps = g.wisp_count, slots = wisps * g.strands_per_wisp;
   m->skeleton.resize(wisps * g.nodes_per_skeleton);
   m->radius.resize(wisps * g.nodes_per_skeleton);
-  m->frame_hint.resize(wisps);
   m->points.resize(slots * g.nodes_per_skeleton * 3);
   m->strand_color.resize(slots);
 }
@@ -166,11 +164,10 @@ Status ReadHeader(const std::string& bytes, Header* h) {
 
 size_t MaxSnapshotBytes(int64_t max_nodes, int64_t max_imported_points) {
   const size_t empty = SerializeSnapshot(HairModel{}, HairState{}).size();
-  // An imported groom: per node 32 bytes, per wisp (a third of a node at
-  // most) 24, per strand point 12 and per strand (a third of a point at
-  // most) 24, and its three counts.
+  // An imported groom: per node 32 bytes, per strand point 12 and per
+  // strand (a third of a point at most) 24, and its three counts.
   const size_t imported = max_imported_points > 0
-                              ? static_cast<size_t>(max_nodes) * (32 + 8) +
+                              ? static_cast<size_t>(max_nodes) * 32 +
                                     static_cast<size_t>(max_imported_points) * (12 + 8) + 16
                               : 0;
   return empty + static_cast<size_t>(max_nodes) * kStateBytesPerNode +

@@ -39,8 +39,7 @@ struct ImportedGroom {
   // smoothed path as the global skeleton and the rest as the curl of the
   // local one (the dual skeleton of a generated groom).
   std::vector<Vec3> skeleton;
-  std::vector<double> radius;    // per node: the cross-section that holds its strands, m
-  std::vector<Vec3> frame_hint;  // per wisp: the u axis of the root frame
+  std::vector<double> radius;  // per node: the cross-section that holds its strands, m
   // Per strand slot and node (nwisp * nstrand * nnode * 3): the strand's
   // point at rest, m; NaN for a slot a short wisp does not fill (not drawn).
   std::vector<float> points;
