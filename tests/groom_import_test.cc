@@ -55,6 +55,21 @@ GroomDef ImportedGroomDef(const ImportedGroom& g) {
   return def;
 }
 
+// A generated groom's rendered strands at rest (`subdivisions` curve points
+// per segment), as a file would hold them; *model is the groom's.
+StrandSet GeneratedStrands(const std::string& preset, uint64_t seed, int subdivisions,
+                           HairModel* model) {
+  GroomDef generated;
+  EXPECT_TRUE(GroomPreset(preset, seed, &generated).ok());
+  EXPECT_TRUE(BuildModel(generated, MaterialDef{}, BodyDef{}, model).ok());
+  StrandGeometry drawn;
+  BuildStrandGeometry(*model, MakeRestState(*model), subdivisions, nullptr, &drawn);
+  StrandSet out;
+  out.points_per_strand.assign(drawn.strand_count, drawn.verts_per_strand);
+  out.position = std::move(drawn.position);
+  return out;
+}
+
 // The strands imported in wisps of `per` and skeletons of `nnode`, built
 // into a model.
 HairModel ImportedModel(const StrandSet& strands, int per, int nnode) {
@@ -226,15 +241,8 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
   EXPECT_LT((g.body.neck.a - (at + ref.head_center + s * (ref.neck.a - ref.head_center))).norm(),
             0.006);
   // A generated groom's own strands find the head they were grown on.
-  GroomDef generated;
-  ASSERT_TRUE(GroomPreset("curly-medium", 3, &generated).ok());
   HairModel m;
-  ASSERT_TRUE(BuildModel(generated, MaterialDef{}, BodyDef{}, &m).ok());
-  StrandGeometry drawn;
-  BuildStrandGeometry(m, MakeRestState(m), 1, nullptr, &drawn);
-  StrandSet own;
-  own.points_per_strand.assign(drawn.strand_count, drawn.verts_per_strand);
-  own.position = drawn.position;
+  const StrandSet own = GeneratedStrands("curly-medium", 3, 1, &m);
   o.strands_per_wisp = m.nstrand;
   o.nodes_per_skeleton = m.nnode;
   ImportedGroom back;
@@ -255,15 +263,8 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
 // lifted clear), and after a second no wisp has sprung up (its tip within
 // 2 cm of where it hung; before the lift, wisps rose by up to 33 cm).
 TEST(GroomImport, ImportedCurlyHairRestsOnTheHeadAsItWasGrown) {
-  GroomDef generated;
-  ASSERT_TRUE(GroomPreset("curly-long", 5, &generated).ok());
   HairModel source;
-  ASSERT_TRUE(BuildModel(generated, MaterialDef{}, BodyDef{}, &source).ok());
-  StrandGeometry drawn;
-  BuildStrandGeometry(source, MakeRestState(source), 4, nullptr, &drawn);
-  StrandSet strands;
-  strands.points_per_strand.assign(drawn.strand_count, drawn.verts_per_strand);
-  strands.position = drawn.position;
+  const StrandSet strands = GeneratedStrands("curly-long", 5, 4, &source);
   ImportOptions o;
   o.strands_per_wisp = source.nstrand;
   ImportedGroom g;
