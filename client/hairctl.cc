@@ -6,6 +6,9 @@
 #include <google/protobuf/util/json_util.h>
 #include <grpcpp/grpcpp.h>
 
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -26,6 +29,7 @@
 #include "hairsim/sim/scenes.h"
 #include "hairsim/status_name.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "job_spec.h"
 #include "region_spec.h"
 
 namespace pb = hairsim::v1;
@@ -45,7 +49,8 @@ struct Args {
 
 // Options that take no value.
 bool IsSwitch(const std::string& name) {
-  return name == "--json" || name == "--no-shadows";
+  return name == "--json" || name == "--no-shadows" || name == "--transparent" || name == "--mp4" ||
+         name == "--follow" || name == "--no-wait";
 }
 
 [[noreturn]] void Die(const std::string& msg) {
@@ -92,6 +97,10 @@ void SetVec(const std::vector<double>& v, pb::Vec3* out) {
   out->set_x(v[0]);
   out->set_y(v[1]);
   out->set_z(v[2]);
+}
+
+std::string JobName(const std::string& s) {
+  return s.rfind("jobs/", 0) == 0 ? s : "jobs/" + s;
 }
 
 std::string SessionName(const std::string& s) {
@@ -334,6 +343,8 @@ void ReadRenderOptions(const Args& a, pb::RenderOptions* o) {
   if (a.Has("--no-shadows")) o->set_shadows(false);
   if (a.Has("--max-strand-stride"))
     o->set_max_strand_stride(Int(a.Get("--max-strand-stride"), "--max-strand-stride"));
+  if (a.Has("--supersample")) o->set_supersample(Int(a.Get("--supersample"), "--supersample"));
+  if (a.Has("--transparent")) o->set_transparent(true);
 }
 
 void WriteFile(const std::string& path, const std::string& bytes) {
@@ -612,6 +623,178 @@ int ExportCommand(Client& c, const Args& a) {
   return 0;
 }
 
+// ----- Batch jobs -----
+
+std::string JobStateName(pb::Job::State s) {
+  std::string name = pb::Job::State_Name(s);
+  for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return name;
+}
+
+std::string Describe(const pb::Job& j) {
+  std::ostringstream o;
+  o << j.name() << "  " << JobStateName(j.state()) << "  " << j.frames_done() << "/"
+    << j.spec().frames() << " frames, " << (j.frame_bytes() >> 10) << " KiB";
+  if (!j.error_message().empty())
+    o << "  " << hairsim::StatusCodeName(static_cast<grpc::StatusCode>(j.error_code())) << ": "
+      << j.error_message();
+  return o.str();
+}
+
+pb::Job GetJob(Client& c, const std::string& name) {
+  pb::GetJobRequest req;
+  req.set_name(name);
+  pb::Job job;
+  c.Check(c.stub()->GetJob(c.Ctx().get(), req, &job), "job");
+  return job;
+}
+
+// Runs ffmpeg (Debian's) on DIR's frames into DIR/shot.mp4: H.264, even
+// sizes (yuv420p needs them), at the job's frame rate.
+void EncodeMp4(const std::string& dir, const pb::JobSpec& spec) {
+  const double fps = spec.fps() == 0 ? 30.0 : spec.fps();
+  const std::string ext = spec.render().encoding() == pb::JPEG ? "jpg" : "png";
+  const std::string out = dir + "/shot.mp4";
+  std::vector<std::string> args = {"ffmpeg",     "-y",
+                                   "-v",         "error",
+                                   "-framerate", std::to_string(fps),
+                                   "-i",         dir + "/frame-%06d." + ext,
+                                   "-vf",        "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-c:v",       "libx264",
+                                   "-pix_fmt",   "yuv420p",
+                                   "-crf",       "18",
+                                   out};
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, "ffmpeg", nullptr, nullptr, argv.data(), environ) != 0)
+    Die("--mp4: cannot run ffmpeg (apt-get install ffmpeg)");
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    Die("--mp4: ffmpeg failed on " + dir + "/frame-%06d." + ext);
+  std::cerr << "hairctl: wrote " << out << "\n";
+}
+
+// Frames of job `name` from `from` on into DIR (frame-000000.png ...), as
+// they come when `follow`; then the job as it stands.
+pb::Job FetchFrames(Client& c, const std::string& name, int from, bool follow,
+                    const std::string& dir, int total) {
+  std::filesystem::create_directories(dir);
+  pb::ListJobFramesRequest req;
+  req.set_name(name);
+  req.set_start_frame(from);
+  req.set_follow(follow);
+  auto ctx = c.Ctx("", 7 * 24 * 3600);  // a shot may take days
+  auto reader = c.stub()->ListJobFrames(ctx.get(), req);
+  Progress bar(name);
+  pb::JobFrame frame;
+  int next = from;
+  while (reader->Read(&frame)) {
+    char file[48];
+    std::snprintf(file, sizeof file, "/frame-%06d.%s", frame.frame(),
+                  frame.encoding() == pb::JPEG ? "jpg" : "png");
+    WriteFile(dir + file, frame.image());
+    next = frame.frame() + 1;
+    bar.Update(static_cast<double>(next) / std::max(1, total));
+  }
+  const grpc::Status s = reader->Finish();
+  if (!s.ok())
+    c.Check(s, "frames (resume with: hairctl job-frames " + name + " -o " + dir + " --from " +
+                   std::to_string(next) + " --follow)");
+  return GetJob(c, name);
+}
+
+// The job done: its frames all fetched, else why not.
+void CheckJobDone(Client& c, const pb::Job& job, const std::string& dir) {
+  if (job.state() == pb::Job::SUCCEEDED) {
+    c.Print(job, "wrote " + std::to_string(job.frames_done()) + " frames of " + job.name() +
+                     " to " + dir);
+    return;
+  }
+  Die(Describe(job));
+}
+
+int BatchCommand(Client& c, const Args& a) {
+  const std::string path = Arg(a, 1, "JOB.yaml");
+  if (!a.Has("--out") && !a.Has("--no-wait")) Die("batch: -o DIR is required (or --no-wait)");
+  const std::string dir = a.Get("--out");
+  pb::CreateJobRequest req;
+  std::string error;
+  const std::string spec_dir = std::filesystem::path(path).parent_path().string();
+  if (!hairsim::JobSpecFromYaml(ReadFile(path), spec_dir.empty() ? "." : spec_dir,
+                                req.mutable_spec(), &error))
+    Die(path + ": " + error);
+  req.set_job_id(a.Get("--id"));
+  pb::Job job;
+  c.Check(c.stub()->CreateJob(c.Ctx().get(), req, &job), "batch");
+  std::cerr << "hairctl: " << job.name() << " submitted (" << job.spec().frames() << " frames)\n";
+  if (a.Has("--no-wait")) {
+    c.Print(job, job.name());
+    return 0;
+  }
+  job = FetchFrames(c, job.name(), 0, true, dir, job.spec().frames());
+  CheckJobDone(c, job, dir);
+  if (a.Has("--mp4")) EncodeMp4(dir, job.spec());
+  return 0;
+}
+
+int JobsCommand(Client& c, const Args& a) {
+  pb::ListJobsRequest req;
+  req.set_page_size(Int(a.Get("--page-size", "0"), "--page-size"));
+  pb::ListJobsResponse resp;
+  std::ostringstream o;
+  do {
+    req.set_page_token(resp.next_page_token());
+    c.Check(c.stub()->ListJobs(c.Ctx().get(), req, &resp), "jobs");
+    for (const auto& j : resp.jobs()) o << Describe(j) << "\n";
+  } while (!resp.next_page_token().empty() && !c.json());
+  std::string text = o.str();
+  if (!text.empty()) text.pop_back();
+  c.Print(resp, text.empty() ? "no jobs" : text);
+  return 0;
+}
+
+int JobCommand(Client& c, const Args& a) {
+  const pb::Job job = GetJob(c, JobName(Arg(a, 1, "NAME")));
+  c.Print(job, Describe(job));
+  return 0;
+}
+
+int CancelJobCommand(Client& c, const Args& a) {
+  pb::CancelJobRequest req;
+  req.set_name(JobName(Arg(a, 1, "NAME")));
+  pb::Job job;
+  c.Check(c.stub()->CancelJob(c.Ctx().get(), req, &job), "cancel-job");
+  c.Print(job, Describe(job));
+  return 0;
+}
+
+int DeleteJobCommand(Client& c, const Args& a) {
+  pb::DeleteJobRequest req;
+  req.set_name(JobName(Arg(a, 1, "NAME")));
+  pb::DeleteJobResponse resp;
+  c.Check(c.stub()->DeleteJob(c.Ctx().get(), req, &resp), "delete-job");
+  c.Print(resp, "deleted " + req.name());
+  return 0;
+}
+
+int JobFramesCommand(Client& c, const Args& a) {
+  const std::string name = JobName(Arg(a, 1, "NAME"));
+  if (!a.Has("--out")) Die("job-frames: -o DIR is required");
+  const std::string dir = a.Get("--out");
+  const pb::Job before = GetJob(c, name);
+  const pb::Job job = FetchFrames(c, name, Int(a.Get("--from", "0"), "--from"), a.Has("--follow"),
+                                  dir, before.spec().frames());
+  if (a.Has("--mp4")) {
+    CheckJobDone(c, job, dir);
+    EncodeMp4(dir, job.spec());
+  } else {
+    c.Print(job, Describe(job));
+  }
+  return 0;
+}
+
 // 1 unless the server answers SERVING.
 int HealthCommand(Client& c, const Args&) {
   auto health = grpc::health::v1::Health::NewStub(c.channel());
@@ -753,7 +936,8 @@ const Command kCommands[] = {
     {"step", "NAME (--frames N | --seconds S) [--dt DT]", StepCommand},
     {"render",
      "NAME -o FILE [--view V] [--distance D] [--width W] [--height H]\n"
-     "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows] [--max-strand-stride K]",
+     "         [--encoding png|jpeg|raw] [--quality Q] [--no-shadows] [--max-strand-stride K]\n"
+     "         [--supersample K] [--transparent]",
      RenderCommand},
     {"nodes", "NAME [--wisp-start N] [--wisp-count N]", NodesCommand},
     {"stream", "NAME -o DIR --frames N [--fps F] [render options]", StreamCommand},
@@ -762,6 +946,15 @@ const Command kCommands[] = {
      "NAME -o FILE [--format hair|data|ply] [--source rendered|skeletons] [--subdivisions N]\n"
      "         the hair as a hair file (the format from FILE's extension by default)",
      ExportCommand},
+    {"batch",
+     "JOB.yaml -o DIR [--mp4] [--id ID] | --no-wait   a shot on the server (JobSpec's\n"
+     "         fields in YAML): every frame into DIR as it comes, --mp4 DIR/shot.mp4 after",
+     BatchCommand},
+    {"jobs", "[--page-size N]", JobsCommand},
+    {"job", "NAME", JobCommand},
+    {"job-frames", "NAME -o DIR [--from N] [--follow] [--mp4]", JobFramesCommand},
+    {"cancel-job", "NAME", CancelJobCommand},
+    {"delete-job", "NAME   the job and its frames", DeleteJobCommand},
     {"health", "", HealthCommand},
     {"demo", "[-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side",
      DemoCommand},

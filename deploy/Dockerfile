@@ -9,7 +9,7 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
       libgrpc++-dev libgrpc-dev protobuf-compiler-grpc protobuf-compiler libprotobuf-dev grpc-proto \
       libgtest-dev libgmock-dev libbenchmark-dev \
       libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri \
-      libpng-dev libturbojpeg0-dev libssl-dev prometheus-cpp-dev \
+      libpng-dev libturbojpeg0-dev libssl-dev prometheus-cpp-dev libyaml-cpp-dev \
     && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -27,6 +27,7 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
       libgrpc++1.51 libgrpc29 libprotobuf32 \
       libegl1 libopengl0 libegl-mesa0 libgl1-mesa-dri \
       libpng16-16 libturbojpeg0 libssl3 libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 \
+      libyaml-cpp0.7 \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin hairsim
 COPY --from=build /build/server/hairsimd /build/client/hairctl /usr/local/bin/

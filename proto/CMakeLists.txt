@@ -2,7 +2,7 @@
 add_library(hairsim_proto hairsim/v1/hairsim.proto)
 target_link_libraries(hairsim_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_include_directories(hairsim_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
-  ${CMAKE_CURRENT_SOURCE_DIR})  # hairsim/status_name.h
+  ${CMAKE_CURRENT_SOURCE_DIR})  # hairsim/status_name.h, json_string.h
 protobuf_generate(TARGET hairsim_proto LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET hairsim_proto LANGUAGE grpc GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc

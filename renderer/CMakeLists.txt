@@ -11,6 +11,7 @@ target_link_libraries(hairsim_image PUBLIC hairsim::sim PRIVATE PNG::PNG ${TURBO
 
 add_library(hairsim_renderer
   src/camera_math.cc
+  src/downsample.cc
   src/egl_context.cc
   src/gl_program.cc
   src/gl_renderer.cc

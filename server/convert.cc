@@ -10,6 +10,7 @@
 #include "hairsim/renderer/encode.h"
 #include "hairsim/sim/groom_import.h"
 #include "hairsim/sim/hash.h"
+#include "job_table.h"
 #include "names.h"
 
 namespace hairsim {
@@ -544,7 +545,18 @@ Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out) {
     if (out->quality < 0 || out->quality > 9)
       return InvalidArgument("options.quality: PNG compression level must be in [0, 9]");
   }
+  out->supersample = in.supersample() == 0 ? 1 : in.supersample();
+  if (out->supersample < 1 || out->supersample > 4)
+    return InvalidArgument("options.supersample: must be in [1, 4]");
   if (Status s = ValidateScene(sc); !s.ok()) return InvalidArgument("options." + s.message());
+  if (sc.width * out->supersample > 4096 || sc.height * out->supersample > 4096)
+    return InvalidArgument("options.supersample: width and height times " +
+                           std::to_string(out->supersample) + " must be at most 4096");
+  sc.width *= out->supersample;
+  sc.height *= out->supersample;
+  sc.transparent = in.transparent();
+  if (sc.transparent && out->encoding == pb::JPEG)
+    return InvalidArgument("options.transparent: JPEG has no alpha (use PNG or RAW_RGBA)");
   return Status::Ok();
 }
 
@@ -641,6 +653,157 @@ Status ExportRequestFromProto(const pb::ExportStrandsRequest& in, ExportRequest*
     return InvalidArgument("subdivisions: must be in [1, 8]");
   *out = r;
   return Status::Ok();
+}
+
+}  // namespace hairsim
+
+// ----- Batch jobs -----
+
+namespace hairsim {
+
+namespace {
+
+// `s` with `prefix` before its message (which starts with the field).
+Status Within(const std::string& prefix, const Status& s) {
+  return s.ok() ? s : Status{s.code(), prefix + s.message()};
+}
+
+Status JobEventFromProto(const pb::JobEvent& ev, int frames, const std::string& field,
+                         const Environment& env) {
+  if (ev.frame() < 0 || ev.frame() >= frames)
+    return InvalidArgument(field + ".frame: must be in [0, frames)");
+  switch (ev.action_case()) {
+    case pb::JobEvent::kApply: {
+      const pb::ApplySubstanceRequest& a = ev.apply();
+      const std::string f = field + ".apply.";
+      if (a.substance() != pb::WATER && a.substance() != pb::FIXATIVE)
+        return InvalidArgument(f + "substance: must be WATER or FIXATIVE");
+      if (Status s = ValidateAmount(a.amount(), f + "amount"); !s.ok()) return s;
+      if (Status s = ValidateAmount(a.strength(), f + "strength"); !s.ok()) return s;
+      Region region;
+      BrushRay ray;
+      return Within(f, a.region().has_brush() ? BrushFromProto(a.region(), &ray)
+                                              : RegionFromProto(a.region(), &region));
+    }
+    case pb::JobEvent::kEnvironment: {
+      const std::string f = field + ".";
+      const pb::Environment& in = ev.environment();
+      AimRay ray;
+      if (in.dryer().has_aim())
+        if (Status s = DryerAimFromProto(in.dryer().aim(), &ray); !s.ok()) return Within(f, s);
+      // Where the aim will land is known only when the event is done.
+      const DryerAim somewhere{Vec3(0.0, 0.0, 0.5), -Vec3::UnitZ()};
+      Environment e = env;
+      return Within(f, MergeEnvironment(in, &e, &somewhere));
+    }
+    case pb::JobEvent::ACTION_NOT_SET:
+      break;
+  }
+  return InvalidArgument(field + ": needs apply or environment");
+}
+
+// Keys at frames in [0, frames), increasing; `convert` checks one.
+template <typename Key, typename Convert>
+Status KeysFromProto(const google::protobuf::RepeatedPtrField<Key>& in, int frames,
+                     const std::string& field, Convert convert) {
+  for (int i = 0; i < in.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    if (in[i].frame() < 0 || in[i].frame() >= frames)
+      return InvalidArgument(f + ".frame: must be in [0, frames)");
+    if (i > 0 && in[i].frame() <= in[i - 1].frame())
+      return InvalidArgument(f + ".frame: keys must be in increasing frames");
+    if (Status s = convert(in[i], f); !s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out) {
+  JobPlan p;
+  const pb::CreateSessionRequest& session = in.session();
+  if (Status s = GroomFromProto(session.groom(), session.seed(), &p.groom); !s.ok())
+    return Within("spec.session.", s);
+  p.preset = PresetFromProto(session.groom());
+  if (Status s = MaterialFromProto(session, &p.material); !s.ok())
+    return Within("spec.session.", s);
+  if (Status s = EnvironmentFromProto(session.environment(), &p.env); !s.ok())
+    return Within("spec.session.", s);
+  p.frames = in.frames();
+  if (p.frames < 1 || p.frames > kMaxJobFrames)
+    return InvalidArgument("spec.frames: must be in [1, " + std::to_string(kMaxJobFrames) + "]");
+  p.fps = in.fps() == 0 ? 30.0 : in.fps();
+  if (!(p.fps > 0 && p.fps <= 240)) return InvalidArgument("spec.fps: must be in (0, 240]");
+  p.steps_per_frame = in.steps_per_frame() == 0 ? 1 : in.steps_per_frame();
+  if (p.steps_per_frame < 1 || p.steps_per_frame > kMaxStepsPerFrame)
+    return InvalidArgument("spec.steps_per_frame: must be in [1, " +
+                           std::to_string(kMaxStepsPerFrame) + "]");
+  const double dt = 1.0 / (p.fps * p.steps_per_frame);
+  if (Status s = StepOptionsFromProto(dt, limits.max_hair_pairs, &p.step); !s.ok())
+    return InvalidArgument("spec.fps, steps_per_frame: a step of " + std::to_string(dt) + " s; " +
+                           s.message());
+  // A batch frame draws every strand unless it says otherwise.
+  pb::RenderOptions render = in.render();
+  if (!render.has_max_strand_stride()) render.set_max_strand_stride(1);
+  if (Status s = RenderOptionsFromProto(render, &p.render); !s.ok()) {
+    const std::string& m = s.message();  // "options.FIELD: ..."
+    return {s.code(), "spec.render." + (m.rfind("options.", 0) == 0 ? m.substr(8) : m)};
+  }
+  if (p.render.encoding == pb::RAW_RGBA)
+    return InvalidArgument("spec.render.encoding: a job keeps PNG or JPEG frames");
+  if (Status s = KeysFromProto(in.camera_path(), p.frames, "spec.camera_path",
+                               [&](const pb::CameraKey& k, const std::string& f) {
+                                 CameraKeyframe key{k.frame(), p.render.scene.camera};
+                                 Status st =
+                                     CameraFromProto(k.camera(), f + ".camera", &key.camera);
+                                 p.camera_path.push_back(key);
+                                 return st;
+                               });
+      !s.ok())
+    return s;
+  if (Status s = KeysFromProto(in.head_path(), p.frames, "spec.head_path",
+                               [&](const pb::HeadKey& k, const std::string& f) {
+                                 pb::SetHeadPoseRequest pose;
+                                 *pose.mutable_position() = k.position();
+                                 *pose.mutable_rotation_axis() = k.rotation_axis();
+                                 pose.set_rotation_angle(k.rotation_angle());
+                                 HeadKeyframe key{k.frame(), HeadPose{}};
+                                 Status st = Within(f + ".", HeadPoseFromProto(pose, &key.pose));
+                                 p.head_path.push_back(key);
+                                 return st;
+                               });
+      !s.ok())
+    return s;
+  if (in.events_size() > kMaxJobEvents)
+    return InvalidArgument("spec.events: at most " + std::to_string(kMaxJobEvents));
+  for (int i = 0; i < in.events_size(); ++i) {
+    const std::string f = "spec.events[" + std::to_string(i) + "]";
+    if (Status s = JobEventFromProto(in.events(i), p.frames, f, p.env); !s.ok()) return s;
+    p.event_order.push_back(i);
+  }
+  std::stable_sort(p.event_order.begin(), p.event_order.end(),
+                   [&](int a, int b) { return in.events(a).frame() < in.events(b).frame(); });
+  *out = std::move(p);
+  return Status::Ok();
+}
+
+void JobToProtoLocked(const JobEntry& j, pb::Job* out) {
+  out->set_name(j.Name());
+  *out->mutable_spec() = j.spec;
+  out->set_state(j.state);
+  out->set_done(j.done());
+  out->set_frames_done(j.frames_done);
+  out->set_progress(static_cast<double>(j.frames_done) / j.plan.frames);
+  out->set_error_code(j.error_code);
+  out->set_error_message(j.error_message);
+  out->set_frame_bytes(j.frame_bytes);
+  out->set_create_time(j.create_time);
+  out->set_end_time(j.end_time);
+}
+
+void JobToProto(const JobEntry& j, pb::Job* out) {
+  std::lock_guard<std::mutex> lock(j.mu);
+  JobToProtoLocked(j, out);
 }
 
 }  // namespace hairsim

@@ -24,6 +24,7 @@
 #include "hairsim/v1/hairsim.pb.h"
 #include "service_limits.h"
 #include "session_manager.h"
+#include "shot_path.h"
 
 namespace hairsim {
 
@@ -138,9 +139,10 @@ void NodeStatesToProto(const HairModel& model, const HairState& state, WispRange
 // ----- Rendering -----
 
 struct RenderRequest {
-  RenderScene scene;  // strands and body filled in by the caller
+  RenderScene scene;  // strands and body filled in by the caller; supersample times the size
   pb::Encoding encoding = pb::PNG;
   int quality = 1;
+  int supersample = 1;  // the image is scene.width / supersample wide
 };
 Status RenderOptionsFromProto(const pb::RenderOptions& in, RenderRequest* out);
 // Encodes `image` as `request` asks; sets the image, its encoding and size.
@@ -167,6 +169,35 @@ Status StreamRequestFromProto(const pb::StreamFramesRequest& in, const ServiceLi
 // Frame `frame` of a stream, its image already set, `steps` steps after the
 // previous frame.
 void StreamFrameToProto(int frame, int steps, pb::StreamFramesResponse* out);
+
+// ----- Batch jobs -----
+
+inline constexpr int kMaxJobFrames = 100000;
+inline constexpr int kMaxStepsPerFrame = 100;
+inline constexpr int kMaxJobEvents = 10000;  // and as many keys as frames
+// A job's spec, converted and checked once when it is submitted (and again
+// when a kept job is loaded at start-up).
+struct JobPlan {
+  GroomDef groom;
+  std::string preset;
+  MaterialDef material;
+  Environment env;  // at the start
+  int frames = 1;
+  double fps = 30.0;
+  int steps_per_frame = 1;
+  StepOptions step;      // dt = 1 / (fps * steps_per_frame)
+  RenderRequest render;  // every frame's; its camera from camera_path when there is one
+  std::vector<CameraKeyframe> camera_path;  // increasing frames
+  std::vector<HeadKeyframe> head_path;      // increasing frames
+  // Indices of spec.events in the order they are done: by frame, then as given.
+  std::vector<int> event_order;
+};
+Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out);
+struct JobEntry;
+// The job as it stands: JobToProto takes its lock, JobToProtoLocked is
+// called with it held.
+void JobToProto(const JobEntry& j, pb::Job* out);
+void JobToProtoLocked(const JobEntry& j, pb::Job* out);
 
 // ----- Hair files -----
 

@@ -21,8 +21,12 @@ struct Flags {
   std::string tls_cert, tls_key, tls_client_ca;  // PEM files (hairsim::TlsFiles)
   std::string auth_tokens;                       // tenants' file; empty: no tenants
   std::string state_dir;                         // sessions kept on disk; empty: memory only
-  std::string metrics_listen;                    // Prometheus /metrics; empty: none
-  std::string log_format = "text";               // text|json, one line a call to stderr
+  // Batch jobs and their frames; empty: STATE_DIR/jobs, or without a state
+  // dir a temporary directory removed at exit.
+  std::string jobs_dir;
+  int job_workers = 1;              // jobs that run at once
+  std::string metrics_listen;       // Prometheus /metrics; empty: none
+  std::string log_format = "text";  // text|json, one line a call to stderr
 };
 
 // Reads argv into *f. Returns the exit code when hairsimd should stop

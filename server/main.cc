@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
@@ -35,6 +36,27 @@ int Usage(const std::string& why) {
   hairsim::PrintUsage(std::cerr);
   return 2;
 }
+
+// A directory made at start and removed, with all in it, at exit: the
+// jobs' frames of a server that keeps nothing on disk.
+class TemporaryDir {
+ public:
+  bool Make() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/hairsimd-jobs-XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr) return false;
+    path_ = pattern;
+    return true;
+  }
+  ~TemporaryDir() {
+    std::error_code ignored;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ignored);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 std::string DefaultPod() {
   const char* env = std::getenv("HAIRSIM_POD");
@@ -214,8 +236,22 @@ int main(int argc, char** argv) {
   if (!f.state_dir.empty())
     if (const hairsim::Status s = OpenStore(f.state_dir, &sessions, &store); !s.ok())
       return Usage(s.message());
+  service_limits.job_workers = f.job_workers;
+  TemporaryDir scratch_jobs;
+  std::string jobs_dir = f.jobs_dir;
+  if (jobs_dir.empty() && !f.state_dir.empty()) jobs_dir = f.state_dir + "/jobs";
+  if (jobs_dir.empty()) {
+    if (!scratch_jobs.Make()) return Usage("jobs: cannot make a temporary directory (TMPDIR)");
+    jobs_dir = scratch_jobs.path();
+  }
+  std::unique_ptr<hairsim::JobTable> jobs;
+  if (const hairsim::Status s = hairsim::JobTable::Open(
+          jobs_dir, f.pod, {}, service_limits,
+          [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; }, &jobs);
+      !s.ok())
+    return Usage("--jobs-dir: " + s.message());
   hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get(),
-                                         store.get(), &metrics);
+                                         store.get(), &metrics, jobs.get());
 
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(

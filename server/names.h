@@ -4,8 +4,12 @@
 // megabyte long).
 #pragma once
 
+#include <sys/random.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
 #include <string>
 
 namespace hairsim {
@@ -29,6 +33,23 @@ inline std::string Echo(const std::string& s, size_t max = 64) {
   out.append(s, 0, std::min(s.size(), max));
   if (s.size() <= max) return out.append(1, '\'');
   return out.append("...' (").append(std::to_string(s.size())).append(" characters)");
+}
+
+// 128 bits from the OS as 32 hex digits: ids (sessions, jobs) no one can
+// guess from others. False when the OS has none to give.
+inline bool RandomSuffix(std::string* out) {
+  unsigned char bytes[16];
+  size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    got += static_cast<size_t>(n);
+  }
+  char hex[33];
+  for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", bytes[i]);
+  *out = std::string(hex, 32);
+  return true;
 }
 
 }  // namespace hairsim

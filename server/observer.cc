@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "hairsim/json_string.h"
 #include "hairsim/status_name.h"
 #include "tenants.h"
 
@@ -23,24 +24,6 @@ Histogram::BucketBoundaries CallBuckets() {
 Histogram::BucketBoundaries PartBuckets() {
   return {0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
           0.01,    0.025,  0.05,    0.1,    0.25,  0.5,    1};
-}
-
-// A JSON string: quotes, backslashes and control characters escaped.
-std::string Json(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      out += b;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
 }
 
 // The request's `name` field (a session), if it has one; at most 128
@@ -211,9 +194,9 @@ std::string CallObserverFactory::Line(LogFormat format, const Call& c) {
   char ms[32];
   std::snprintf(ms, sizeof ms, "%.1f", c.ms);
   if (format == LogFormat::kJson)
-    return "{\"method\":" + Json(c.method) + ",\"session\":" + Json(c.session) +
-           ",\"tenant\":" + Json(c.tenant) + ",\"code\":" + Json(c.code) + ",\"ms\":" + ms +
-           ",\"peer\":" + Json(c.peer) + "}";
+    return "{\"method\":" + JsonString(c.method) + ",\"session\":" + JsonString(c.session) +
+           ",\"tenant\":" + JsonString(c.tenant) + ",\"code\":" + JsonString(c.code) +
+           ",\"ms\":" + ms + ",\"peer\":" + JsonString(c.peer) + "}";
   // One line whatever a client put in a name: no spaces, controls or
   // newlines of its own.
   auto or_dash = [](const std::string& s) {

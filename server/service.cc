@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "convert.h"
+#include "hairsim/renderer/downsample.h"
 #include "hairsim/renderer/scene_builder.h"
 #include "hairsim/sim/geometry.h"
 #include "hairsim/sim/snapshot.h"
@@ -52,14 +53,24 @@ class ImportSlot {
 
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
                                              ServiceLimits limits, const TenantRegistry* tenants,
-                                             SessionStore* store, Metrics* metrics)
+                                             SessionStore* store, Metrics* metrics, JobTable* jobs)
     : sessions_(sessions),
       renderer_(renderer),
       limits_(limits),
       tenants_(tenants),
       store_(store),
       metrics_(metrics),
-      render_cache_(sessions) {}
+      render_cache_(sessions),
+      jobs_(jobs) {
+  if (jobs_ != nullptr)
+    for (int i = 0; i < std::max(1, limits_.job_workers); ++i)
+      job_workers_.emplace_back([this] { JobWorker(); });
+}
+
+HairSimulationService::~HairSimulationService() {
+  if (jobs_ != nullptr) jobs_->Shutdown();  // a running job stops at its next step
+  for (std::thread& t : job_workers_) t.join();
+}
 
 grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const {
   *caller = Caller{};
@@ -177,14 +188,18 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx* ctx, const v1::ApplySubs
                                                    v1::ApplySubstanceResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
-  const bool brush = req->region().has_brush();
+  return ApplyTo(e.get(), *req, resp);
+}
+
+grpc::Status HairSimulationService::ApplyTo(SessionEntry* e, const v1::ApplySubstanceRequest& req,
+                                            v1::ApplySubstanceResponse* resp) {
+  const bool brush = req.region().has_brush();
   Region region;
   BrushRay ray;
-  if (auto s =
-          brush ? BrushFromProto(req->region(), &ray) : RegionFromProto(req->region(), &region);
+  if (auto s = brush ? BrushFromProto(req.region(), &ray) : RegionFromProto(req.region(), &region);
       !s.ok())
     return ToGrpc(s);
-  if (req->substance() != v1::WATER && req->substance() != v1::FIXATIVE)
+  if (req.substance() != v1::WATER && req.substance() != v1::FIXATIVE)
     return Invalid("substance: must be WATER or FIXATIVE");
   std::lock_guard<std::mutex> lock(e->mu);
   if (brush) {  // where the ray meets the hair now; a miss touches nothing
@@ -196,16 +211,16 @@ grpc::Status HairSimulationService::ApplySubstance(Ctx* ctx, const v1::ApplySubs
     }
     region = Region::Sphere(hit.point, ray.radius, ray.falloff);
   }
-  if (req->substance() == v1::FIXATIVE && !e->ReserveForStep()) return NoRoomToStep(*e, 0);
+  if (req.substance() == v1::FIXATIVE && !e->ReserveForStep()) return NoRoomToStep(*e, 0);
   ApplyResult r;
-  const Status s = req->substance() == v1::WATER
-                       ? ApplyWater(e->model, region, req->amount(), &e->state, &r)
-                       : ApplyFixative(e->model, region, req->amount(), req->strength(), &e->state,
+  const Status s = req.substance() == v1::WATER
+                       ? ApplyWater(e->model, region, req.amount(), &e->state, &r)
+                       : ApplyFixative(e->model, region, req.amount(), req.strength(), &e->state,
                                        e->workspace.get(), &r, limits_.max_hair_pairs);
   e->KeepScratchWithinBudget();
   if (!s.ok()) return ToGrpc(s);
   e->Publish();
-  Persist(e.get(), true);
+  Persist(e, true);
   ApplyResultToProto(r, static_cast<int>(e->state.bonds.size()), resp);
   return grpc::Status::OK;
 }
@@ -214,7 +229,12 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnviro
                                                    v1::SetEnvironmentResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
-  const v1::Dryer& dryer = req->environment().dryer();
+  return EnvironmentTo(e.get(), req->environment(), resp->mutable_environment());
+}
+
+grpc::Status HairSimulationService::EnvironmentTo(SessionEntry* e, const v1::Environment& in,
+                                                  v1::Environment* out) {
+  const v1::Dryer& dryer = in.dryer();
   AimRay ray;
   if (dryer.has_aim())
     if (auto s = DryerAimFromProto(dryer.aim(), &ray); !s.ok()) return ToGrpc(s);
@@ -222,13 +242,11 @@ grpc::Status HairSimulationService::SetEnvironment(Ctx* ctx, const v1::SetEnviro
   DryerAim aim;
   if (dryer.has_aim())
     aim = {AimPoint(e->model, e->state, ray.origin, ray.direction, ray.standoff), ray.direction};
-  if (auto s =
-          MergeEnvironment(req->environment(), &e->state.env, dryer.has_aim() ? &aim : nullptr);
-      !s.ok())
+  if (auto s = MergeEnvironment(in, &e->state.env, dryer.has_aim() ? &aim : nullptr); !s.ok())
     return ToGrpc(s);
   e->Publish();
-  Persist(e.get(), true);
-  EnvironmentToProto(e->state.env, resp->mutable_environment());
+  Persist(e, true);
+  if (out != nullptr) EnvironmentToProto(e->state.env, out);
   return grpc::Status::OK;
 }
 
@@ -295,17 +313,27 @@ grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionR
   return grpc::Status::OK;
 }
 
-grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
-                                           const v1::RenderOptions& options,
+grpc::Status HairSimulationService::RenderCached(Ctx* ctx, SessionEntry* e,
+                                                 const v1::RenderOptions& options,
+                                                 v1::RenderFrameResponse* out) {
+  RenderRequest rr;
+  if (auto s = RenderOptionsFromProto(options, &rr); !s.ok()) return ToGrpc(s);
+  const std::shared_ptr<RenderCache::Buffers> buffers = render_cache_.Get(*e);
+  std::lock_guard<std::mutex> render_lock(buffers->mu);
+  const grpc::Status s = Render([ctx] { return ctx->IsCancelled(); }, e, rr, buffers.get(), out);
+  render_cache_.Keep(buffers.get());
+  return s;
+}
+
+grpc::Status HairSimulationService::Render(const std::function<bool()>& cancelled, SessionEntry* e,
+                                           const RenderRequest& request,
+                                           RenderCache::Buffers* buffers,
                                            v1::RenderFrameResponse* out) {
   if (renderer_ == nullptr)
     return {grpc::StatusCode::UNAVAILABLE,
             "render: this server has no OpenGL context (see its log)"};
-  RenderRequest rr;
-  if (auto s = RenderOptionsFromProto(options, &rr); !s.ok()) return ToGrpc(s);
+  RenderRequest rr = request;
   const auto t0 = Clock::now();
-  const std::shared_ptr<RenderCache::Buffers> buffers = render_cache_.Get(*e);
-  std::lock_guard<std::mutex> render_lock(buffers->mu);
   // Strands and body under the session's lock; drawing and encoding after.
   {
     std::lock_guard<std::mutex> lock(e->mu);
@@ -321,8 +349,8 @@ grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
     MemoryBudget::Reservation frame;
     if (auto s = ReserveFrame(rr.scene, &frame); !s.ok()) return s;
     const auto asked = Clock::now();
-    if (auto s = renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30),
-                                   [ctx] { return ctx->IsCancelled(); });
+    if (auto s =
+            renderer_->Render(rr.scene, &buffers->image, &rt, std::chrono::seconds(30), cancelled);
         !s.ok())
       return ToGrpc(s);
     if (metrics_ != nullptr)  // what the call waited beyond the frame's own passes
@@ -330,9 +358,12 @@ grpc::Status HairSimulationService::Render(Ctx* ctx, SessionEntry* e,
           rt, std::chrono::duration<double>(Clock::now() - asked).count() - rt.total_ms / 1000.0);
   }
   const auto t1 = Clock::now();
-  const Status encoded = ImageToProto(buffers->image, rr, out);
-  render_cache_.Keep(buffers.get());
-  if (!encoded.ok()) return ToGrpc(encoded);
+  Image reduced;
+  if (rr.supersample > 1)
+    if (auto s = DownsampleImage(buffers->image, rr.supersample, &reduced); !s.ok())
+      return ToGrpc(s);
+  if (auto s = ImageToProto(rr.supersample > 1 ? reduced : buffers->image, rr, out); !s.ok())
+    return ToGrpc(s);
   RenderTimingsToProto(geometry_ms, rt, MsSince(t1), out->mutable_timings());
   return grpc::Status::OK;
 }
@@ -353,7 +384,7 @@ grpc::Status HairSimulationService::RenderFrame(Ctx* ctx, const v1::RenderFrameR
                                                 v1::RenderFrameResponse* resp) {
   std::shared_ptr<SessionEntry> e;
   if (auto s = Find(ctx, req->name(), &e); !s.ok()) return s;
-  return Render(ctx, e.get(), req->options(), resp);
+  return RenderCached(ctx, e.get(), req->options(), resp);
 }
 
 grpc::Status HairSimulationService::GetNodeStates(Ctx* ctx, const v1::GetNodeStatesRequest* req,
@@ -420,7 +451,7 @@ grpc::Status HairSimulationService::StreamLoop(Ctx* ctx, SessionEntry* e,
     if (auto s = CatchUp(ctx, e, stream.step, stream.catch_up, wall, &simulated, &steps); !s.ok())
       return s;
     StreamFramesResponse out;
-    if (auto s = Render(ctx, e, options, out.mutable_image()); !s.ok()) return s;
+    if (auto s = RenderCached(ctx, e, options, out.mutable_image()); !s.ok()) return s;
     StreamFrameToProto(frame, steps, &out);
     if (!writer->Write(out)) return {grpc::StatusCode::CANCELLED, "stream reader went away"};
   }
@@ -442,7 +473,7 @@ grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
 }
 
 void HairSimulationService::Persist(SessionEntry* e, bool force) {
-  if (store_ == nullptr || e->removed) return;
+  if (store_ == nullptr || e->removed || !e->persistent) return;
   const auto now = Clock::now();
   if (!force && now - e->saved_at < kSaveEvery) return;
   e->saved_at = now;
@@ -461,6 +492,7 @@ grpc::Status HairSimulationService::Gone(const SessionEntry& e) {
 }
 
 void HairSimulationService::BeginShutdown() {
+  if (jobs_ != nullptr) jobs_->Shutdown();  // jobs stop at their next step, to run after a restart
   {
     std::lock_guard<std::mutex> lock(shutdown_mu_);
     shutting_down_ = true;

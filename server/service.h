@@ -8,9 +8,14 @@
 #include <memory>
 #include <mutex>
 
+#include <functional>
+#include <thread>
+#include <vector>
+
 #include "convert.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "job_table.h"
 #include "observer.h"
 #include "render_cache.h"
 #include "service_limits.h"
@@ -25,10 +30,12 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // `renderer` may be null (no GL): rendering calls then return UNAVAILABLE.
   // `tenants` may be null: a server without tenants (every call allowed,
   // all sessions in one scope). `store` may be null: sessions live in
-  // memory only.
+  // memory only. `jobs` may be null: the job calls return UNAVAILABLE;
+  // else limits.job_workers threads run its jobs until the service goes.
   HairSimulationService(SessionManager* sessions, RenderPool* renderer, ServiceLimits limits = {},
                         const TenantRegistry* tenants = nullptr, SessionStore* store = nullptr,
-                        Metrics* metrics = nullptr);
+                        Metrics* metrics = nullptr, JobTable* jobs = nullptr);
+  ~HairSimulationService() override;
   // How often a session that keeps stepping (a long call, a stream) is
   // written to the state dir; every other change is written at once.
   static constexpr std::chrono::seconds kSaveEvery{5};
@@ -60,6 +67,14 @@ class HairSimulationService final : public v1::HairSimulation::Service {
                               v1::ImportSnapshotResponse*) override;
   grpc::Status ExportStrands(Ctx*, const v1::ExportStrandsRequest*,
                              v1::ExportStrandsResponse*) override;
+  // Batch jobs (service_jobs.cc).
+  grpc::Status CreateJob(Ctx*, const v1::CreateJobRequest*, v1::Job*) override;
+  grpc::Status GetJob(Ctx*, const v1::GetJobRequest*, v1::Job*) override;
+  grpc::Status ListJobs(Ctx*, const v1::ListJobsRequest*, v1::ListJobsResponse*) override;
+  grpc::Status CancelJob(Ctx*, const v1::CancelJobRequest*, v1::Job*) override;
+  grpc::Status DeleteJob(Ctx*, const v1::DeleteJobRequest*, v1::DeleteJobResponse*) override;
+  grpc::Status ListJobFrames(Ctx*, const v1::ListJobFramesRequest*,
+                             grpc::ServerWriter<v1::JobFrame>*) override;
 
   // Streams end (UNAVAILABLE) at their next wait: called before the server
   // drains its calls, so a stream does not hold up shutdown.
@@ -77,9 +92,29 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   grpc::Status Authenticate(Ctx* ctx, Caller* caller) const;
   // Session `name` of the caller's tenant (NOT_FOUND for another's).
   grpc::Status Find(Ctx* ctx, const std::string& name, std::shared_ptr<SessionEntry>* e) const;
-  // Renders a session's current state (geometry under its lock, drawing after).
-  grpc::Status Render(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
+  // Renders a session's current state with its kept buffers (RenderFrame,
+  // StreamFrames).
+  grpc::Status RenderCached(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
+                            v1::RenderFrameResponse* out);
+  // Renders a session's current state into `buffers` (held by the caller):
+  // geometry under the session's lock, drawing after; stops early when
+  // `cancelled` says so.
+  grpc::Status Render(const std::function<bool()>& cancelled, SessionEntry* e,
+                      const RenderRequest& request, RenderCache::Buffers* buffers,
                       v1::RenderFrameResponse* out);
+  // ApplySubstance's and SetEnvironment's work on a session found (its
+  // lock not held), shared with the jobs' events.
+  grpc::Status ApplyTo(SessionEntry* e, const v1::ApplySubstanceRequest& req,
+                       v1::ApplySubstanceResponse* resp);
+  grpc::Status EnvironmentTo(SessionEntry* e, const v1::Environment& in, v1::Environment* out);
+  // A job worker: runs queued jobs until the table shuts down.
+  void JobWorker();
+  // Runs job j from frame 0; ends it unless the server is shutting down.
+  void RunJob(JobEntry* j);
+  // Frame k of job j on its session e: events, steps, picture, kept.
+  grpc::Status JobFrame(JobEntry* j, SessionEntry* e, int k, RenderCache::Buffers* buffers);
+  // UNAVAILABLE when the server keeps no jobs, else the caller's tenant.
+  grpc::Status JobCaller(Ctx* ctx, Caller* caller) const;
   // The frames of a stream that holds the session's clock.
   grpc::Status StreamLoop(Ctx* ctx, SessionEntry* e, const v1::RenderOptions& options,
                           const StreamRequest& stream,
@@ -117,6 +152,8 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   Metrics* metrics_;             // may be null
   RenderCache render_cache_;     // the sessions' render buffers
   std::atomic<int> imports_{0};  // snapshot imports and groom uploads in progress (ImportSlot)
+  JobTable* jobs_;               // may be null
+  std::vector<std::thread> job_workers_;
   std::mutex shutdown_mu_;
   std::condition_variable shutdown_cv_;
   bool shutting_down_ = false;  // guarded by shutdown_mu_

@@ -29,6 +29,9 @@ struct ServiceLimits {
   // ExportStrands: the largest file one call returns (a figure-5 groom's
   // rendered strands as .hair take 16.5 MB).
   size_t max_export_bytes = 64u << 20;
+  // Batch jobs that run at once (the rest wait their turn, in order); each
+  // steps with the sessions' threads and renders through the shared pool.
+  int job_workers = 1;
 };
 
 }  // namespace hairsim

@@ -1,7 +1,5 @@
 #include "session_manager.h"
 
-#include <sys/random.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -54,22 +52,6 @@ std::string Megabytes(int64_t bytes) {
 }  // namespace
 
 namespace {
-
-// 128 bits from the OS as 32 hex digits: ids no one can guess from others.
-bool RandomSuffix(std::string* out) {
-  unsigned char bytes[16];
-  size_t got = 0;
-  while (got < sizeof bytes) {
-    const ssize_t n = getrandom(bytes + got, sizeof bytes - got, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    got += static_cast<size_t>(n);
-  }
-  char hex[33];
-  for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", bytes[i]);
-  *out = std::string(hex, 32);
-  return true;
-}
 
 bool ValidRequestId(const std::string& id) {
   if (id.empty() || id.size() > 64) return false;
@@ -185,12 +167,7 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   // Build outside the table lock: building the model is the slow part of a
   // create, and every other call needs the table.
   auto e = std::make_shared<SessionEntry>();
-  // Hair from a file grows on the head fitted to its roots.
-  const BodyDef body = groom.imported != nullptr ? groom.imported->body : BodyDef{};
-  if (Status s = BuildModel(groom, material, body, &e->model); !s.ok()) return s;
-  e->state = MakeRestState(e->model);
-  e->state.env = env;
-  e->preset = preset;
+  if (Status s = Build(groom, preset, env, material, e.get()); !s.ok()) return s;
   if (!key.request_id.empty()) e->request_key = key.scope + "\n" + key.request_id;
   e->request_fingerprint = key.fingerprint;
   std::lock_guard<std::mutex> lock(mu_);
@@ -200,6 +177,41 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   if (Status s = Add(e, caller); !s.ok()) return s;
   if (!e->request_key.empty()) by_request_[e->request_key] = e->id;
   *out = e;
+  return Status::Ok();
+}
+
+Status SessionManager::Build(const GroomDef& groom, const std::string& preset,
+                             const Environment& env, const MaterialDef& material, SessionEntry* e) {
+  // Hair from a file grows on the head fitted to its roots.
+  const BodyDef body = groom.imported != nullptr ? groom.imported->body : BodyDef{};
+  if (Status s = BuildModel(groom, material, body, &e->model); !s.ok()) return s;
+  e->state = MakeRestState(e->model);
+  e->state.env = env;
+  e->preset = preset;
+  return Status::Ok();
+}
+
+Status SessionManager::CreateDetached(const GroomDef& groom, const std::string& preset,
+                                      const Environment& env, const MaterialDef& material,
+                                      const std::string& id, const Caller& caller,
+                                      std::shared_ptr<SessionEntry>* out) {
+  if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
+  if (Status s = CheckSize(groom); !s.ok()) return s;
+  if (Status s = ValidateEnvironment(env); !s.ok()) return s;
+  auto e = std::make_shared<SessionEntry>();
+  if (Status s = Build(groom, preset, env, material, e.get()); !s.ok()) return s;
+  e->id = id;
+  e->tenant = caller.tenant;
+  e->persistent = false;
+  if (budget_ != nullptr &&
+      !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
+                        &e->memory))
+    return {StatusCode::kResourceExhausted,
+            "sessions: the server's memory budget has no room for this groom now; retry"};
+  e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
+  e->last_used = std::chrono::steady_clock::now();
+  e->Publish();
+  *out = std::move(e);
   return Status::Ok();
 }
 

@@ -45,6 +45,9 @@ struct SessionEntry {
   std::atomic<bool> removed{false};
   // When its state was last written to the state dir (with `mu` held).
   std::chrono::steady_clock::time_point saved_at;
+  // Written to the state dir (false: a batch job's own session, which
+  // its job's record brings back).
+  bool persistent = true;
   // A StreamFrames call runs the session's clock: one at a time.
   std::atomic<bool> streaming{false};
   // What it holds of the server's memory budget: its model and state, and
@@ -126,6 +129,14 @@ class SessionManager {
                 const std::string& client_id, const RequestKey& key,
                 std::shared_ptr<SessionEntry>* out, const Caller& caller = {},
                 const MaterialDef& material = MaterialDef{});
+  // A session outside the table, for a batch job: built and checked as
+  // Create's, and held in the memory budget, but found, listed and reaped
+  // by no one (so no call but its job's touches it). Its id is `id`.
+  Status CreateDetached(const GroomDef& groom, const std::string& preset, const Environment& env,
+                        const MaterialDef& material, const std::string& id, const Caller& caller,
+                        std::shared_ptr<SessionEntry>* out);
+  // Whether a groom is within one session's limits (nodes, strands, points).
+  Status CheckSize(const GroomDef& groom) const;
   // Whether a session of this groom would fit the limits now (per session,
   // and the nodes of all sessions together), before anything is built.
   Status CheckFits(const GroomDef& groom, const Caller& caller = {});
@@ -162,7 +173,9 @@ class SessionManager {
 
  private:
   Status NewId(const std::string& client_id, const std::string& tenant, std::string* id);
-  Status CheckSize(const GroomDef& groom) const;
+  // A session's model and rest state from a groom, outside any lock.
+  static Status Build(const GroomDef& groom, const std::string& preset, const Environment& env,
+                      const MaterialDef& material, SessionEntry* e);
   Status CheckTotal(int64_t nodes, const Caller& caller) const;  // mu_ held
   // The session an idempotency key made, if any (mu_ held): *out set and
   // OK, or ALREADY_EXISTS for another fingerprint; OK with *out null when

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "atomic_file.h"
 #include "hairsim/sim/hash.h"
 #include "hairsim/sim/snapshot.h"
 
@@ -35,41 +36,6 @@ bool GetString(const std::string& in, size_t* pos, std::string* s) {
   *s = in.substr(*pos, n);
   *pos += n;
   return true;
-}
-
-Status Errno(const std::string& what) {
-  return {StatusCode::kInternal, what + ": " + std::strerror(errno)};
-}
-
-// Writes `bytes` to `path` crash-safely: temporary file, fsync, rename,
-// fsync of the directory.
-Status WriteAtomically(const std::string& dir, const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) return Errno("state-dir: cannot write " + tmp);
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const Status s = Errno("state-dir: writing " + tmp);
-      ::close(fd);
-      return s;
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const Status s = Errno("state-dir: fsync " + tmp);
-    ::close(fd);
-    return s;
-  }
-  ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) return Errno("state-dir: rename to " + path);
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return Errno("state-dir: open " + dir);
-  const int r = ::fsync(dfd);
-  ::close(dfd);
-  return r == 0 ? Status::Ok() : Errno("state-dir: fsync " + dir);
 }
 
 struct Stored {
@@ -100,7 +66,8 @@ Status Parse(const std::string& bytes, Stored* out) {
 Status SessionStore::Open(const std::string& dir, std::unique_ptr<SessionStore>* out) {
   for (const std::string& d : {dir, dir + "/rejected"})
     if (::mkdir(d.c_str(), 0700) != 0 && errno != EEXIST)
-      return Errno("--state-dir: cannot create " + d);
+      return {StatusCode::kInternal,
+              "--state-dir: cannot create " + d + ": " + std::strerror(errno)};
   const std::string probe = dir + "/.probe";
   if (Status s = WriteAtomically(dir, probe, "ok"); !s.ok()) return s;
   ::unlink(probe.c_str());
@@ -150,13 +117,11 @@ int SessionStore::LoadAll(
   int restored = 0;
   for (const std::string& name : names) {
     const std::string path = dir_ + "/" + name;
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
+    std::string bytes;
     Stored s;
     HairModel model;
     HairState state;
-    Status st = Parse(ss.str(), &s);
+    Status st = ReadWholeFile(path, &bytes) ? Parse(bytes, &s) : InvalidArgument("unreadable");
     if (st.ok() && s.id + ".session" != name) st = InvalidArgument("its id is " + s.id);
     if (st.ok()) st = DeserializeSnapshot(s.snapshot, &model, &state);
     if (!st.ok()) {

@@ -19,6 +19,7 @@ endforeach()
 hairsim_test(body_mesh_test LABEL unit LIBS hairsim_image SOURCES body_mesh_test.cc)
 hairsim_test(encode_test LABEL unit LIBS hairsim_image SOURCES encode_test.cc)
 hairsim_test(srgb_test LABEL unit LIBS hairsim::renderer_internals SOURCES srgb_test.cc)
+hairsim_test(downsample_test LABEL unit LIBS hairsim::renderer SOURCES downsample_test.cc)
 hairsim_test(camera_test LABEL unit LIBS hairsim::renderer_internals SOURCES camera_test.cc)
 hairsim_test(hair_shading_test LABEL gl LIBS hairsim::renderer_internals hairsim::sim_internals
   SOURCES hair_shading_test.cc)
@@ -26,13 +27,17 @@ hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_g
 target_compile_definitions(renderer_gl_test PRIVATE HAIRSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 hairsim_test(service_test LABEL service LIBS hairsim_service SOURCES service_test.cc)
 hairsim_test(service_bounds_test LABEL service LIBS hairsim_service SOURCES service_bounds_test.cc)
+hairsim_test(jobs_test LABEL service LIBS hairsim_service SOURCES jobs_test.cc)
 # The service's parts without a server or GL.
-foreach(t convert session_manager render_cache memory_budget tenants observer)
+foreach(t convert session_manager render_cache memory_budget tenants observer shot_path)
   hairsim_test(${t}_test LABEL unit LIBS hairsim_service SOURCES ${t}_test.cc)
 endforeach()
 add_test(NAME e2e.hairsimd_hairctl COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME e2e.batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(e2e.batch PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.tls COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tls_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.tls PROPERTIES LABELS service TIMEOUT 300)

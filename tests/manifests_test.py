@@ -124,8 +124,8 @@ pkgs = re.search(r"packages=\((.*?)\)", setup, re.S).group(1).split()
 docker = (root / "deploy/Dockerfile").read_text()
 for p in pkgs:
     if p in ("nginx", "python3", "python3-yaml", "git", "openssl", "iproute2", "prometheus",
-             "clang-14", "libfuzzer-14-dev", "chromium", "curl"):
-        continue  # test-only tools (the fuzz build, the browser test)
+             "clang-14", "libfuzzer-14-dev", "chromium", "curl", "ffmpeg"):
+        continue  # test-only tools (the fuzz build, the browser test); ffmpeg: hairctl --mp4's, a client's
     check(p in docker, f"Dockerfile does not install {p} (scripts/setup does)")
 check("USER 10001" in docker, "the runtime image must run as a non-root user")
 

@@ -644,7 +644,10 @@ TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
   // behind the head and running off the image.
   RenderScene close = whole;
   close.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0.0, -0.02, 0.0), 0.3);
-  for (const RenderScene& sc : {whole, close}) {
+  // And with no background: alpha the coverage, in both composites.
+  RenderScene clear = whole;
+  clear.transparent = true;
+  for (const RenderScene& sc : {whole, close, clear}) {
     RenderScene bare = sc;
     bare.strands = nullptr;
     const Image gpu = RenderWith(sc, {StrandPath::kCompute, 0});
@@ -657,6 +660,9 @@ TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
     const ImageDiff d = Compare(gpu, cpu1, 2);
     EXPECT_LE(d.max, 8);  // measured on llvmpipe: 1
     EXPECT_LE(d.fraction_over, 0.002);
+    if (sc.transparent) {
+      for (const Image* img : {&gpu, &cpu1, &background}) EXPECT_EQ(img->rgba[3], 0);  // a corner
+    }
   }
 }
 

@@ -573,7 +573,8 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
   Lap lap;
   if (cpu && f.segments > 0) {  // the C++ sums (and the body's colour) are on this side
     t->readback_ms = 0.0;
-    cpu->Composite(cpu_body_color.data(), f.scene->background, f.w, f.h, out->rgba.data());
+    cpu->Composite(cpu_body_color.data(), f.scene->background, f.scene->transparent, f.w, f.h,
+                   out->rgba.data());
     t->composite_ms = lap();
     return;
   }
@@ -582,6 +583,8 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
   glUseProgram(composite_prog);
   glProgramUniform2i(composite_prog, glGetUniformLocation(composite_prog, "u_size"), f.w, f.h);
   SetVec3(composite_prog, "u_background", f.scene->background);
+  glProgramUniform1i(composite_prog, glGetUniformLocation(composite_prog, "u_transparent"),
+                     f.scene->transparent ? 1 : 0);
   glDispatchCompute(static_cast<GLuint>((f.w + 7) / 8), static_cast<GLuint>((f.h + 7) / 8), 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   t->composite_ms = lap();

@@ -295,12 +295,14 @@ layout(std430, binding = 5) writeonly buffer Out { uint out_rgba[]; };
 layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB premultiplied by alpha = body coverage
 uniform ivec2 u_size;
 uniform vec3 u_background;
+uniform bool u_transparent;  // RenderScene::transparent: alpha the coverage, colour straight
 void main() {
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (p.x >= u_size.x || p.y >= u_size.y) return;
   int idx = p.y * u_size.x + p.x;
   vec4 body = texelFetch(u_body_color, p, 0);
-  vec3 under = u_background * (1.0 - body.a) + body.rgb;  // premultiplied: the MSAA mean
+  vec3 bg = u_transparent ? vec3(0.0) : u_background;
+  vec3 under = bg * (1.0 - body.a) + body.rgb;  // premultiplied: the MSAA mean
   // The pair: low = (word & 0xFFFF) + 2^16 low carries, high =
   // (word >> 16) + 2^16 word wraps - low carries.
   uint word = accum[idx * 5 + 3], carries = accum[idx * 5 + 4];
@@ -308,10 +310,12 @@ void main() {
   float od = float(word >> 16) + 65536.0 * float(carries >> 16) - float(carries & 0xFFFFu);
   vec3 hair = w > 0.0 ? vec3(float(accum[idx * 5]), float(accum[idx * 5 + 1]), float(accum[idx * 5 + 2])) / w : vec3(0.0);
   float trans = exp(-od / 4096.0);
-  vec3 c = ToSrgb(hair * (1.0 - trans) + under * trans);
+  float alpha = u_transparent ? 1.0 - (1.0 - body.a) * trans : 1.0;
+  vec3 c = ToSrgb((hair * (1.0 - trans) + under * trans) * (alpha > 0.0 ? 1.0 / alpha : 0.0));
   uvec3 q = uvec3(c * 255.0 + 0.5);
+  uint a = uint(clamp(alpha, 0.0, 1.0) * 255.0 + 0.5);
   int row = u_size.y - 1 - p.y;
-  out_rgba[row * u_size.x + p.x] = q.r | (q.g << 8) | (q.b << 16) | (255u << 24);
+  out_rgba[row * u_size.x + p.x] = q.r | (q.g << 8) | (q.b << 16) | (a << 24);
 }
 )";
 

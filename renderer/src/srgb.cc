@@ -10,6 +10,11 @@ float LinearToSrgb(float c) {
   return c < 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
 
+float SrgbToLinear(float s) {
+  s = std::clamp(s, 0.0f, 1.0f);
+  return s < 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+}
+
 const char* const kSrgbGlsl = R"(
 vec3 ToSrgb(vec3 c) {
   c = clamp(c, 0.0, 1.0);

@@ -10,6 +10,8 @@ namespace hairsim {
 
 // The formula, on a linear value clamped to [0, 1].
 float LinearToSrgb(float c);
+// Its inverse, on an sRGB value in [0, 1] (for filtering encoded pixels).
+float SrgbToLinear(float s);
 
 // GLSL: vec3 ToSrgb(vec3 c), the same formula.
 extern const char* const kSrgbGlsl;

@@ -270,11 +270,11 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   });
 }
 
-void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int width, int height,
-                             uint8_t* out) {
+void StrandRaster::Composite(const float* body_rgba, const Vec3& background, bool transparent,
+                             int width, int height, uint8_t* out) {
   static const SrgbEncoder encode;  // a constant table, built once
   const std::vector<const uint32_t*> chunks = FilledScratch();
-  const Vec3f bg = background.cast<float>();
+  const Vec3f bg = transparent ? Vec3f(Vec3f::Zero()) : Vec3f(background.cast<float>());
   // Rows in blocks of 16 (hair pixels cost more than bare ones).
   ParallelForBlocks(pool_.get(), height, 16, [&](int y0, int y1, int) {
     for (int y = y0; y < y1; ++y)
@@ -285,19 +285,21 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, int
           for (int k = 0; k < kSums; ++k) sum[k] += c[p * kSums + k];
         const float* body = body_rgba + 4 * p;
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
-        o[3] = 255;
         float under[3];
         for (int k = 0; k < 3; ++k) under[k] = bg[k] * (1.0f - body[3]) + body[k];  // premultiplied
-        if ((sum[3] | sum[4]) == 0) {  // no hair here (most pixels): body and background
-          for (int k = 0; k < 3; ++k) o[k] = encode(under[k]);
-          continue;
+        float trans = 1.0f, hair[3] = {0.0f, 0.0f, 0.0f};
+        if ((sum[3] | sum[4]) != 0) {  // hair here (few pixels)
+          const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
+          trans = std::exp(-od / 4096.0f);
+          for (int k = 0; k < 3; ++k) hair[k] = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
         }
-        const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
-        const float trans = std::exp(-od / 4096.0f);
-        for (int k = 0; k < 3; ++k) {
-          const float hair = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
-          o[k] = encode(hair * (1.0f - trans) + under[k] * trans);
-        }
+        // Opaque: alpha 1. Transparent: the coverage, colour unpremultiplied.
+        const float alpha = transparent ? 1.0f - (1.0f - body[3]) * trans : 1.0f;
+        o[3] = transparent ? static_cast<uint8_t>(std::clamp(alpha, 0.0f, 1.0f) * 255.0f + 0.5f)
+                           : uint8_t{255};
+        const float unpremultiply = alpha > 0.0f ? 1.0f / alpha : 0.0f;
+        for (int k = 0; k < 3; ++k)
+          o[k] = encode((hair[k] * (1.0f - trans) + under[k] * trans) * unpremultiply);
       }
   });
 }

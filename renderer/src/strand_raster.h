@@ -71,10 +71,11 @@ class StrandRaster {
   // Pass 4 after Shade, as kComposite: the hair's sums over the body
   // (body_rgba per pixel, rows bottom up: linear RGB premultiplied by the
   // coverage, then the coverage) and the background, into out (sRGB RGBA8,
-  // width * height * 4, rows top down). Saves uploading the sums and a GL
-  // pass on llvmpipe.
-  void Composite(const float* body_rgba, const Vec3& background, int width, int height,
-                 uint8_t* out);
+  // width * height * 4, rows top down); `transparent`: no background, alpha
+  // the coverage and colour straight (RenderScene::transparent). Saves
+  // uploading the sums and a GL pass on llvmpipe.
+  void Composite(const float* body_rgba, const Vec3& background, bool transparent, int width,
+                 int height, uint8_t* out);
 
   // The passes' threads, lent to the renderer's own per-strand loops.
   ThreadPool* pool() { return pool_.get(); }

@@ -11,13 +11,14 @@
 #include "workspace.h"
 
 namespace hairsim {
-namespace {
 
-Status ValidateAmount(double amount, const char* field) {
+Status ValidateAmount(double amount, const std::string& field) {
   if (!std::isfinite(amount) || amount < 0.0 || amount > 1.0)
-    return InvalidArgument(std::string(field) + ": must be in [0, 1]");
+    return InvalidArgument(field + ": must be in [0, 1]");
   return Status::Ok();
 }
+
+namespace {
 
 // Calls fn(node, weight) for every node with non-zero weight in the region.
 // Nodes are tested at their local-skeleton position (where the hair is).

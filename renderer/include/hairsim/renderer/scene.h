@@ -82,7 +82,10 @@ struct RenderScene {
   Light light;
   HairShading shading;
   Vec3 background = Vec3(0.93, 0.93, 0.95);  // linear RGB
-  int width = 640, height = 480;             // pixels
+  // No background: alpha is the coverage of hair and body, and colour is
+  // straight (not premultiplied), as PNG stores it; `background` is unused.
+  bool transparent = false;
+  int width = 640, height = 480;  // pixels
   bool shadows = true;
   // Opacity shadow map resolution. Opacity shadows are soft: at 640x480 the
   // figure-5 frame looks the same at 256 as at 512, at a fraction of the

@@ -16,6 +16,9 @@ struct ApplyResult {
   int bonds_formed = 0;
 };
 
+// An amount or a product strength: in [0, 1]; the message names `field`.
+Status ValidateAmount(double amount, const std::string& field);
+
 // Adds `amount` in [0, 1] of water, weighted by the region, to every node.
 Status ApplyWater(const HairModel& model, const Region& region, double amount, HairState* state,
                   ApplyResult* result);
