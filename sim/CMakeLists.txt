@@ -10,6 +10,7 @@ add_library(hairsim_sim
   src/groom_import.cc
   src/hair_collision.cc
   src/hair_file.cc
+  src/ply.cc
   src/hair_grid.cc
   src/hair_volume.cc
   src/material.cc

@@ -18,6 +18,9 @@
 #include <limits>
 #include <utility>
 
+#include "byte_cursor.h"
+#include "ply.h"
+
 namespace hairsim {
 namespace {
 
@@ -32,36 +35,6 @@ Status Bad(const std::string& why) {
 std::string Str(uint64_t v) {
   return std::to_string(v);
 }
-
-// A read position in the bytes. Every read checks what is left and reads
-// nothing when too little is.
-class Cursor {
- public:
-  explicit Cursor(std::string_view bytes) : bytes_(bytes) {}
-  size_t left() const { return bytes_.size() - pos_; }
-
-  template <typename T>
-  bool Get(T* v) {
-    return GetArray(1, v);
-  }
-  // n values of T into `out` (room for n).
-  template <typename T>
-  bool GetArray(uint64_t n, T* out) {
-    if (n > left() / sizeof(T)) return false;
-    if (n > 0) std::memcpy(out, bytes_.data() + pos_, n * sizeof(T));
-    pos_ += n * sizeof(T);
-    return true;
-  }
-  bool Skip(uint64_t n) {
-    if (n > left()) return false;
-    pos_ += n;
-    return true;
-  }
-
- private:
-  std::string_view bytes_;
-  size_t pos_ = 0;
-};
 
 // Every strand of a file before the drop rule. Invariant: `points` sums to
 // position.size() / 3; thickness is empty or 1 per point, color empty or 3.
@@ -361,133 +334,6 @@ Status WriteUscData(const StrandSet& s, std::string* out) {
 
 // ---- PLY strands -----------------------------------------------------------
 
-enum class PlyType : uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat, kDouble };
-
-bool ParsePlyType(std::string_view name, PlyType* t) {
-  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},     {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},   {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16}, {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},   {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat},   {"float32", PlyType::kFloat}, {"double", PlyType::kDouble},
-      {"float64", PlyType::kDouble}};
-  for (const auto& [n, type] : kNames) {
-    if (n == name) {
-      *t = type;
-      return true;
-    }
-  }
-  return false;
-}
-size_t PlySize(PlyType t) {
-  constexpr size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
-  return kSizes[static_cast<int>(t)];
-}
-bool PlyIsInt(PlyType t) {
-  return t != PlyType::kFloat && t != PlyType::kDouble;
-}
-
-struct PlyProperty {
-  std::string name;
-  PlyType type = PlyType::kFloat;  // a scalar's type, or a list's item type
-  bool list = false;
-  PlyType count_type = PlyType::kUint8;  // a list's length type (an int type)
-};
-struct PlyElement {
-  std::string name;
-  uint64_t count = 0;
-  std::vector<PlyProperty> properties;
-};
-struct PlyHeader {
-  bool binary = false;  // binary_little_endian; else ascii
-  std::vector<PlyElement> elements;
-  size_t body = 0;  // offset of the first byte after the end_header line
-};
-
-std::vector<std::string_view> SplitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-  return words;
-}
-
-bool ParseCount(std::string_view s, uint64_t* v) {
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
-  return ec == std::errc() && end == s.data() + s.size();
-}
-
-// One header line (its words, at least one) into `h`: what is wrong with
-// it, or empty.
-std::string ParsePlyLine(const std::vector<std::string_view>& w, bool* have_format, PlyHeader* h) {
-  const std::string_view key = w[0];
-  if (key == "comment" || key == "obj_info") return "";
-  if (key == "format") {
-    if (*have_format) return "a second format line";
-    if (w.size() != 3 || w[2] != "1.0") return "needs 'format <encoding> 1.0'";
-    if (w[1] == "binary_big_endian")
-      return "binary_big_endian is not supported (ascii and binary_little_endian are)";
-    if (w[1] != "ascii" && w[1] != "binary_little_endian")
-      return "unknown encoding '" + std::string(w[1]) + "'";
-    h->binary = w[1] == "binary_little_endian";
-    *have_format = true;
-    return "";
-  }
-  if (!*have_format) return "'" + std::string(key) + "' before the format line";
-  if (key == "element") {
-    PlyElement e;
-    if (w.size() != 3 || !ParseCount(w[2], &e.count)) return "needs 'element <name> <count>'";
-    e.name = w[1];
-    h->elements.push_back(std::move(e));
-    return "";
-  }
-  if (key == "property") {
-    if (h->elements.empty()) return "a property before any element";
-    PlyProperty p;
-    p.list = w.size() == 5 && w[1] == "list";
-    if (p.list && (!ParsePlyType(w[2], &p.count_type) || !PlyIsInt(p.count_type) ||
-                   !ParsePlyType(w[3], &p.type)))
-      return "needs 'property list <int type> <type> <name>'";
-    if (!p.list && (w.size() != 3 || !ParsePlyType(w[1], &p.type)))
-      return "needs 'property <type> <name>' or 'property list <int type> <type> <name>'";
-    p.name = w.back();
-    h->elements.back().properties.push_back(std::move(p));
-    return "";
-  }
-  return "unknown keyword '" + std::string(key) + "'";
-}
-
-Status ParsePlyHeader(std::string_view bytes, PlyHeader* h) {
-  size_t pos = 0;
-  bool have_format = false;
-  for (int line_no = 1;; ++line_no) {
-    const size_t eol = bytes.find('\n', pos);
-    if (eol == std::string_view::npos)
-      return Bad(line_no == 1 ? "not a PLY file (no 'ply' line)"
-                              : "truncated: the ply header has no end_header line");
-    std::string_view line = bytes.substr(pos, eol - pos);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos = eol + 1;
-    if (line_no == 1) {
-      if (line != "ply") return Bad("not a PLY file (no 'ply' line)");
-      continue;
-    }
-    const std::vector<std::string_view> words = SplitWords(line);
-    if (words.empty()) continue;
-    if (words[0] == "end_header" && words.size() == 1) {
-      if (!have_format) return Bad("ply header without a format line");
-      h->body = pos;
-      return Status::Ok();
-    }
-    if (const std::string why = ParsePlyLine(words, &have_format, h); !why.empty())
-      return Bad("ply header line " + std::to_string(line_no) + ": " + why);
-  }
-}
-
 // What the reader does with each property of the file.
 enum class PlyRole : uint8_t { kSkip, kX, kY, kZ, kStrandId, kStrandSegments, kStrandPoints };
 struct PlyPlan {
@@ -583,129 +429,6 @@ Status PlanPly(const PlyHeader& h, PlyPlan* plan) {
   return Status::Ok();
 }
 
-// Values of a binary little-endian PLY body.
-class PlyBinary {
- public:
-  static constexpr bool kBinary = true;
-  explicit PlyBinary(std::string_view body) : c_(body) {}
-  size_t left() const { return c_.left(); }
-  // One value of type t into v (exact: every PLY int fits a double).
-  bool Read(PlyType t, double* v) {
-    switch (t) {
-      case PlyType::kInt8:
-        return Get<int8_t>(v);
-      case PlyType::kUint8:
-        return Get<uint8_t>(v);
-      case PlyType::kInt16:
-        return Get<int16_t>(v);
-      case PlyType::kUint16:
-        return Get<uint16_t>(v);
-      case PlyType::kInt32:
-        return Get<int32_t>(v);
-      case PlyType::kUint32:
-        return Get<uint32_t>(v);
-      case PlyType::kFloat:
-        return Get<float>(v);
-      case PlyType::kDouble:
-        return Get<double>(v);
-    }
-    return false;
-  }
-  bool SkipValues(PlyType t, uint64_t n) {
-    if (n > c_.left() / PlySize(t)) return Fail();
-    return c_.Skip(n * PlySize(t));
-  }
-  bool SkipBytes(uint64_t n) { return c_.Skip(n) || Fail(); }
-  bool AtEnd() const { return c_.left() == 0; }
-  const std::string& error() const { return error_; }
-
- private:
-  template <typename T>
-  bool Get(double* v) {
-    T x;
-    if (!c_.Get(&x)) return Fail();
-    *v = static_cast<double>(x);
-    return true;
-  }
-  bool Fail() {
-    error_ = "truncated (" + Str(c_.left()) + " bytes left)";
-    return false;
-  }
-  Cursor c_;
-  std::string error_;
-};
-
-// Values of an ASCII PLY body: words separated by white space (lines are
-// not told apart), each parsed as its property's type.
-class PlyAscii {
- public:
-  static constexpr bool kBinary = false;
-  explicit PlyAscii(std::string_view body) : text_(body) {}
-  size_t left() const { return text_.size() - pos_; }
-  bool Read(PlyType t, double* v) {
-    const std::string_view w = NextWord();
-    if (w.empty()) return Fail("the data ends");
-    const char* end = w.data() + w.size();
-    if (PlyIsInt(t)) {
-      int64_t i = 0;
-      const auto r = std::from_chars(w.data(), end, i);
-      if (r.ec != std::errc() || r.ptr != end || !FitsInt(t, i))
-        return Fail("'" + std::string(w) + "' is not a value of its int type");
-      *v = static_cast<double>(i);
-      return true;
-    }
-    if (t == PlyType::kFloat && ParseFloat<float>(w, v)) return true;
-    if (ParseFloat<double>(w, v)) return true;
-    return Fail("'" + std::string(w) + "' is not a number");
-  }
-  bool SkipValues(PlyType t, uint64_t n) {
-    double v = 0;
-    for (uint64_t i = 0; i < n; ++i)
-      if (!Read(t, &v)) return false;
-    return true;
-  }
-  bool AtEnd() {
-    SkipSpace();
-    return pos_ == text_.size();
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  static bool FitsInt(PlyType t, int64_t i) {
-    constexpr int64_t kMin[] = {-128, 0, -32768, 0, INT32_MIN, 0};
-    constexpr int64_t kMax[] = {127, 255, 32767, 65535, INT32_MAX, UINT32_MAX};
-    const int k = static_cast<int>(t);
-    return i >= kMin[k] && i <= kMax[k];
-  }
-  // A float word read as T (a float value as a float, so that its
-  // rounding is the float's own); false when it is not one.
-  template <typename T>
-  static bool ParseFloat(std::string_view w, double* v) {
-    T x = 0;
-    const auto r = std::from_chars(w.data(), w.data() + w.size(), x);
-    if (r.ec != std::errc() || r.ptr != w.data() + w.size()) return false;
-    *v = static_cast<double>(x);
-    return true;
-  }
-  static bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
-  void SkipSpace() {
-    while (pos_ < text_.size() && IsSpace(text_[pos_])) ++pos_;
-  }
-  std::string_view NextWord() {
-    SkipSpace();
-    const size_t start = pos_;
-    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
-    return text_.substr(start, pos_ - start);
-  }
-  bool Fail(std::string why) {
-    error_ = std::move(why);
-    return false;
-  }
-  std::string_view text_;
-  size_t pos_ = 0;
-  std::string error_;
-};
-
 // Strands of a PLY as its body gives them: positions, and points per
 // strand from a strand element or from runs of equal per-vertex ids.
 struct PlyStrands {
@@ -747,20 +470,6 @@ Status TakePlyValue(PlyRole role, double v, uint64_t i, float* xyz, PlyStrands* 
   return Status::Ok();
 }
 
-// The fewest bytes one instance of `e` takes in the body: each value's
-// size, or in ASCII a word of one character and a separator each (the last
-// word of the file needs no separator: one byte of slack).
-uint64_t MinPlyInstanceBytes(const PlyElement& e, bool binary) {
-  if (!binary) return 2 * e.properties.size();
-  uint64_t n = 0;
-  for (const PlyProperty& p : e.properties) n += PlySize(p.list ? p.count_type : p.type);
-  return n;
-}
-
-bool NoList(const PlyElement& e) {
-  return std::none_of(e.properties.begin(), e.properties.end(),
-                      [](const PlyProperty& p) { return p.list; });
-}
 bool KeepsNothing(const std::vector<PlyRole>& roles) {
   return std::all_of(roles.begin(), roles.end(), [](PlyRole r) { return r == PlyRole::kSkip; });
 }
@@ -842,7 +551,7 @@ Status ReadPlyBody(const PlyHeader& h, const PlyPlan& plan, Source* src, RawStra
 
 Status ReadPly(std::string_view bytes, RawStrands* raw) {
   PlyHeader h;
-  if (Status s = ParsePlyHeader(bytes, &h); !s.ok()) return s;
+  if (Status s = ParsePlyHeader(bytes, &h); !s.ok()) return Bad(s.message());
   PlyPlan plan;
   if (Status s = PlanPly(h, &plan); !s.ok()) return s;
   const std::string_view body = bytes.substr(h.body);
