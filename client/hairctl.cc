@@ -277,6 +277,25 @@ pb::Session Create(Client& c, const Args& a) {
   } else {
     req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
   }
+  if (a.Has("--head-mesh")) {  // in the hair file's units and up axis
+    const std::string file = a.Get("--head-mesh");
+    pb::HeadMesh* m = req.mutable_groom()->mutable_head_mesh();
+    const size_t dot = file.rfind('.');
+    const std::string ext = dot == std::string::npos ? "" : file.substr(dot + 1);
+    const std::string format = a.Get("--mesh-format", ext);
+    if (format == "obj")
+      m->set_format(pb::MESH_FORMAT_OBJ);
+    else if (format == "ply")
+      m->set_format(pb::MESH_FORMAT_PLY);
+    else
+      Die("create: --mesh-format obj or ply (or a --head-mesh file ending in one), not '" + format +
+          "'");
+    m->set_data(ReadFile(file));
+    if (a.Has("--scale")) m->set_scale(Num(a.Get("--scale"), "--scale"));
+    const std::string up = a.Get("--up", "y");
+    if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
+    m->set_z_up(up == "z");
+  }
   if (a.Has("--wisps")) req.mutable_groom()->set_wisp_count(Int(a.Get("--wisps"), "--wisps"));
   if (a.Has("--strands"))
     req.mutable_groom()->set_strands_per_wisp(Int(a.Get("--strands"), "--strands"));
@@ -916,7 +935,9 @@ const Command kCommands[] = {
      "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
      "           [--interaction pairwise|volumetric]\n"
      "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up y|z]\n"
-     "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N",
+     "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N\n"
+     "         either with [--head-mesh M.obj|M.ply [--mesh-format obj|ply]]: a mesh head\n"
+     "           (in the hair's units and up axis)",
      CreateCommand},
     {"list", "[--page-size N]", ListCommand},
     {"get", "NAME", GetCommand},

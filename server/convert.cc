@@ -10,6 +10,7 @@
 #include "hairsim/renderer/encode.h"
 #include "hairsim/sim/groom_import.h"
 #include "hairsim/sim/hash.h"
+#include "hairsim/sim/head_mesh.h"
 #include "job_table.h"
 #include "names.h"
 
@@ -105,9 +106,28 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
   return ValidateGroomDef(*out);
 }
 
-}  // namespace
+// Groom.head_mesh: the mesh and its field (head_mesh.h).
+Status HeadMeshFromProto(const pb::HeadMesh& in, size_t max_bytes,
+                         std::shared_ptr<const HeadMesh>* out) {
+  if (in.format() != pb::MESH_FORMAT_OBJ && in.format() != pb::MESH_FORMAT_PLY)
+    return InvalidArgument("groom.head_mesh.format: required (MESH_FORMAT_OBJ or _PLY)");
+  if (in.data().size() > max_bytes)
+    return {StatusCode::kResourceExhausted,
+            "groom.head_mesh.data: " + std::to_string(in.data().size()) + " bytes, more than the " +
+                std::to_string(max_bytes >> 20) + " MiB it may take"};
+  auto mesh = std::make_shared<HeadMesh>();
+  if (Status s =
+          ReadHeadMesh(in.format() == pb::MESH_FORMAT_OBJ ? MeshFormat::kObj : MeshFormat::kPly,
+                       in.data(), in.scale(), in.z_up() ? UpAxis::kZ : UpAxis::kY, mesh.get());
+      !s.ok())
+    return InvalidArgument("groom.head_mesh.data: " + s.message());
+  *out = std::move(mesh);
+  return Status::Ok();
+}
 
-Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes) {
+// The groom without its head.
+Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
+                           size_t max_file_bytes) {
   if (in.has_file()) return GroomFromFile(in, seed, max_file_bytes, out);
   if (in.preset().size() > kMaxNameChars)
     return InvalidArgument("groom.preset: unknown groom preset " + Echo(in.preset()));
@@ -122,6 +142,16 @@ Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t 
   if (in.has_curl_period()) out->curl_period = in.curl_period();
   if (in.has_color()) out->color = V(in.color());
   return ValidateGroomDef(*out);
+}
+
+}  // namespace
+
+Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes) {
+  if (Status s = GroomShapeFromProto(in, seed, out, max_file_bytes); !s.ok()) return s;
+  if (in.has_head_mesh())
+    if (Status s = HeadMeshFromProto(in.head_mesh(), kMaxGroomFileBytes, &out->head_mesh); !s.ok())
+      return s;
+  return Status::Ok();
 }
 
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +25,15 @@ double Now() {
 
 Status Errno(const std::string& what) {
   return {StatusCode::kInternal, what + ": " + std::strerror(errno)};
+}
+
+// The spec's large byte fields and the files that keep them beside the
+// record: the groom file's data ("groom") and the head mesh's ("head"),
+// null where the spec has none (mutable_file() would make one).
+std::array<std::pair<std::string*, const char*>, 2> Blobs(pb::JobSpec* spec) {
+  pb::Groom* g = spec->mutable_session()->mutable_groom();
+  return {{{g->has_file() ? g->mutable_file()->mutable_data() : nullptr, "groom"},
+           {g->has_head_mesh() ? g->mutable_head_mesh()->mutable_data() : nullptr, "head"}}};
 }
 
 // Removes a job's directory and the files in it (it has no subdirectories).
@@ -75,16 +85,16 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
     return;
   }
   j->spec = std::move(*job.mutable_spec());
-  // (mutable_file() would make a file where there is none.)
-  const bool has_file = j->spec.session().groom().has_file();
-  pb::GroomFile* file =
-      has_file ? j->spec.mutable_session()->mutable_groom()->mutable_file() : nullptr;
-  if (has_file && !ReadWholeFile(jd + "/groom", file->mutable_data())) {
-    log("jobs: " + id + " skipped: its groom file is gone");
+  bool read = true;
+  for (const auto& [blob, name] : Blobs(&j->spec))
+    if (blob != nullptr) read &= ReadWholeFile(jd + "/" + name, blob);
+  if (!read) {
+    log("jobs: " + id + " skipped: its groom file or head mesh is gone");
     return;
   }
   const Status planned = JobPlanFromProto(j->spec, service_limits, &j->plan);
-  if (has_file) file->clear_data();
+  for (const auto& [blob, name] : Blobs(&j->spec))
+    if (blob != nullptr) blob->clear();
   if (!planned.ok()) {
     log("jobs: " + id + " skipped: " + planned.message());
     return;
@@ -153,16 +163,17 @@ Status JobTable::Add(pb::JobSpec spec, JobPlan plan, const std::string& client_i
   if (Status s = NewId(client_id, tenant, &j->id); !s.ok()) return s;
   const std::string jd = JobDir(*j);
   if (::mkdir(jd.c_str(), 0700) != 0) return Errno("jobs: cannot create " + jd);
-  // The groom file apart from the record, which is written again as the job runs.
-  const bool has_file = j->spec.session().groom().has_file();
+  // A groom file and a head mesh apart from the record, which is written
+  // again as the job runs.
   Status s = WriteAtomically(jd, jd + "/tenant", tenant, "jobs");
-  if (s.ok() && has_file)
-    s = WriteAtomically(jd, jd + "/groom", j->spec.session().groom().file().data(), "jobs");
+  for (const auto& [blob, name] : Blobs(&j->spec))
+    if (s.ok() && blob != nullptr) s = WriteAtomically(jd, jd + "/" + name, *blob, "jobs");
   if (!s.ok()) {
     RemoveJobDir(jd);
     return s;
   }
-  if (has_file) j->spec.mutable_session()->mutable_groom()->mutable_file()->clear_data();
+  for (const auto& [blob, name] : Blobs(&j->spec))
+    if (blob != nullptr) blob->clear();
   {
     std::lock_guard<std::mutex> jl(j->mu);
     Record(*j);

@@ -3,9 +3,10 @@
 // nothing of gRPC (the spec and record are hairsim.v1 messages, kept as
 // the client sent them).
 //
-// A job is a directory DIR/{id}/: `tenant`, `groom` (a groom file's bytes,
-// when the spec has one), `job.pb` (the Job as last recorded: spec without
-// the file's bytes, state, progress) and its frames, frame-000000.png and
+// A job is a directory DIR/{id}/: `tenant`, `groom` and `head` (a groom
+// file's and a head mesh's bytes, when the spec has them), `job.pb` (the
+// Job as last recorded: spec without those bytes, state, progress) and its
+// frames, frame-000000.png and
 // on (.jpg for JPEG). Records are written at each change of state and every
 // kRecordEvery frames, crash-safely (atomic_file.h). At start-up Open
 // restores every job it finds: a done one as it was; one that was queued
@@ -30,7 +31,7 @@ namespace hairsim {
 struct JobEntry {
   std::string id;          // "{pod}.{suffix}", or "{pod}.{tenant}.{chosen}"
   std::string tenant;      // "" without tenants; only it sees the job
-  pb::JobSpec spec;        // as submitted, less a groom file's bytes; not changed after Add
+  pb::JobSpec spec;        // as submitted, less a groom file's and head mesh's bytes; not changed after Add
   JobPlan plan;            // the spec converted; not changed after Add
   double create_time = 0;  // s since the Unix epoch
   std::string Name() const { return "jobs/" + id; }

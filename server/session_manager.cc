@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "hairsim/sim/groom_import.h"
+#include "hairsim/sim/head_mesh.h"
 #include "names.h"
 
 namespace hairsim {
@@ -182,8 +183,11 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
 
 Status SessionManager::Build(const GroomDef& groom, const std::string& preset,
                              const Environment& env, const MaterialDef& material, SessionEntry* e) {
-  // Hair from a file grows on the head fitted to its roots.
-  const BodyDef body = groom.imported != nullptr ? groom.imported->body : BodyDef{};
+  // Hair grows on a mesh head when there is one, else hair from a file on
+  // the head fitted to its roots.
+  const BodyDef body = groom.head_mesh != nullptr  ? BodyForHeadMesh(groom.head_mesh)
+                       : groom.imported != nullptr ? groom.imported->body
+                                                   : BodyDef{};
   if (Status s = BuildModel(groom, material, body, &e->model); !s.ok()) return s;
   e->state = MakeRestState(e->model);
   e->state.env = env;

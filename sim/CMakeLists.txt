@@ -11,6 +11,7 @@ add_library(hairsim_sim
   src/hair_collision.cc
   src/hair_file.cc
   src/ply.cc
+  src/head_mesh.cc
   src/hair_grid.cc
   src/hair_volume.cc
   src/material.cc

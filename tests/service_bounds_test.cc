@@ -303,7 +303,8 @@ TEST_F(ServiceTest, ImportsAreCheckedBeforeBuildingAndBoundedInNumber) {
   }
   // The largest legal snapshot bounds what a server accepts.
   EXPECT_GT(MaxSnapshotBytes(400000), 400000u * kStateBytesPerNode);
-  EXPECT_LT(MaxSnapshotBytes(400000), 130u << 20);
+  // (~120 MB of state and bonds, ~18 MB for the largest head mesh.)
+  EXPECT_LT(MaxSnapshotBytes(400000), 140u << 20);
   // With the largest imported groom (4M strand points) it still fits the
   // 256 MiB messages hairctl accepts.
   EXPECT_GT(MaxSnapshotBytes(400000, 4000000), MaxSnapshotBytes(400000) + 4000000u * 12);

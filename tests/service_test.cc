@@ -14,6 +14,7 @@
 #include "hairsim/sim/geometry.h"
 #include "hairsim/sim/hair_file.h"
 #include "hairsim/sim/snapshot.h"
+#include "mesh_fixture.h"
 #include "service_fixture.h"
 
 namespace hairsim {
@@ -594,6 +595,99 @@ TEST_F(ServiceTest, ExportStrandsGivesTheRenderersStrandsAsAHairFile) {
 // Real hair in: a session from a hair file (a .data of helical strands
 // hanging in front of the face, 12 nodes each) steps, and its rendered
 // strands at rest are the file's, point for point. Bad files are named.
+// A mesh head through the API: the session grows on it, steps, renders it
+// (the rounded box shows where the ellipsoid would not), keeps it in its
+// snapshot; a bad mesh names the field.
+TEST_F(ServiceTest, ASessionOnAMeshHeadStepsRendersAndKeepsItsHead) {
+  const Vec3 r(0.085, 0.105, 0.1);
+  pb::CreateSessionRequest req;
+  req.mutable_groom()->set_preset("straight-short");
+  req.mutable_groom()->set_wisp_count(40);
+  pb::HeadMesh* mesh = req.mutable_groom()->mutable_head_mesh();
+  mesh->set_format(pb::MESH_FORMAT_OBJ);
+  mesh->set_data(test::ToObj(test::Superellipsoid(r, 4.0, 24, 32), 100.0));  // in centimetres
+  pb::CreateSessionResponse created;
+  {
+    grpc::ClientContext ctx;
+    const grpc::Status st = stub()->CreateSession(&ctx, req, &created);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+  }
+  const std::string name = created.session().name();
+  ASSERT_TRUE(StepFrames(name, 10).ok());
+  // Nodes stay out of the rounded box.
+  const pb::GetNodeStatesResponse nodes = Nodes(stub(), name);
+  for (int n = 0; n < nodes.global_positions_size() / 3; ++n) {
+    const Vec3 p(nodes.global_positions(3 * n), nodes.global_positions(3 * n + 1),
+                 nodes.global_positions(3 * n + 2));
+    EXPECT_GT(std::pow(std::abs(p.x() / r.x()), 4) + std::pow(std::abs(p.y() / r.y()), 4) +
+                  std::pow(std::abs(p.z() / r.z()), 4),
+              0.9)
+        << "node " << n << " is inside the head";
+  }
+  // The picture draws the box: from the front (the face bare of hair) it
+  // covers more than the same session's on the ellipsoid its box inscribes.
+  auto coverage = [&](const std::string& session) {
+    pb::RenderFrameRequest rr;
+    rr.set_name(session);
+    rr.mutable_options()->set_width(160);
+    rr.mutable_options()->set_height(120);
+    rr.mutable_options()->set_transparent(true);
+    rr.mutable_options()->mutable_camera()->set_view("front");
+    pb::RenderFrameResponse frame;
+    grpc::ClientContext ctx;
+    EXPECT_TRUE(stub()->RenderFrame(&ctx, rr, &frame).ok());
+    Image img;
+    EXPECT_TRUE(DecodePng(frame.image(), &img).ok());
+    int covered = 0;
+    for (size_t p = 3; p < img.rgba.size(); p += 4) covered += img.rgba[p] > 128;
+    return covered;
+  };
+  pb::CreateSessionRequest plain = req;
+  plain.mutable_groom()->clear_head_mesh();
+  pb::CreateSessionResponse on_ellipsoid;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->CreateSession(&ctx, plain, &on_ellipsoid).ok());
+  }
+  ASSERT_TRUE(StepFrames(on_ellipsoid.session().name(), 10).ok());
+  const int box = coverage(name), ellipsoid = coverage(on_ellipsoid.session().name());
+  EXPECT_GT(box, ellipsoid + 50) << box << " vs " << ellipsoid;  // measured 3029 vs 2665
+  // The snapshot keeps the mesh head: imported, it steps on as the original.
+  pb::ExportSnapshotRequest er;
+  er.set_name(name);
+  pb::ExportSnapshotResponse snap;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ExportSnapshot(&ctx, er, &snap).ok());
+  }
+  pb::ImportSnapshotRequest ir;
+  ir.set_snapshot(snap.snapshot());
+  pb::ImportSnapshotResponse imported;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->ImportSnapshot(&ctx, ir, &imported).ok());
+  }
+  ASSERT_TRUE(StepFrames(name, 5).ok());
+  ASSERT_TRUE(StepFrames(imported.session().name(), 5).ok());
+  const auto a = Nodes(stub(), name), b = Nodes(stub(), imported.session().name());
+  ASSERT_EQ(a.global_positions_size(), b.global_positions_size());
+  for (int k = 0; k < a.global_positions_size(); ++k)
+    ASSERT_EQ(a.global_positions(k), b.global_positions(k)) << k;
+
+  auto refused = [&](const pb::CreateSessionRequest& bad, const std::string& field) {
+    pb::CreateSessionResponse resp;
+    grpc::ClientContext ctx;
+    ExpectError(stub()->CreateSession(&ctx, bad, &resp), grpc::StatusCode::INVALID_ARGUMENT,
+                field);
+  };
+  pb::CreateSessionRequest bad = req;
+  bad.mutable_groom()->mutable_head_mesh()->clear_format();
+  refused(bad, "groom.head_mesh.format");
+  bad = req;
+  bad.mutable_groom()->mutable_head_mesh()->set_data("v 0 0 0\nf 1 2 3\n");
+  refused(bad, "groom.head_mesh.data: head mesh: obj line 2");
+}
+
 TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
   StrandSet strands;
   for (int w = 0; w < 6; ++w)

@@ -179,10 +179,17 @@ TEST(Snapshot, KeepsTheHairInteractionAndLoadsVersionOneAsPairwise) {
   EXPECT_NE(refused.message().find("material.hair_interaction"), std::string::npos)
       << refused.message();
 
-  // Version 2: the same bytes without version 3's imported-groom flag (a
-  // byte just before the state's size); version 1 also without the
+  // Version 3: the same bytes without version 4's head-mesh flag (a byte
+  // just before the state's size); version 2 also without version 3's
+  // imported-groom flag (the byte before); version 1 also without the
   // interaction (an int) and its five volume_* doubles before that.
-  const std::string v3 = SerializeSnapshot(m, rest);
+  const std::string v4 = SerializeSnapshot(m, rest);
+  const size_t mesh_flag = v4.size() - SerializeState(rest).size() - 8 - 1;
+  std::string v3 = v4.substr(0, mesh_flag) + v4.substr(mesh_flag + 1);
+  const uint32_t three = 3;
+  std::memcpy(&v3[4], &three, 4);
+  ASSERT_TRUE(DeserializeSnapshot(v3, &out_model, &out_state).ok());
+  EXPECT_EQ(StateHash(out_state), StateHash(rest));
   const size_t size_pos = v3.size() - SerializeState(rest).size() - 8;
   std::string v2 = v3.substr(0, size_pos - 1) + v3.substr(size_pos);
   const uint32_t two = 2;

@@ -1,6 +1,7 @@
 #include "hairsim/renderer/scene_builder.h"
 
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/head_mesh.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 
@@ -45,10 +46,31 @@ void AddCapsule(BodyMesh* m, const Capsule& c) {
   });
 }
 
+// A mesh head's triangles, posed, wound as the grids are (clockwise from
+// outside: the mesh's own counter-clockwise order reversed).
+void AddHeadMesh(BodyMesh* m, const HeadMesh& head, const HeadPose& pose) {
+  const auto base = static_cast<uint32_t>(m->position.size() / 3);
+  for (size_t v = 0; v < head.vertices.size(); ++v) {
+    const Vec3 p = pose.Apply(head.vertices[v]), n = pose.rotation * head.normals[v];
+    for (int k = 0; k < 3; ++k) {
+      m->position.push_back(static_cast<float>(p[k]));
+      m->normal.push_back(static_cast<float>(n[k]));
+    }
+  }
+  for (const auto& t : head.triangles)
+    m->index.insert(m->index.end(), {base + t[0], base + t[2], base + t[1]});
+}
+
 }  // namespace
 
 BodyMesh MakeBodyMesh(const BodyDef& body, const HeadPose& pose) {
   BodyMesh m;
+  if (body.head_mesh != nullptr) {
+    AddHeadMesh(&m, *body.head_mesh, pose);
+    AddCapsule(&m, body.neck);
+    AddCapsule(&m, body.shoulders);
+    return m;
+  }
   const Vec3 r = body.head_radii;
   AddGrid(&m, 32, 48, [&](double u, double v, Vec3* p, Vec3* n) {
     const double polar = u * kPi, az = v * 2.0 * kPi;

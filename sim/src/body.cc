@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include "hairsim/sim/head_mesh.h"
+
 namespace hairsim {
 
 Status ValidateBodyDef(const BodyDef& b) {
@@ -23,6 +25,12 @@ Status ValidateBodyDef(const BodyDef& b) {
 }
 
 double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal) {
+  if (body.head_mesh != nullptr) {
+    Vec3 n;
+    const double d = body.head_mesh->Distance(pose.rotation.conjugate() * (p - pose.position), &n);
+    *normal = pose.rotation * n;
+    return d;
+  }
   // Work in the head frame; scale the ellipsoid to a unit sphere.
   const Vec3 q = pose.rotation.conjugate() * (p - pose.position) - body.head_center;
   const Vec3& r = body.head_radii;
@@ -72,9 +80,18 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   // stretches no length by more than 1 / r_min), a point at |q / radii| = k
   // lies at least r_min (k - 1) outside the ellipsoid, and so does
   // HeadSignedDistance's estimate for it.
-  const Vec3 q = pose.rotation.conjugate() * (mid - pose.position) - body.head_center;
-  const double r_min = body.head_radii.minCoeff();
-  const double head_clear = r_min * (q.cwiseQuotient(body.head_radii).norm() - 1.0) - half;
+  // A mesh head's field changes by at most sqrt(3) a metre (trilinear in
+  // samples of a distance), so its value at the midpoint less sqrt(3) half
+  // bounds the segment's clearance.
+  double head_clear;
+  if (body.head_mesh != nullptr) {
+    Vec3 n;
+    head_clear = HeadSignedDistance(body, pose, mid, &n) - std::sqrt(3.0) * half;
+  } else {
+    const Vec3 q = pose.rotation.conjugate() * (mid - pose.position) - body.head_center;
+    head_clear =
+        body.head_radii.minCoeff() * (q.cwiseQuotient(body.head_radii).norm() - 1.0) - half;
+  }
   if (head_clear >= r) {
     BodyContact c;
     c.depth = r - head_clear;
@@ -82,12 +99,15 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   } else {
     // Sample the segment at its ends and at the point nearest the head
     // centre (the deepest point for a sphere; close for an ellipsoid).
+    // A mesh head's midpoint too, where the field may dip between the ends.
     const double sc = ClosestPointParam(a, b, pose.Apply(body.head_center));
-    for (double s : {0.0, sc, 1.0}) {
+    auto sample = [&](double s) {
       BodyContact c;
       c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
       consider(c, s);
-    }
+    };
+    for (double s : {0.0, sc, 1.0}) sample(s);
+    if (body.head_mesh != nullptr) sample(0.5);
   }
   // Capsules: closest points between the two segments, unless the segments'
   // bounding spheres keep them apart by more than 1 nm (against rounding).

@@ -31,8 +31,23 @@ Approach RaySegment(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b) 
   return {t, (o + t * d - p).norm(), p};
 }
 
-// First t >= 0 at which the ray meets the posed head ellipsoid, or +inf.
+// First t >= 0 at which the ray meets a mesh head, by sphere tracing its
+// field (steps of the distance, which never pass the surface), or +inf
+// once the ray is 5 m out or 256 steps have not reached it.
+double RayHeadMesh(const HairModel& model, const HairState& state, const Vec3& o, const Vec3& d) {
+  double t = 0.0;
+  for (int step = 0; step < 256 && t < 5.0; ++step) {
+    Vec3 n;
+    const double dist = HeadSignedDistance(model.body, state.head_pose, o + t * d, &n);
+    if (dist < 1e-4) return t;
+    t += dist;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// First t >= 0 at which the ray meets the posed head ellipsoid (or mesh), or +inf.
 double RayHead(const HairModel& model, const HairState& state, const Vec3& o, const Vec3& d) {
+  if (model.body.head_mesh != nullptr) return RayHeadMesh(model, state, o, d);
   const HeadPose& pose = state.head_pose;
   const Vec3& r = model.body.head_radii;
   // In the head's frame, scaled so the ellipsoid is the unit sphere.

@@ -21,9 +21,7 @@ Polyline ToMetres(const StrandSet& in, size_t first, int count, double scale, Up
   Polyline p(count);
   for (int k = 0; k < count; ++k) {
     const float* q = &in.position[3 * (first + k)];
-    const Vec3 v(q[0], q[1], q[2]);
-    // +Z up (x, y, z) -> +Y up (x, z, -y): a right-handed turn about x.
-    p[k] = scale * (up == UpAxis::kZ ? Vec3(v.x(), v.z(), -v.y()) : v);
+    p[k] = FileToHeadFrame(Vec3(q[0], q[1], q[2]), scale, up);
   }
   return p;
 }
@@ -54,7 +52,7 @@ double GuessScale(const StrandSet& in) {
     hi[k % 3] = std::max(hi[k % 3], in.position[k]);
   }
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  return extent > 500.0 ? 0.001 : extent > 5.0 ? 0.01 : 1.0;
+  return GuessMetresPerUnit(extent);
 }
 
 // Splits strands [begin, end) of `order` into groups of `per` (the last

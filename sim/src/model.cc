@@ -282,7 +282,11 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       // Root: on the ellipsoid surface, lifted by the dry radius so that the
       // root's capsule starts outside the head.
       const Vec3 q = scalp[w];
-      const Vec3 surface = body.head_center + q.cwiseProduct(body.head_radii);
+      Vec3 surface = body.head_center + q.cwiseProduct(body.head_radii);
+      // A mesh head's scalp: the point of its box's ellipsoid moved onto
+      // the mesh down the field's gradient (three steps settle it).
+      for (int k = 0; k < (body.head_mesh != nullptr ? 3 : 0); ++k)
+        surface -= HeadSignedDistance(body, HeadPose{}, surface, &normal) * normal;
       HeadSignedDistance(body, HeadPose{}, surface, &normal);
       const Vec3 root = surface + normal * clearance;
       m.section[w] = Classify(q);

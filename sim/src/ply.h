@@ -117,13 +117,13 @@ class PlyAscii {
       int64_t i = 0;
       const auto r = std::from_chars(w.data(), end, i);
       if (r.ec != std::errc() || r.ptr != end || !FitsInt(t, i))
-        return Fail("'" + std::string(w) + "' is not a value of its int type");
+        return Fail(std::string("'").append(w).append("' is not a value of its int type"));
       *v = static_cast<double>(i);
       return true;
     }
     if (t == PlyType::kFloat && ParseFloat<float>(w, v)) return true;
     if (ParseFloat<double>(w, v)) return true;
-    return Fail("'" + std::string(w) + "' is not a number");
+    return Fail(std::string("'").append(w).append("' is not a number"));
   }
   bool SkipValues(PlyType t, uint64_t n) {
     double v = 0;

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "hairsim/sim/groom_import.h"
+#include "hairsim/sim/head_mesh.h"
 
 namespace hairsim {
 namespace {
@@ -11,7 +12,7 @@ constexpr char kMagic[4] = {'H', 'S', 'S', 'N'};
 // Version 2 added the hair-hair interaction and its volume_* fields; a
 // version 1 snapshot (the pairwise model, the only one then) still loads.
 // Version 3 added the imported groom (a flag, then its arrays).
-constexpr uint32_t kVersion = 3;
+constexpr uint32_t kVersion = 4;
 
 // Bytes of an imported groom's arrays for a groom of these counts.
 uint64_t ImportedBytes(const GroomDef& g) {
@@ -88,6 +89,15 @@ std::string SerializeSnapshot(const HairModel& model, const HairState& state) {
     ImportedGroom copy = *g.imported;
     VisitImported(copy, [&](auto& v) { put(v); });
   }
+  // Version 4: a mesh head's vertices and triangles (its field is built again).
+  const HeadMesh* mesh = b.head_mesh.get();
+  put(static_cast<uint8_t>(mesh != nullptr));
+  if (mesh != nullptr) {
+    put(static_cast<uint32_t>(mesh->vertices.size()));
+    put(static_cast<uint32_t>(mesh->triangles.size()));
+    for (const Vec3& v : mesh->vertices) put(v.x()), put(v.y()), put(v.z());
+    for (const auto& t : mesh->triangles) put(t[0]), put(t[1]), put(t[2]);
+  }
   const std::string s = SerializeState(state);
   out.reserve(out.size() + 8 + s.size());
   put(static_cast<uint64_t>(s.size()));
@@ -102,6 +112,7 @@ struct Header {
   GroomDef groom;
   MaterialDef material;
   BodyDef body;
+  std::shared_ptr<HeadMesh> mesh;  // a mesh head as read, its field not yet built
   size_t state_pos = 0;
 };
 
@@ -142,6 +153,24 @@ Status ReadHeader(const std::string& bytes, Header* h) {
     VisitImported(*m, [&](auto& v) { get(v); });
     h->groom.imported = std::move(m);
   }
+  uint8_t has_mesh = 0;
+  if (version >= 4) get(has_mesh);
+  if (ok && has_mesh > 1) return BadSnapshot("bad head-mesh flag");
+  if (ok && has_mesh == 1) {
+    uint32_t nv = 0, nt = 0;
+    get(nv), get(nt);
+    if (ok && (nv > kMaxHeadMeshVertices || nt > kMaxHeadMeshTriangles))
+      return BadSnapshot("a head mesh of " + std::to_string(nv) + " vertices and " +
+                         std::to_string(nt) + " triangles, over the limits");
+    if (ok && uint64_t{nv} * 24 + uint64_t{nt} * 12 > bytes.size() - pos)
+      return BadSnapshot("truncated: the head mesh");
+    auto m = std::make_shared<HeadMesh>();
+    m->vertices.resize(ok ? nv : 0);
+    m->triangles.resize(ok ? nt : 0);
+    for (Vec3& v : m->vertices) get(v.x()), get(v.y()), get(v.z());
+    for (auto& t : m->triangles) get(t[0]), get(t[1]), get(t[2]);
+    h->mesh = std::move(m);
+  }
   uint64_t size = 0;
   get(size);
   if (!ok || size != bytes.size() - pos) return BadSnapshot("truncated");
@@ -170,8 +199,9 @@ size_t MaxSnapshotBytes(int64_t max_nodes, int64_t max_imported_points) {
                               ? static_cast<size_t>(max_nodes) * 32 +
                                     static_cast<size_t>(max_imported_points) * (12 + 8) + 16
                               : 0;
+  const size_t mesh = 8 + kMaxHeadMeshVertices * 24 + kMaxHeadMeshTriangles * 12;
   return empty + static_cast<size_t>(max_nodes) * kStateBytesPerNode +
-         kMaxBonds * kStateBytesPerBond + imported;
+         kMaxBonds * kStateBytesPerBond + imported + mesh;
 }
 
 Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom) {
@@ -184,6 +214,11 @@ Status ReadSnapshotGroom(const std::string& bytes, GroomDef* groom) {
 Status DeserializeSnapshot(const std::string& bytes, HairModel* model, HairState* state) {
   Header h;
   if (Status s = ReadHeader(bytes, &h); !s.ok()) return s;
+  if (h.mesh != nullptr) {
+    if (Status s = BuildHeadField(h.mesh.get()); !s.ok()) return BadSnapshot(s.message());
+    h.body.head_mesh = h.mesh;
+    h.groom.head_mesh = h.mesh;
+  }
   HairModel built;
   if (Status s = BuildModel(h.groom, h.material, h.body, &built); !s.ok())
     return BadSnapshot(s.message());

@@ -2,6 +2,8 @@
 // shoulders (capsules, fixed to the world).
 #pragma once
 
+#include <memory>
+
 #include "hairsim/sim/math.h"
 #include "hairsim/sim/status.h"
 
@@ -13,9 +15,14 @@ struct Capsule {
   double radius = 0.0;  // m
 };
 
+struct HeadMesh;  // head_mesh.h
+
 struct BodyDef {
   Vec3 head_center = Vec3(0.0, 0.0, 0.0);     // in the head frame (pose applied), m
   Vec3 head_radii = Vec3(0.085, 0.1, 0.095);  // ellipsoid semi-axes x, y, z, m
+  // A mesh head (head_mesh.h) in place of the ellipsoid for contacts, the
+  // brush and the picture; the ellipsoid is then its box's (BodyForHeadMesh).
+  std::shared_ptr<const HeadMesh> head_mesh;
   Capsule neck{Vec3(0.0, -0.07, -0.015), Vec3(0.0, -0.19, -0.02), 0.052};
   Capsule shoulders{Vec3(-0.17, -0.245, -0.03), Vec3(0.17, -0.245, -0.03), 0.065};
 };
@@ -43,7 +50,8 @@ struct BodyContact {
 };
 
 // Signed distance (approximate for an ellipsoid) of point p to the posed
-// head surface, and the outward normal. Exact for a sphere.
+// head surface, and the outward normal. Exact for a sphere; a mesh head's
+// is its field's (HeadMesh::Distance).
 double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal);
 
 // Deepest penetration of the capsule [a,b] of radius r into the body; also

@@ -12,6 +12,7 @@
 namespace hairsim {
 
 struct ImportedGroom;  // groom_import.h
+struct HeadMesh;       // head_mesh.h
 
 enum class HairStyle { kStraight, kWavy, kCurly };
 enum class HairLength { kShort, kMedium, kLong };
@@ -33,6 +34,10 @@ struct GroomDef {
   // skeletons, strands and colours; wisp_count, strands_per_wisp and
   // nodes_per_skeleton must be its counts, and the style fields are unused.
   std::shared_ptr<const ImportedGroom> imported;
+  // The head the hair is made for, when it is a mesh (head_mesh.h): a
+  // session of this groom grows and collides on it (BodyForHeadMesh).
+  // Not kept by snapshots as such: the model's body holds it.
+  std::shared_ptr<const HeadMesh> head_mesh;
 };
 
 inline GroomDef DefaultGroomDef() {

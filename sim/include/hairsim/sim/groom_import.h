@@ -22,6 +22,18 @@ namespace hairsim {
 
 enum class UpAxis { kY, kZ };
 
+// A file's point in the head frame: scaled to metres, and a +Z up file
+// turned to +Y up (x, y, z) -> (x, z, -y), a right-handed turn about x.
+inline Vec3 FileToHeadFrame(const Vec3& v, double scale, UpAxis up) {
+  return scale * (up == UpAxis::kZ ? Vec3(v.x(), v.z(), -v.y()) : v);
+}
+// Metres per file unit guessed from the extent of what a file holds (hair
+// tools write centimetres as often as metres): over 500 units millimetres,
+// over 5 centimetres, else metres.
+inline double GuessMetresPerUnit(double extent) {
+  return extent > 500.0 ? 0.001 : extent > 5.0 ? 0.01 : 1.0;
+}
+
 struct ImportOptions {
   // Metres per file unit; 0: guessed from the hair's extent (hair tools
   // write centimetres as often as metres: extents over 5 units are taken as
