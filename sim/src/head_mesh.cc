@@ -376,7 +376,9 @@ Status BuildHeadField(HeadMesh* m) {
     for (int v : t) m->normals[v] += n;  // |n| is twice the area: area-weighted
   }
   for (Vec3& n : m->normals) n = n.norm() > 0.0 ? Vec3(n.normalized()) : Vec3::UnitY();
-  m->cell = longest / (kHeadSdfResolution - 1);
+  // At least 1 mm a cell, so the 4 cm padding of a small mesh stays at
+  // most 40 cells a side (the field at most 144^3 samples).
+  m->cell = std::max(longest / (kHeadSdfResolution - 1), 0.001);
   const int pad =
       std::max(kSdfPaddingCells, static_cast<int>(std::ceil(kSdfPaddingMetres / m->cell)));
   m->origin = lo - Vec3::Constant(pad * m->cell);

@@ -20,5 +20,7 @@ hairsim_fuzz(flags_fuzz LIBS hairsim_service)
 hairsim_fuzz(region_fuzz LIBS hairctl_spec)
 # One target for the three hair-file formats: the first byte picks the format.
 hairsim_fuzz(hair_file_fuzz LIBS hairsim::sim)
+# OBJ and PLY head meshes: the first byte picks the format.
+hairsim_fuzz(head_mesh_fuzz LIBS hairsim::sim)
 add_custom_target(fuzz_targets DEPENDS snapshot_fuzz requests_fuzz tenants_fuzz flags_fuzz
-  region_fuzz hair_file_fuzz)
+  region_fuzz hair_file_fuzz head_mesh_fuzz)
