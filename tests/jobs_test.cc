@@ -169,6 +169,56 @@ TEST_F(JobsTest, FramesEqualTheSameCallsMadeByHand) {
   EXPECT_FALSE(frames[0].image() == frames[3].image());
 }
 
+// The head path: each step's head target is the path's pose at the step's
+// end, as SetHeadPose before each step by hand gives.
+TEST_F(JobsTest, AHeadPathIsSetHeadPoseAtEveryStep) {
+  pb::JobSpec spec = SmallShot(4);
+  pb::HeadKey* key = spec.add_head_path();
+  key->set_frame(3);
+  key->mutable_position()->set_x(0.02);
+  key->mutable_rotation_axis()->set_y(1);
+  key->set_rotation_angle(0.6);
+  pb::Job job;
+  ASSERT_TRUE(Submit(spec, &job).ok());
+  const auto frames = Frames(job.name());
+  ASSERT_EQ(frames.size(), 4u);
+  HeadPose end;
+  end.position = Vec3(0.02, 0, 0);
+  end.rotation = Quat(Eigen::AngleAxisd(0.6, Vec3::UnitY()));
+  const std::vector<HeadKeyframe> path = {{3, end}};
+  const std::string name = Create();
+  for (int k = 0; k < 4; ++k) {
+    const HeadPose pose = HeadAt(path, k);
+    const Eigen::AngleAxisd aa(pose.rotation);
+    pb::SetHeadPoseRequest hp;
+    hp.set_name(name);
+    hp.mutable_position()->set_x(pose.position.x());
+    hp.mutable_position()->set_y(pose.position.y());
+    hp.mutable_position()->set_z(pose.position.z());
+    hp.mutable_rotation_axis()->set_x(aa.axis().x());
+    hp.mutable_rotation_axis()->set_y(aa.axis().y());
+    hp.mutable_rotation_axis()->set_z(aa.axis().z());
+    hp.set_rotation_angle(aa.angle());
+    pb::SetHeadPoseResponse r;
+    {
+      grpc::ClientContext ctx;
+      ASSERT_TRUE(stub()->SetHeadPose(&ctx, hp, &r).ok());
+    }
+    ASSERT_TRUE(StepFrames(name, 1).ok());
+    pb::RenderFrameRequest rr;
+    rr.set_name(name);
+    *rr.mutable_options() = spec.render();
+    rr.mutable_options()->set_max_strand_stride(1);
+    pb::RenderFrameResponse frame;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->RenderFrame(&ctx, rr, &frame).ok());
+    // The pose goes through an angle and axis and back, bit for bit here.
+    EXPECT_TRUE(frames[k].image() == frame.image()) << "frame " << k;
+  }
+  // And the head turned: the last frame is not the first one's head.
+  EXPECT_FALSE(frames[0].image() == frames[3].image());
+}
+
 TEST_F(JobsTest, TheSameJobTwiceGivesTheSameBytesSupersampledAndTransparent) {
   pb::JobSpec spec = SmallShot(3);
   spec.mutable_render()->set_supersample(2);

@@ -677,8 +677,7 @@ TEST_F(ServiceTest, ASessionOnAMeshHeadStepsRendersAndKeepsItsHead) {
   auto refused = [&](const pb::CreateSessionRequest& bad, const std::string& field) {
     pb::CreateSessionResponse resp;
     grpc::ClientContext ctx;
-    ExpectError(stub()->CreateSession(&ctx, bad, &resp), grpc::StatusCode::INVALID_ARGUMENT,
-                field);
+    ExpectError(stub()->CreateSession(&ctx, bad, &resp), grpc::StatusCode::INVALID_ARGUMENT, field);
   };
   pb::CreateSessionRequest bad = req;
   bad.mutable_groom()->mutable_head_mesh()->clear_format();
