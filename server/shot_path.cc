@@ -29,8 +29,18 @@ Camera CameraAt(const std::vector<CameraKeyframe>& keys, double frame) {
   if (i == keys.size()) return keys.back().camera;
   const Camera &a = keys[i - 1].camera, &b = keys[i].camera;
   Camera c = a;
-  c.eye = a.eye + t * (b.eye - a.eye);
+  // The eye goes round the target: its direction from the target along the
+  // shorter great circle, its distance linearly (a straight line from front
+  // to back would pass through the head).
   c.target = a.target + t * (b.target - a.target);
+  const Vec3 da = a.eye - a.target, db = b.eye - b.target;
+  const double ra = da.norm(), rb = db.norm();
+  if (ra < 1e-9 || rb < 1e-9) {  // an eye on its target (refused by the renderer): linear
+    c.eye = a.eye + t * (b.eye - a.eye);
+  } else {
+    const Quat turn = Quat::FromTwoVectors(da, db);
+    c.eye = c.target + (Quat::Identity().slerp(t, turn) * da) * ((ra + t * (rb - ra)) / ra);
+  }
   const Vec3 up = a.up.normalized() + t * (b.up.normalized() - a.up.normalized());
   c.up = up.norm() > 1e-9 ? up.normalized() : a.up;  // opposite ups: keep the first
   c.fov_y = a.fov_y + t * (b.fov_y - a.fov_y);

@@ -19,9 +19,11 @@ struct HeadKeyframe {
   HeadPose pose;
 };
 
-// The camera at `frame` from keys sorted by frame (non-empty): eye, target
-// and field of view linear between the two keys around it, up normalised
-// from the linear blend; the first key before it, the last after it.
+// The camera at `frame` from keys sorted by frame (non-empty): between the
+// two keys around it, target and field of view linear, the eye round the
+// target (direction along the shorter arc, distance linear), up
+// normalised from the linear blend; the first key before it, the last
+// after it.
 Camera CameraAt(const std::vector<CameraKeyframe>& keys, double frame);
 
 // The head at `frame`: at rest at frame -1 (the shot's start), then

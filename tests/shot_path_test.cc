@@ -17,13 +17,19 @@ Camera Looking(const Vec3& eye, double fov) {
   return c;
 }
 
-TEST(ShotPath, CameraHoldsAtItsKeysAndBlendsBetween) {
+TEST(ShotPath, CameraHoldsAtItsKeysAndGoesRoundTheTargetBetween) {
   const std::vector<CameraKeyframe> keys = {{2, Looking(Vec3(0, 0, 1), 0.5)},
                                             {6, Looking(Vec3(1, 0, 0), 0.9)}};
   EXPECT_TRUE(CameraAt(keys, 0).eye.isApprox(Vec3(0, 0, 1)));  // before the first: held
   EXPECT_TRUE(CameraAt(keys, 2).eye.isApprox(Vec3(0, 0, 1)));
+  // Halfway round the target (0, 0.1, 0), at the keys' distance.
   const Camera mid = CameraAt(keys, 4);
-  EXPECT_TRUE(mid.eye.isApprox(Vec3(0.5, 0, 0.5)));
+  const Vec3 from_target = mid.eye - Vec3(0, 0.1, 0);
+  const double r = std::sqrt(1.01);  // both keys' distance from the target
+  EXPECT_NEAR(from_target.norm(), r, 1e-12);
+  const Vec3 da = Vec3(0, -0.1, 1), db = Vec3(1, -0.1, 0);
+  EXPECT_NEAR(std::acos(from_target.normalized().dot(da.normalized())),
+              std::acos(from_target.normalized().dot(db.normalized())), 1e-9);
   EXPECT_NEAR(mid.fov_y, 0.7, 1e-12);
   EXPECT_TRUE(mid.target.isApprox(Vec3(0, 0.1, 0)));
   EXPECT_NEAR(mid.up.norm(), 1.0, 1e-12);
