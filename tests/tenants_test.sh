@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Tenants end to end: hairsimd --auth-tokens with two tenants. Calls need a
 # valid token (health stays open); a tenant never sees another's sessions
-# (NOT_FOUND, not listed); quotas hold; chosen ids and imports are the
+# (NOT_FOUND, not listed) nor its batch jobs; quotas hold; chosen ids and imports are the
 # caller's; SIGHUP reloads the file (revoking and adding tenants); no token
 # reaches the log. Usage: tenants_test.sh HAIRSIMD HAIRCTL
 set -euo pipefail
@@ -19,7 +19,7 @@ tok_c=token-of-salon-c-0a2e
   echo "$(sha $tok_b) salon-b 5"
 } >"$work/tokens"
 
-start "$work/server.log" --listen 127.0.0.1:0 --render-contexts 0 --auth-tokens "$work/tokens"
+start "$work/server.log" --listen 127.0.0.1:0 --render-contexts 1 --auth-tokens "$work/tokens"
 ctl() { timeout 30 "$hairctl" --server "127.0.0.1:$port" "$@"; }
 as() { local t=$1; shift; HAIRSIM_TOKEN=$t ctl "$@"; }
 # Expects command $2... to fail with status name $1.
@@ -43,6 +43,18 @@ for cmd in "get $a1" "step $a1 --frames 1" "delete $a1" "nodes $a1 --wisp-count 
 done
 as $tok_b list | grep -q "$a1" && fail "b lists a's session"
 as $tok_a list | grep -q "$a1" || fail "a does not list its session"
+
+# Jobs are the tenant's own too: b neither sees nor touches a's.
+printf 'session: {groom: {preset: straight-short, wisp_count: 5}}\nframes: 2000\nrender: {width: 32, height: 24}\n' >"$work/job.yaml"
+job=$(as $tok_a batch "$work/job.yaml" --no-wait)
+refused UNAUTHENTICATED ctl job "$job"
+for cmd in "job $job" "cancel-job $job" "delete-job $job" "job-frames $job -o $work/stolen"; do
+  # shellcheck disable=SC2086
+  refused NOT_FOUND as $tok_b $cmd
+done
+as $tok_b jobs | grep -q "$job" && fail "b lists a's job"
+as $tok_a jobs | grep -q "$job" || fail "a does not list its job"
+as $tok_a delete-job "$job" >/dev/null || fail "a cannot delete its job"
 
 # A chosen id is the tenant's own: both may choose it.
 as $tok_a create --preset straight-short --wisps 5 --id salon-42 >/dev/null || fail "a's salon-42"
