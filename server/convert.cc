@@ -749,16 +749,19 @@ Status KeysFromProto(const google::protobuf::RepeatedPtrField<Key>& in, int fram
 
 }  // namespace
 
-Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out) {
+Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out,
+                        bool to_run) {
   JobPlan p;
   const pb::CreateSessionRequest& session = in.session();
-  if (Status s = GroomFromProto(session.groom(), session.seed(), &p.groom); !s.ok())
-    return Within("spec.session.", s);
-  p.preset = PresetFromProto(session.groom());
-  if (Status s = MaterialFromProto(session, &p.material); !s.ok())
-    return Within("spec.session.", s);
-  if (Status s = EnvironmentFromProto(session.environment(), &p.env); !s.ok())
-    return Within("spec.session.", s);
+  if (to_run) {
+    if (Status s = GroomFromProto(session.groom(), session.seed(), &p.groom); !s.ok())
+      return Within("spec.session.", s);
+    p.preset = PresetFromProto(session.groom());
+    if (Status s = MaterialFromProto(session, &p.material); !s.ok())
+      return Within("spec.session.", s);
+    if (Status s = EnvironmentFromProto(session.environment(), &p.env); !s.ok())
+      return Within("spec.session.", s);
+  }
   p.frames = in.frames();
   if (p.frames < 1 || p.frames > kMaxJobFrames)
     return InvalidArgument("spec.frames: must be in [1, " + std::to_string(kMaxJobFrames) + "]");
@@ -804,6 +807,10 @@ Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobP
                                });
       !s.ok())
     return s;
+  if (!to_run) {
+    *out = std::move(p);
+    return Status::Ok();
+  }
   if (in.events_size() > kMaxJobEvents)
     return InvalidArgument("spec.events: at most " + std::to_string(kMaxJobEvents));
   for (int i = 0; i < in.events_size(); ++i) {

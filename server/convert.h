@@ -192,7 +192,10 @@ struct JobPlan {
   // Indices of spec.events in the order they are done: by frame, then as given.
   std::vector<int> event_order;
 };
-Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out);
+// `to_run` false: only what a done job's frames need (their count, rate
+// and encoding), not the session, events or paths.
+Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobPlan* out,
+                        bool to_run = true);
 struct JobEntry;
 // The job as it stands: JobToProto takes its lock, JobToProtoLocked is
 // called with it held.

@@ -85,14 +85,18 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
     return;
   }
   j->spec = std::move(*job.mutable_spec());
+  // A done job needs only its frames' count, rate and encoding, not its
+  // session (whose groom file could take seconds to import again).
+  const bool done = job.state() == pb::Job::SUCCEEDED || job.state() == pb::Job::FAILED ||
+                    job.state() == pb::Job::CANCELLED;
   bool read = true;
   for (const auto& [blob, name] : Blobs(&j->spec))
-    if (blob != nullptr) read &= ReadWholeFile(jd + "/" + name, blob);
+    if (blob != nullptr && !done) read &= ReadWholeFile(jd + "/" + name, blob);
   if (!read) {
     log("jobs: " + id + " skipped: its groom file or head mesh is gone");
     return;
   }
-  const Status planned = JobPlanFromProto(j->spec, service_limits, &j->plan);
+  const Status planned = JobPlanFromProto(j->spec, service_limits, &j->plan, !done);
   for (const auto& [blob, name] : Blobs(&j->spec))
     if (blob != nullptr) blob->clear();
   if (!planned.ok()) {
