@@ -29,10 +29,11 @@
 namespace hairsim {
 
 struct JobEntry {
-  std::string id;          // "{pod}.{suffix}", or "{pod}.{tenant}.{chosen}"
-  std::string tenant;      // "" without tenants; only it sees the job
-  pb::JobSpec spec;        // as submitted, less a groom file's and head mesh's bytes; not changed after Add
-  JobPlan plan;            // the spec converted; not changed after Add
+  std::string id;      // "{pod}.{suffix}", or "{pod}.{tenant}.{chosen}"
+  std::string tenant;  // "" without tenants; only it sees the job
+  pb::JobSpec
+      spec;      // as submitted, less a groom file's and head mesh's bytes; not changed after Add
+  JobPlan plan;  // the spec converted; not changed after Add
   double create_time = 0;  // s since the Unix epoch
   std::string Name() const { return "jobs/" + id; }
   // Asked to stop (CancelJob, DeleteJob): the worker stops at its next step.
