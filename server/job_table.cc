@@ -85,10 +85,10 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
     return;
   }
   j->spec = std::move(*job.mutable_spec());
+  j->state = job.state();  // j is not shared yet: no lock needed
   // A done job needs only its frames' count, rate and encoding, not its
   // session (whose groom file could take seconds to import again).
-  const bool done = job.state() == pb::Job::SUCCEEDED || job.state() == pb::Job::FAILED ||
-                    job.state() == pb::Job::CANCELLED;
+  const bool done = j->done();
   bool read = true;
   for (const auto& [blob, name] : Blobs(&j->spec))
     if (blob != nullptr && !done) read &= ReadWholeFile(jd + "/" + name, blob);
@@ -106,8 +106,7 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
   j->id = id;
   j->tenant = tenant;
   j->create_time = job.create_time();
-  j->state = job.state();
-  if (j->done()) {
+  if (done) {
     j->frames_done = job.frames_done();
     j->frame_bytes = job.frame_bytes();
     j->error_code = job.error_code();
@@ -126,19 +125,8 @@ JobTable::~JobTable() {
 
 Status JobTable::NewId(const std::string& client_id, const std::string& tenant,
                        std::string* id) const {
-  if (!client_id.empty()) {
-    if (!IsShortName(client_id)) return InvalidArgument("job_id: must match [a-z0-9-]{1,40}");
-    *id = pod_ + "." + (tenant.empty() ? "" : tenant + ".") + client_id;
-    if (jobs_.count(*id)) return {StatusCode::kAlreadyExists, "job_id: jobs/" + *id + " exists"};
-    return Status::Ok();
-  }
-  do {
-    std::string suffix;
-    if (!RandomSuffix(&suffix))
-      return {StatusCode::kUnavailable, "jobs: the system's random numbers are unavailable"};
-    *id = pod_ + "." + suffix;
-  } while (jobs_.count(*id));
-  return Status::Ok();
+  return NewResourceId(
+      pod_, "job", client_id, tenant, [&](const std::string& i) { return jobs_.count(i) > 0; }, id);
 }
 
 Status JobTable::Add(pb::JobSpec spec, JobPlan plan, const std::string& client_id,

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <string>
 
+#include "hairsim/sim/status.h"
+
 namespace hairsim {
 
 // Names the API takes (presets, sections, views) are short; longer is
@@ -50,6 +52,29 @@ inline bool RandomSuffix(std::string* out) {
   for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", bytes[i]);
   *out = std::string(hex, 32);
   return true;
+}
+
+// A new resource id of `kind` ("session", "job") on `pod`: from a client's
+// chosen `client_id` ([a-z0-9-]{1,40}; a tenant's chosen ids are its own,
+// so two tenants may both choose "salon-42" and neither learns of the
+// other's), else 128 random bits. `taken(id)` says whether an id is in use.
+template <typename Taken>
+Status NewResourceId(const std::string& pod, const std::string& kind, const std::string& client_id,
+                     const std::string& tenant, Taken taken, std::string* id) {
+  if (!client_id.empty()) {
+    if (!IsShortName(client_id)) return InvalidArgument(kind + "_id: must match [a-z0-9-]{1,40}");
+    *id = pod + "." + (tenant.empty() ? "" : tenant + ".") + client_id;
+    if (taken(*id))
+      return {StatusCode::kAlreadyExists, kind + "_id: " + kind + "s/" + *id + " exists"};
+    return Status::Ok();
+  }
+  do {
+    std::string suffix;
+    if (!RandomSuffix(&suffix))
+      return {StatusCode::kUnavailable, kind + "s: the system's random numbers are unavailable"};
+    *id = pod + "." + suffix;
+  } while (taken(*id));
+  return Status::Ok();
 }
 
 }  // namespace hairsim

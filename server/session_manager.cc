@@ -67,22 +67,9 @@ bool ValidRequestId(const std::string& id) {
 
 Status SessionManager::NewId(const std::string& client_id, const std::string& tenant,
                              std::string* id) {
-  if (!client_id.empty()) {
-    if (!IsShortName(client_id)) return InvalidArgument("session_id: must match [a-z0-9-]{1,40}");
-    // A tenant's chosen ids are its own: two tenants may both choose
-    // "salon-42", and neither learns of the other's.
-    *id = pod_ + "." + (tenant.empty() ? "" : tenant + ".") + client_id;
-    if (sessions_.count(*id))
-      return {StatusCode::kAlreadyExists, "session_id: sessions/" + *id + " exists"};
-    return Status::Ok();
-  }
-  do {
-    std::string suffix;
-    if (!RandomSuffix(&suffix))
-      return {StatusCode::kUnavailable, "sessions: the system's random numbers are unavailable"};
-    *id = pod_ + "." + suffix;
-  } while (sessions_.count(*id));
-  return Status::Ok();
+  return NewResourceId(
+      pod_, "session", client_id, tenant,
+      [&](const std::string& i) { return sessions_.count(i) > 0; }, id);
 }
 
 Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
@@ -117,15 +104,27 @@ Status SessionManager::CheckFits(const GroomDef& g, const Caller& caller) {
 Status SessionManager::Add(std::shared_ptr<SessionEntry> e, const Caller& caller) {
   if (Status s = CheckTotal(e->model.NodeCount(), caller); !s.ok()) return s;
   e->tenant = caller.tenant;
+  if (!Admit(e.get()))
+    return {StatusCode::kResourceExhausted, "sessions: the server's memory budget is in use"};
+  sessions_[e->id] = std::move(e);
+  return Status::Ok();
+}
+
+bool SessionManager::Admit(SessionEntry* e) {
   if (budget_ != nullptr &&
       !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
                         &e->memory))
-    return {StatusCode::kResourceExhausted, "sessions: the server's memory budget is in use"};
+    return false;
   e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
   e->last_used = std::chrono::steady_clock::now();
   e->Publish();
-  sessions_[e->id] = std::move(e);
-  return Status::Ok();
+  return true;
+}
+
+Status SessionManager::CheckDefs(const GroomDef& groom, const Environment& env) const {
+  if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
+  if (Status s = CheckSize(groom); !s.ok()) return s;
+  return ValidateEnvironment(env);
 }
 
 void SessionManager::Remove(std::map<std::string, std::shared_ptr<SessionEntry>>::iterator it) {
@@ -154,9 +153,7 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
                               const Caller& caller, const MaterialDef& material) {
   if (!key.request_id.empty() && !ValidRequestId(key.request_id))
     return InvalidArgument("request_id: must match [A-Za-z0-9._~-]{1,64}");
-  if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
-  if (Status s = CheckSize(groom); !s.ok()) return s;
-  if (Status s = ValidateEnvironment(env); !s.ok()) return s;
+  if (Status s = CheckDefs(groom, env); !s.ok()) return s;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
@@ -199,22 +196,15 @@ Status SessionManager::CreateDetached(const GroomDef& groom, const std::string& 
                                       const Environment& env, const MaterialDef& material,
                                       const std::string& id, const Caller& caller,
                                       std::shared_ptr<SessionEntry>* out) {
-  if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
-  if (Status s = CheckSize(groom); !s.ok()) return s;
-  if (Status s = ValidateEnvironment(env); !s.ok()) return s;
+  if (Status s = CheckDefs(groom, env); !s.ok()) return s;
   auto e = std::make_shared<SessionEntry>();
   if (Status s = Build(groom, preset, env, material, e.get()); !s.ok()) return s;
   e->id = id;
   e->tenant = caller.tenant;
   e->persistent = false;
-  if (budget_ != nullptr &&
-      !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
-                        &e->memory))
+  if (!Admit(e.get()))
     return {StatusCode::kResourceExhausted,
             "sessions: the server's memory budget has no room for this groom now; retry"};
-  e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
-  e->last_used = std::chrono::steady_clock::now();
-  e->Publish();
   *out = std::move(e);
   return Status::Ok();
 }

@@ -177,6 +177,11 @@ class SessionManager {
   static Status Build(const GroomDef& groom, const std::string& preset, const Environment& env,
                       const MaterialDef& material, SessionEntry* e);
   Status CheckTotal(int64_t nodes, const Caller& caller) const;  // mu_ held
+  // The groom and environment valid and the groom within one session's size.
+  Status CheckDefs(const GroomDef& groom, const Environment& env) const;
+  // Gives a built session its share of the memory budget, its workspace
+  // and its first summary; false (nothing held) when the budget is full.
+  bool Admit(SessionEntry* e);
   // The session an idempotency key made, if any (mu_ held): *out set and
   // OK, or ALREADY_EXISTS for another fingerprint; OK with *out null when
   // the key is new.
