@@ -251,16 +251,28 @@ std::string Describe(const pb::Session& s) {
   return o.str();
 }
 
+// The format a file names: `name` if given, else the file's extension.
+std::string FormatName(const std::string& name, const std::string& file) {
+  if (!name.empty()) return name;
+  const size_t dot = file.rfind('.');
+  return dot == std::string::npos ? "" : file.substr(dot + 1);
+}
+
 // A hair file's format: `name` if given, else the file's extension.
-pb::HairFileFormat HairFormat(std::string name, const std::string& file, const std::string& flag) {
-  if (name.empty()) {
-    const size_t dot = file.rfind('.');
-    name = dot == std::string::npos ? "" : file.substr(dot + 1);
-  }
+pb::HairFileFormat HairFormat(const std::string& given, const std::string& file,
+                              const std::string& flag) {
+  const std::string name = FormatName(given, file);
   if (name == "hair") return pb::HAIR_FILE_FORMAT_HAIR;
   if (name == "data") return pb::HAIR_FILE_FORMAT_DATA;
   if (name == "ply") return pb::HAIR_FILE_FORMAT_PLY;
   Die(flag + " hair, data or ply (or a file ending in one), not '" + name + "'");
+}
+
+// --up y|z: whether create's hair file and head mesh are +Z up.
+bool ZUp(const Args& a) {
+  const std::string up = a.Get("--up", "y");
+  if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
+  return up == "z";
 }
 
 pb::Session Create(Client& c, const Args& a) {
@@ -271,18 +283,14 @@ pb::Session Create(Client& c, const Args& a) {
     f->set_format(HairFormat(a.Get("--file-format"), file, "create: --file-format"));
     f->set_data(ReadFile(file));
     if (a.Has("--scale")) f->set_scale(Num(a.Get("--scale"), "--scale"));
-    const std::string up = a.Get("--up", "y");
-    if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
-    f->set_z_up(up == "z");
+    f->set_z_up(ZUp(a));
   } else {
     req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
   }
   if (a.Has("--head-mesh")) {  // in the hair file's units and up axis
     const std::string file = a.Get("--head-mesh");
     pb::HeadMesh* m = req.mutable_groom()->mutable_head_mesh();
-    const size_t dot = file.rfind('.');
-    const std::string ext = dot == std::string::npos ? "" : file.substr(dot + 1);
-    const std::string format = a.Get("--mesh-format", ext);
+    const std::string format = FormatName(a.Get("--mesh-format"), file);
     if (format == "obj")
       m->set_format(pb::MESH_FORMAT_OBJ);
     else if (format == "ply")
@@ -292,9 +300,7 @@ pb::Session Create(Client& c, const Args& a) {
           "'");
     m->set_data(ReadFile(file));
     if (a.Has("--scale")) m->set_scale(Num(a.Get("--scale"), "--scale"));
-    const std::string up = a.Get("--up", "y");
-    if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
-    m->set_z_up(up == "z");
+    m->set_z_up(ZUp(a));
   }
   if (a.Has("--wisps")) req.mutable_groom()->set_wisp_count(Int(a.Get("--wisps"), "--wisps"));
   if (a.Has("--strands"))

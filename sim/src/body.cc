@@ -24,6 +24,13 @@ Status ValidateBodyDef(const BodyDef& b) {
   return Status::Ok();
 }
 
+void PlaceNeckAndShoulders(const Vec3& head_center, double scale, BodyDef* b) {
+  const BodyDef ref;
+  auto place = [&](const Vec3& p) { return head_center + scale * (p - ref.head_center); };
+  b->neck = {place(ref.neck.a), place(ref.neck.b), scale * ref.neck.radius};
+  b->shoulders = {place(ref.shoulders.a), place(ref.shoulders.b), scale * ref.shoulders.radius};
+}
+
 double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal) {
   if (body.head_mesh != nullptr) {
     Vec3 n;

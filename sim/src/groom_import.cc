@@ -193,13 +193,10 @@ bool FitHead(const std::vector<Vec3>& roots, double lift, BodyDef* out) {
   // The roots' sphere, less the lift, in metres: the head's scale.
   const double scale = r - lift / ref.head_radii.minCoeff();
   if (!(scale > 0.4 && scale < 2.5)) return false;
-  const Vec3 center = ref.head_center + c.cwiseProduct(ref.head_radii);
-  auto place = [&](const Vec3& p) { return center + scale * (p - ref.head_center); };
   BodyDef b;
-  b.head_center = center;
+  b.head_center = ref.head_center + c.cwiseProduct(ref.head_radii);
   b.head_radii = scale * ref.head_radii;
-  b.neck = {place(ref.neck.a), place(ref.neck.b), scale * ref.neck.radius};
-  b.shoulders = {place(ref.shoulders.a), place(ref.shoulders.b), scale * ref.shoulders.radius};
+  PlaceNeckAndShoulders(b.head_center, scale, &b);
   if (!ValidateBodyDef(b).ok()) return false;
   *out = b;
   return true;

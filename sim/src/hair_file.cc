@@ -481,10 +481,8 @@ Status ReadPlyElement(const PlyElement& e, const std::vector<PlyRole>& roles, bo
                       Source* src, PlyStrands* out) {
   if (e.properties.empty()) return Status::Ok();  // nothing in the body
   // The count the bytes can hold, before sizing anything by it.
+  if (const std::string why = PlyCountUnfit(e, *src); !why.empty()) return Bad(why);
   const uint64_t min_bytes = MinPlyInstanceBytes(e, Source::kBinary);
-  if (e.count > (src->left() + (Source::kBinary ? 0 : 1)) / min_bytes)
-    return Bad("truncated: " + Str(e.count) + " " + e.name + " elements need at least " +
-               Str(min_bytes) + " bytes each, " + Str(src->left()) + " left");
   // An element the reader keeps nothing of, with no lists, in one skip.
   if constexpr (Source::kBinary) {
     if (NoList(e) && KeepsNothing(roles)) {

@@ -28,18 +28,6 @@ void AddFan(const std::vector<int>& face, std::vector<Triangle>* out) {
   for (size_t k = 2; k < face.size(); ++k) out->push_back({face[0], face[k - 1], face[k]});
 }
 
-std::vector<std::string_view> Words(std::string_view line) {
-  std::vector<std::string_view> w;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) w.push_back(line.substr(start, i - start));
-  }
-  return w;
-}
-
 // OBJ: `v x y z [w]` and `f a b c ...` with a, b, c as i, i/t, i//n or
 // i/t/n, 1-based or negative (from the last vertex read); the rest skipped.
 Status ReadObj(std::string_view bytes, std::vector<Vec3>* v, std::vector<Triangle>* t) {
@@ -48,7 +36,9 @@ Status ReadObj(std::string_view bytes, std::vector<Vec3>* v, std::vector<Triangl
   for (int line_no = 1; pos < bytes.size(); ++line_no) {
     size_t eol = bytes.find('\n', pos);
     if (eol == std::string_view::npos) eol = bytes.size();
-    const std::vector<std::string_view> w = Words(bytes.substr(pos, eol - pos));
+    std::string_view line = bytes.substr(pos, eol - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::vector<std::string_view> w = SplitWords(line);
     pos = eol + 1;
     if (w.empty() || w[0][0] == '#') continue;
     const std::string where = "obj line " + std::to_string(line_no) + ": ";
@@ -94,11 +84,7 @@ Status ReadPlyBody(const PlyHeader& h, Source* src, std::vector<Vec3>* v,
   for (const PlyElement& e : h.elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     if (e.properties.empty()) continue;
-    const uint64_t min_bytes = MinPlyInstanceBytes(e, Source::kBinary);
-    if (e.count > (src->left() + (Source::kBinary ? 0 : 1)) / min_bytes)
-      return Bad("truncated: " + std::to_string(e.count) + " " + e.name + " elements need " +
-                 std::to_string(min_bytes) + " bytes each, " + std::to_string(src->left()) +
-                 " left");
+    if (const std::string why = PlyCountUnfit(e, *src); !why.empty()) return Bad(why);
     if (is_vertex && e.count > kMaxHeadMeshVertices)
       return Bad("ply: more than " + std::to_string(kMaxHeadMeshVertices) + " vertices");
     if (is_vertex) v->reserve(e.count);
@@ -413,10 +399,7 @@ BodyDef BodyForHeadMesh(std::shared_ptr<const HeadMesh> mesh) {
   const Vec3 lo = mesh->Min(), hi = mesh->Max();
   b.head_center = 0.5 * (lo + hi);
   b.head_radii = (0.5 * (hi - lo)).cwiseMax(Vec3::Constant(0.01));
-  const double scale = b.head_radii.cwiseQuotient(ref.head_radii).mean();
-  auto place = [&](const Vec3& p) { return b.head_center + scale * (p - ref.head_center); };
-  b.neck = {place(ref.neck.a), place(ref.neck.b), scale * ref.neck.radius};
-  b.shoulders = {place(ref.shoulders.a), place(ref.shoulders.b), scale * ref.shoulders.radius};
+  PlaceNeckAndShoulders(b.head_center, b.head_radii.cwiseQuotient(ref.head_radii).mean(), &b);
   b.head_mesh = std::move(mesh);
   return b;
 }

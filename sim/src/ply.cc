@@ -6,16 +6,8 @@
 namespace hairsim {
 namespace {
 
-std::vector<std::string_view> SplitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-  return words;
+bool IsBlank(char c) {
+  return c == ' ' || c == '\t';
 }
 
 bool ParseCount(std::string_view s, uint64_t* v) {
@@ -64,6 +56,18 @@ std::string ParsePlyLine(const std::vector<std::string_view>& w, bool* have_form
 }
 
 }  // namespace
+
+std::vector<std::string_view> SplitWords(std::string_view line) {
+  std::vector<std::string_view> words;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsBlank(line[i])) ++i;
+    const size_t start = i;
+    while (i < line.size() && !IsBlank(line[i])) ++i;
+    if (i > start) words.push_back(line.substr(start, i - start));
+  }
+  return words;
+}
 
 bool ParsePlyType(std::string_view name, PlyType* t) {
   static constexpr std::pair<std::string_view, PlyType> kNames[] = {

@@ -50,6 +50,21 @@ uint64_t MinPlyInstanceBytes(const PlyElement& e, bool binary);
 // Whether `e` has no list properties.
 bool NoList(const PlyElement& e);
 
+// The words of a line, split at spaces and tabs (PLY header lines, OBJ
+// lines; each reader drops a line's trailing carriage return first).
+std::vector<std::string_view> SplitWords(std::string_view line);
+
+// Empty when the body left in `src` can hold e.count instances of `e`,
+// else why not ("truncated: ..."): checked before anything is sized by
+// the count.
+template <typename Source>
+std::string PlyCountUnfit(const PlyElement& e, const Source& src) {
+  const uint64_t min_bytes = MinPlyInstanceBytes(e, Source::kBinary);
+  if (e.count <= (src.left() + (Source::kBinary ? 0 : 1)) / min_bytes) return "";
+  return "truncated: " + std::to_string(e.count) + " " + e.name + " elements need at least " +
+         std::to_string(min_bytes) + " bytes each, " + std::to_string(src.left()) + " left";
+}
+
 // Values of a binary little-endian PLY body.
 class PlyBinary {
  public:

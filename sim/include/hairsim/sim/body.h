@@ -31,6 +31,11 @@ inline BodyDef DefaultBodyDef() {
   return BodyDef{};
 }
 
+// The default neck and shoulders for a head the default's was moved to
+// (its centre at `head_center`) and scaled by `scale`: moved and scaled
+// with it (a head fitted to imported hair, a mesh head).
+void PlaceNeckAndShoulders(const Vec3& head_center, double scale, BodyDef* b);
+
 // Every coordinate finite and within 2 m of the origin, head radii in
 // [0.01, 1] m, capsule radii in (0, 1] m.
 Status ValidateBodyDef(const BodyDef& def);
