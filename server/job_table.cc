@@ -130,7 +130,7 @@ Status JobTable::NewId(const std::string& client_id, const std::string& tenant,
 }
 
 Status JobTable::Add(pb::JobSpec spec, JobPlan plan, const std::string& client_id,
-                     const std::string& tenant, std::shared_ptr<JobEntry>* out) {
+                     const std::string& tenant, pb::Job* created) {
   auto j = std::make_shared<JobEntry>();
   j->spec = std::move(spec);
   j->plan = std::move(plan);
@@ -168,12 +168,11 @@ Status JobTable::Add(pb::JobSpec spec, JobPlan plan, const std::string& client_i
     if (blob != nullptr) blob->clear();
   {
     std::lock_guard<std::mutex> jl(j->mu);
-    Record(*j);
+    *created = Record(*j);
   }
   jobs_[j->id] = j;
-  queue_.push_back(j);
+  queue_.push_back(std::move(j));
   queued_.notify_one();
-  *out = std::move(j);
   return Status::Ok();
 }
 
@@ -304,13 +303,14 @@ Status JobTable::ReadFrame(const JobEntry& j, int frame, std::string* bytes) con
   return Status::Ok();
 }
 
-void JobTable::Record(const JobEntry& j) const {
+pb::Job JobTable::Record(const JobEntry& j) const {
   pb::Job record;
   JobToProtoLocked(j, &record);
   const std::string jd = JobDir(j);
   // A record that cannot be written leaves the last one: at worst the job
   // runs again after a restart.
   (void)WriteAtomically(jd, jd + "/job.pb", record.SerializeAsString(), "jobs");
+  return record;
 }
 
 void JobTable::Shutdown() {

@@ -76,9 +76,11 @@ class JobTable {
   const Limits& limits() const { return limits_; }
 
   // A new queued job of `tenant` with an id from `client_id` (optional,
-  // [a-z0-9-]{1,40}); its directory and first record are written.
+  // [a-z0-9-]{1,40}); its directory and first record are written. `created`
+  // is that record: the job as it was queued, whatever a worker has done
+  // with it since.
   Status Add(pb::JobSpec spec, JobPlan plan, const std::string& client_id,
-             const std::string& tenant, std::shared_ptr<JobEntry>* out);
+             const std::string& tenant, pb::Job* created);
   // `name` is "jobs/{id}" of `tenant` (another tenant's is NOT_FOUND).
   Status Get(const std::string& name, const std::string& tenant,
              std::shared_ptr<JobEntry>* out) const;
@@ -110,8 +112,8 @@ class JobTable {
       : dir_(std::move(dir)), pod_(std::move(pod)), limits_(limits) {}
   std::string JobDir(const JobEntry& j) const { return dir_ + "/" + j.id; }
   std::string FramePath(const JobEntry& j, int frame) const;
-  // Writes the job's record (j->mu held).
-  void Record(const JobEntry& j) const;
+  // Writes the job's record (j->mu held) and returns it.
+  pb::Job Record(const JobEntry& j) const;
   Status NewId(const std::string& client_id, const std::string& tenant, std::string* id) const;
   void Restore(const std::string& id, const ServiceLimits& service_limits,
                const std::function<void(const std::string&)>& log);

@@ -31,11 +31,7 @@ grpc::Status HairSimulationService::CreateJob(Ctx* ctx, const v1::CreateJobReque
   JobPlan plan;
   if (auto s = JobPlanFromProto(req->spec(), limits_, &plan); !s.ok()) return ToGrpc(s);
   if (auto s = sessions_->CheckSize(plan.groom); !s.ok()) return ToGrpc(s);
-  std::shared_ptr<JobEntry> j;
-  if (auto s = jobs_->Add(req->spec(), std::move(plan), req->job_id(), caller.tenant, &j); !s.ok())
-    return ToGrpc(s);
-  JobToProto(*j, resp);
-  return grpc::Status::OK;
+  return ToGrpc(jobs_->Add(req->spec(), std::move(plan), req->job_id(), caller.tenant, resp));
 }
 
 grpc::Status HairSimulationService::GetJob(Ctx* ctx, const v1::GetJobRequest* req, v1::Job* resp) {
