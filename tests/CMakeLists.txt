@@ -9,7 +9,7 @@ function(hairsim_test name)
 endfunction()
 
 # The core, one binary per concept; the stage tests reach into sim/src.
-foreach(t forces model skeleton region substances state geometry thread_pool brush hair_volume
+foreach(t forces model skeleton region substances state geometry thread_pool brush hair_volume trig
     hair_file groom_import head_mesh)
   hairsim_test(${t}_test LABEL unit LIBS hairsim::sim_internals SOURCES ${t}_test.cc)
 endforeach()

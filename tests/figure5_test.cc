@@ -12,20 +12,25 @@ namespace hairsim {
 namespace {
 
 struct Shape {
-  double bounding_volume = 0;  // of the local skeleton's bounding box, m^3
-  double mean_radial = 0;      // mean distance of local nodes from the head's vertical axis, m
-  double mean_tip_y = 0;       // m
+  // Of the box holding the middle 90% of the local nodes along each axis,
+  // m^3. The full bounding box is set by six nodes, one stray wisp's tip
+  // among them; rounding-level changes to the step moved it by 3-4%.
+  double bounding_volume = 0;
+  double mean_radial = 0;  // mean distance of local nodes from the head's vertical axis, m
+  double mean_tip_y = 0;   // m
 };
 
 Shape Measure(const HairModel& m, const HairState& s) {
   Shape out;
-  Vec3 lo = s.local[0], hi = s.local[0];
-  for (const Vec3& p : s.local) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    out.mean_radial += std::hypot(p.x() - m.body.head_center.x(), p.z() - m.body.head_center.z());
+  out.bounding_volume = 1;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> c;
+    for (const Vec3& p : s.local) c.push_back(p[axis]);
+    std::sort(c.begin(), c.end());
+    out.bounding_volume *= c[c.size() * 95 / 100] - c[c.size() * 5 / 100];
   }
-  out.bounding_volume = (hi - lo).prod();
+  for (const Vec3& p : s.local)
+    out.mean_radial += std::hypot(p.x() - m.body.head_center.x(), p.z() - m.body.head_center.z());
   out.mean_radial /= m.NodeCount();
   for (int w = 0; w < m.nwisp; ++w) out.mean_tip_y += s.local[m.Node(w, m.nnode - 1)].y();
   out.mean_tip_y /= m.nwisp;

@@ -104,11 +104,17 @@ TEST(BendReferenceFrame, TurnsTheParentOntoTheRestDirection) {
   Rng rng(2);
   const Frame parent = RandomFrame(rng);
   const Vec3 c = Vec3(0.8, 0.5, -0.2).normalized();
-  const Frame ref = BendReferenceFrame(parent, c);
+  const Frame ref = BendReferenceFrame(parent, RestBendFrame(c));
   EXPECT_NEAR(ref.t.dot(parent.t), c.x(), 1e-12);
   EXPECT_NEAR(ref.t.dot(parent.u), c.y(), 1e-12);
   EXPECT_NEAR(ref.u.dot(ref.t), 0.0, 1e-12);
   EXPECT_NEAR(ref.v.norm(), 1.0, 1e-12);
+  // The same frame as transporting the parent onto the rest direction.
+  const Frame direct =
+      TransportFrame(parent, (c.x() * parent.t + c.y() * parent.u + c.z() * parent.v).normalized());
+  EXPECT_LT((ref.t - direct.t).norm(), 1e-14);
+  EXPECT_LT((ref.u - direct.u).norm(), 1e-14);
+  EXPECT_LT((ref.v - direct.v).norm(), 1e-14);
 }
 
 }  // namespace

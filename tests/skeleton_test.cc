@@ -26,6 +26,24 @@ TEST(Skeleton, OffsetIsSqrtOfLocalSquaredMinusGlobalSquared) {
   EXPECT_DOUBLE_EQ(LocalOffset(0.05, 0.07), 0.0);  // clamped: never imaginary
 }
 
+// TransportFrame normalises u by one Newton step, not a square root: a
+// long chain of random turns (a far longer wisp than any groom's), each
+// transport keeping the tangent where it was sent, stays orthonormal.
+TEST(Skeleton, TransportedFramesStayOrthonormalAlongALongChain) {
+  Rng rng(4);
+  Frame f;
+  double worst = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const Vec3 t =
+        (f.t + 0.5 * Vec3(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1))).normalized();
+    f = TransportFrame(f, t);
+    ASSERT_EQ(f.t, t);
+    worst = std::max({worst, std::abs(f.u.norm() - 1), std::abs(f.v.norm() - 1),
+                      std::abs(f.t.dot(f.u)), std::abs(f.t.dot(f.v)), std::abs(f.u.dot(f.v))});
+  }
+  EXPECT_LT(worst, 1e-14);
+}
+
 TEST(Skeleton, LocalLengthsAreExactAtRestAndUnderAnyGlobalMotion) {
   const HairModel m = test::MakePresetModel("curly-medium");
   HairState s = MakeRestState(m);

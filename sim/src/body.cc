@@ -39,13 +39,16 @@ double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3&
     return d;
   }
   // Work in the head frame; scale the ellipsoid to a unit sphere.
+  // Divisions are the cost here (the contacts call this ~10^4 times a
+  // step): one reciprocal of the radii, then products.
   const Vec3 q = pose.rotation.conjugate() * (p - pose.position) - body.head_center;
   const Vec3& r = body.head_radii;
-  const Vec3 qs = q.cwiseQuotient(r);                    // unit-sphere space
-  const Vec3 grad = q.cwiseQuotient(r.cwiseProduct(r));  // gradient direction of |qs|^2
+  const Vec3 inv_r = r.cwiseInverse();
+  const Vec3 qs = q.cwiseProduct(inv_r);     // unit-sphere space
+  const Vec3 grad = qs.cwiseProduct(inv_r);  // gradient direction of |qs|^2
   const double k0 = qs.norm();
   const double k1 = grad.norm();
-  Vec3 n_head = k1 > 1e-12 ? Vec3(grad / k1) : Vec3::UnitY();
+  Vec3 n_head = k1 > 1e-12 ? Vec3(grad * (1.0 / k1)) : Vec3::UnitY();
   *normal = pose.rotation * n_head;
   if (r.x() == r.y() && r.y() == r.z()) return q.norm() - r.x();  // sphere: exact
   // Ellipsoid: first-order distance (|qs| - 1) / |grad |qs||, exact on the
@@ -61,7 +64,7 @@ static BodyContact SphereCapsule(const Capsule& c, const Vec3& p, double r) {
   Vec3 d = p - q;
   const double len = d.norm();
   BodyContact out;
-  out.normal = len > 1e-12 ? Vec3(d / len) : Vec3::UnitY();
+  out.normal = len > 1e-12 ? Vec3(d * (1.0 / len)) : Vec3::UnitY();
   out.depth = c.radius + r - len;
   return out;
 }
@@ -97,7 +100,8 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   } else {
     const Vec3 q = pose.rotation.conjugate() * (mid - pose.position) - body.head_center;
     head_clear =
-        body.head_radii.minCoeff() * (q.cwiseQuotient(body.head_radii).norm() - 1.0) - half;
+        body.head_radii.minCoeff() * (q.cwiseProduct(body.head_radii.cwiseInverse()).norm() - 1.0) -
+        half;
   }
   if (head_clear >= r) {
     BodyContact c;

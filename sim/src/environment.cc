@@ -1,6 +1,7 @@
 #include "hairsim/sim/environment.h"
 
 #include "rng.h"
+#include "trig.h"
 
 namespace hairsim {
 
@@ -83,7 +84,7 @@ Vec3 AirField::Sample(const Vec3& p) const {
   if (turbulence > 0.0) {
     Vec3 swirl = Vec3::Zero();
     for (const Wave& w : waves)
-      swirl += w.amplitude * std::sin(k * w.k_dir.dot(p) - w.omega_t + w.phase);
+      swirl += w.amplitude * FastSin(k * w.k_dir.dot(p) - w.omega_t + w.phase);
     v += turbulence * (swirl * (1.0 / std::sqrt(3.0)));
   }
   if (dryer != nullptr)
@@ -97,7 +98,7 @@ double DryerWeight(const DryerDef& d, const Vec3& p) {
   const Vec3 rel = p - d.origin;
   const double along = rel.dot(axis);
   if (along <= 0.0 || along >= d.range) return 0.0;
-  const double angle = std::atan2((rel - along * axis).norm(), along);
+  const double angle = FastAtan2((rel - along * axis).norm(), along);
   if (angle >= d.half_angle) return 0.0;
   const double a = 1.0 - angle / d.half_angle;  // 1 on the axis
   const double r = 1.0 - along / d.range;       // 1 at the nozzle

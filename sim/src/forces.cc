@@ -1,30 +1,46 @@
 #include "forces.h"
 
+#include "trig.h"
+
 namespace hairsim {
 
 SegmentForce StretchSpring(const Vec3& d, double rest, double k, bool definite) {
   SegmentForce out;
   const double len = d.norm();
   if (len < 1e-12) return out;
-  const Vec3 n = d / len;
+  const double inv_len = 1.0 / len;
+  const Vec3 n = d * inv_len;
   const double stretch = len - rest;
   out.force = -k * stretch * n;
   out.energy = 0.5 * k * stretch * stretch;
-  double transverse = 1.0 - rest / len;  // negative when compressed
+  double transverse = 1.0 - rest * inv_len;  // negative when compressed
   if (definite) transverse = std::max(0.0, transverse);
   const Mat3 nn = n * n.transpose();
   out.jacobian = -k * (nn + transverse * (Mat3::Identity() - nn));
   return out;
 }
 
-Frame BendReferenceFrame(const Frame& parent, const Vec3& c) {
-  const Vec3 t = (c.x() * parent.t + c.y() * parent.u + c.z() * parent.v).normalized();
-  return TransportFrame(parent, t);
+Mat3 RestBendFrame(const Vec3& c) {
+  const Frame f =
+      TransportFrame(Frame{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()}, c.normalized());
+  Mat3 r;
+  r << f.t, f.u, f.v;
+  return r;
+}
+
+// Transporting commutes with the rotation that takes the unit axes onto
+// the parent's (t, u, v), so the parent's frame transported onto the rest
+// direction is that rotation applied to RestBendFrame's columns.
+Frame BendReferenceFrame(const Frame& parent, const Mat3& rest_frame) {
+  Mat3 p;
+  p << parent.t, parent.u, parent.v;
+  const Mat3 ref = p * rest_frame;
+  return {ref.col(0), ref.col(1), ref.col(2)};
 }
 
 Eigen::Vector2d BendAngles(const Vec3& d, const Frame& ref) {
   const double c = d.dot(ref.t);
-  return {std::atan2(d.dot(ref.u), c), std::atan2(d.dot(ref.v), c)};
+  return {FastAtan2(d.dot(ref.u), c), FastAtan2(d.dot(ref.v), c)};
 }
 
 // One angle of BendSpring: alpha = atan2(d.e, d.t). Adds its force and
@@ -34,8 +50,8 @@ static void AddAngle(const Vec3& d, const Vec3& t, const Vec3& e, double k, bool
   const double a = d.dot(e), c = d.dot(t);
   const double p = a * a + c * c;
   if (p < 1e-20) return;  // d perpendicular to both axes: the angle is undefined
-  const double alpha = std::atan2(a, c);
-  const Vec3 g = (c * e - a * t) / p;  // d alpha / d d
+  const double alpha = FastAtan2(a, c);
+  const Vec3 g = (c * e - a * t) * (1.0 / p);  // d alpha / d d
   out->force += -k * alpha * g;
   out->energy += 0.5 * k * alpha * alpha;
   Mat3 jac = -k * (g * g.transpose());

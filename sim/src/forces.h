@@ -29,8 +29,13 @@ SegmentForce BendSpring(const Vec3& d, const Frame& ref, double k, bool definite
 // The two polar angles (theta, phi) of d in frame `ref`, rad.
 Eigen::Vector2d BendAngles(const Vec3& d, const Frame& ref);
 
+// The rest frame of a segment in its parent's frame, from the rest
+// direction's coefficients on the parent's t, u, v: the parent's own frame
+// transported onto that direction, its t, u, v coefficients as columns.
+Mat3 RestBendFrame(const Vec3& rest_dir_in_parent);
+
 // Reference frame of a segment: parent frame turned so that its tangent is
-// the rest direction (coefficients on the parent's t, u, v).
-Frame BendReferenceFrame(const Frame& parent, const Vec3& rest_dir_in_parent);
+// the rest direction (`rest_frame` from RestBendFrame).
+Frame BendReferenceFrame(const Frame& parent, const Mat3& rest_frame);
 
 }  // namespace hairsim

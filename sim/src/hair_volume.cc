@@ -16,7 +16,7 @@ namespace {
 // kMaxCells along the hair's longest extent (the cell grows for larger
 // hair), one empty cell around the hair. A push is at most kMaxPush cells.
 constexpr double kCellPerRadius = 2.0;
-constexpr double kMaxCells = 48.0;
+constexpr double kMaxCells = 32.0;
 constexpr double kMaxPush = 0.5;
 
 bool IsRoot(const HairModel& m, int n) {
@@ -59,7 +59,7 @@ struct Stencil {
 };
 
 Stencil At(const VolumeGrid& g, const Vec3& p) {
-  const Vec3 q = (p - g.origin) / g.cell - Vec3::Constant(0.5);
+  const Vec3 q = (p - g.origin) * (1.0 / g.cell) - Vec3::Constant(0.5);
   // c clamped to [0, n - 1] first (NaN to 0), so the cast is defined.
   auto axis = [](double c, int n, int* i, double* f) {
     c = c >= 0.0 ? std::min(c, n - 1.0) : 0.0;
@@ -129,7 +129,8 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
   const MaterialDef& p = m.material;
   Fit(m, s->x, g);
   g->velocity.resize(nn);
-  for (int n = 0; n < nn; ++n) g->velocity[n] = (s->x[n] - x_start[n]) / h;
+  const double inv_h = 1.0 / h;
+  for (int n = 0; n < nn; ++n) g->velocity[n] = (s->x[n] - x_start[n]) * inv_h;
   // Splat, in node order (the sums' order is fixed): mass, momentum, and
   // the mass-weighted friction rate and wetness.
   for (int n = 0; n < nn; ++n) {
@@ -153,10 +154,11 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
   for (int c : g->touched) {
     VolumeGrid::Cell& cell = g->cells[c];
     stats.grid_mass += cell.mass;
-    cell.momentum /= cell.mass;
-    cell.friction = 1.0 - std::exp(-h * cell.friction / cell.mass);
+    const double inv_mass = 1.0 / cell.mass;
+    cell.momentum *= inv_mass;
+    cell.friction = 1.0 - std::exp(-h * cell.friction * inv_mass);
     const double target =
-        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.wetness / cell.mass);
+        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.wetness * inv_mass);
     cell.excess = target > 0.0 ? std::max(0.0, cell.mass / volume / target - 1.0) : 0.0;
     if (cell.excess > 0.0) ++stats.dense_cells;
   }

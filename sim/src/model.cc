@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "forces.h"
 #include "hair_volume.h"
 #include "hairsim/sim/groom_import.h"
 #include "rng.h"
@@ -244,7 +245,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   m.rest_global_length.assign(nn, 0.0);
   m.local_length.assign(nn, 0.0);
   m.style_dir.assign(nn, Eigen::Vector2d(1.0, 0.0));
-  m.rest_bend_dir.assign(nn, Vec3::UnitX());
+  m.rest_bend_frame.assign(nn, Mat3::Identity());
   m.dry_mass.assign(nn, 0.0);
   m.bend_stiffness.assign(nn, 0.0);
   m.stretch_stiffness.assign(nn, 0.0);
@@ -341,7 +342,8 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
         m.style_dir[n] = Eigen::Vector2d(std::cos(psi), std::sin(psi));
         const Frame& parent = frames[i - 1];
         const Vec3 t = frames[i].t;
-        m.rest_bend_dir[n] = Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v));
+        m.rest_bend_frame[n] =
+            RestBendFrame(Vec3(t.dot(parent.t), t.dot(parent.u), t.dot(parent.v)));
       }
     };
     set_rest();

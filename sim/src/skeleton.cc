@@ -17,7 +17,7 @@ Frame PosedRootFrame(const HairModel& model, const HeadPose& pose, int w) {
 
 // Unit tangent of a segment; a collapsed segment keeps its parent's.
 Vec3 SegmentTangent(const Vec3& seg, double len, const Frame& parent) {
-  return len > 1e-12 ? Vec3(seg / len) : parent.t;
+  return len > 1e-12 ? Vec3(seg * (1.0 / len)) : parent.t;
 }
 
 }  // namespace

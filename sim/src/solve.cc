@@ -75,7 +75,7 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
     const int n = base + i;
     const Vec3 d = s.x[n] - s.x[n - 1];
     const SegmentFactors k = Factors(mat, s, n);
-    const Frame ref = BendReferenceFrame(s.frame[n - 1], model.rest_bend_dir[n]);
+    const Frame ref = BendReferenceFrame(s.frame[n - 1], model.rest_bend_frame[n]);
     const SegmentForce st =
         StretchSpring(d, model.rest_global_length[n], model.stretch_stiffness[n] * k.klen, true);
     const SegmentForce be = BendSpring(d, ref, model.bend_stiffness[n] * k.bend, true);

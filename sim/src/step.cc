@@ -80,10 +80,10 @@ class StageTimer {
 // friction: no velocity into the body, part of the tangential one removed.
 void UpdateVelocities(const HairModel& model, double h, const std::vector<Vec3>& x_start,
                       const std::vector<Vec3>& contact_normal, HairState* s) {
-  const double keep = 1.0 - model.material.body_friction;
+  const double keep = 1.0 - model.material.body_friction, inv_h = 1.0 / h;
   for (int n = 0; n < model.NodeCount(); ++n) {
     if (n % model.nnode == 0) continue;  // roots: set by the solve
-    Vec3 v = (s->x[n] - x_start[n]) / h;
+    Vec3 v = (s->x[n] - x_start[n]) * inv_h;
     const Vec3& cn = contact_normal[n];
     if (cn.squaredNorm() > 0.0) {
       const double vn = v.dot(cn);

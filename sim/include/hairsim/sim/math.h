@@ -36,14 +36,18 @@ inline Vec3 TransportVector(const Vec3& from, const Vec3& to, const Vec3& x) {
   return x * c + axis.cross(x) + axis * (axis.dot(x) / (1.0 + c));
 }
 
-// Transports frame `f` so that its tangent becomes unit vector `t`; u and v
-// are re-orthonormalised to keep round-off from accumulating along a chain.
+// Transports orthonormal frame `f` so that its tangent becomes unit vector
+// `t`; u and v are re-orthonormalised to keep round-off from accumulating
+// along a chain. The transported u is a unit vector to within round-off
+// (|u|^2 = 1 + e, e ~ 1e-16), so one Newton step of 1 / sqrt, u (3 - |u|^2)
+// / 2, normalises it to within e^2: no square root or division on the
+// chain of frames a wisp's nodes wait on one after another.
 inline Frame TransportFrame(const Frame& f, const Vec3& t) {
   Frame out;
   out.t = t;
   Vec3 u = TransportVector(f.t, t, f.u);
   u -= t * t.dot(u);
-  out.u = u.normalized();
+  out.u = u * (1.5 - 0.5 * u.squaredNorm());
   out.v = t.cross(out.u);
   return out;
 }

@@ -42,8 +42,11 @@ struct HairModel {
   // (cos psi_i, sin psi_i): direction of the local offset around segment i
   // in its frame's (u, v) plane, psi_i the style angle (once, not per step).
   std::vector<Eigen::Vector2d> style_dir;
-  // Rest direction of segment i in the frame of segment i-1 (t, u, v coefficients).
-  std::vector<Vec3> rest_bend_dir;
+  // Rest frame of segment i in the frame of segment i-1: its columns are
+  // the t, u, v coefficients of the rest tangent and the two normals
+  // (RestBendFrame), so a step turns a parent frame onto the rest
+  // direction with one product.
+  std::vector<Mat3> rest_bend_frame;
   std::vector<double> dry_mass;           // kg
   std::vector<double> bend_stiffness;     // k_theta = k_phi of segment i, N m / rad (dry)
   std::vector<double> stretch_stiffness;  // k_len of segment i, N / m (dry)

@@ -1,0 +1,95 @@
+// Sine and two-argument arctangent for the step's per-node loops: plain
+// double arithmetic (no table, no call, no branch on the data but selects),
+// so each gives the same bits on every machine and build and GCC can
+// vectorise loops over them, where libm's are calls of ~50 cycles each.
+// Accuracy against the exact values (trig_test): within 2 ulp of libm for
+// the arguments the step meets.
+#pragma once
+
+#include <cmath>
+
+namespace hairsim {
+
+// sin x, rad. Within 2 ulp for |x| < 2^22, or within 1e-30 near the
+// zeros at multiples of pi (where the reduction's last part shows); beyond
+// 2^22 the reduction loses bits (the value stays in [-1, 1]). Cody-Waite reduction by pi/2 in
+// three parts (the first two with 30 significant bits, so n * part is
+// exact for |n| < 2^23), then the Taylor series of sin and cos on
+// [-pi/4, pi/4] to within 1e-19.
+inline double FastSin(double x) {
+  constexpr double kTwoOverPi = 0.6366197723675814;
+  constexpr double kPio2a = 1.570796325802803, kPio2b = 9.920935791635221e-10,
+                   kPio2c = 5.170182981794105e-19;
+  // Round to nearest by the 1.5 * 2^52 trick: exact for |x 2/pi| < 2^51,
+  // and a vector operation where nearbyint is a call.
+  constexpr double kRound = 6755399441055744.0;
+  const double n = (x * kTwoOverPi + kRound) - kRound;
+  const double r = ((x - n * kPio2a) - n * kPio2b) - n * kPio2c;
+  const double r2 = r * r;
+  // sin r = r (1 - r^2/3! + r^4/5! - ...), to r^17; cos r to r^16.
+  const double s =
+      r + r * r2 *
+              (-1.0 / 6 +
+               r2 * (1.0 / 120 + r2 * (-1.0 / 5040 +
+                                       r2 * (1.0 / 362880 +
+                                             r2 * (-1.0 / 39916800 +
+                                                   r2 * (1.0 / 6227020800 +
+                                                         r2 * (-1.0 / 1307674368000 +
+                                                               r2 * (1.0 / 355687428096000))))))));
+  const double c =
+      1.0 +
+      r2 * (-0.5 +
+            r2 * (1.0 / 24 +
+                  r2 * (-1.0 / 720 +
+                        r2 * (1.0 / 40320 +
+                              r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 +
+                                                           r2 * (-1.0 / 87178291200 +
+                                                                 r2 * (1.0 / 20922789888000))))))));
+  // Quadrant q = n mod 4: sin, cos, -sin, -cos.
+  const int q = static_cast<int>(static_cast<long long>(n) & 3);
+  const double v = (q & 1) ? c : s;
+  return (q & 2) ? -v : v;
+}
+
+// atan2(y, x), rad, in [-pi, pi]; 0 when both are 0. Within 2 ulp.
+// The ratio t = min/max of |x|, |y| in [0, 1] is moved to within
+// tan(pi/24) of zero by atan t = atan c_k + atan((t - c_k) / (1 + t c_k)),
+// c_k = tan(k pi/12) rounded, atan c_k in two parts (hi + lo, so the sum
+// does not lose the constant's last bit), and the Taylor series (to r^19,
+// within 1e-20) does the rest; then the octant and quadrant put it back.
+inline double FastAtan2(double y, double x) {
+  constexpr double kPi = 3.141592653589793, kPio2 = 1.5707963267948966;
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const double big = ax > ay ? ax : ay, small = ax > ay ? ay : ax;
+  const double t = big > 0.0 ? small / big : small + big;  // 0 / 0 is 0; NaN stays
+  // Borders tan(pi/24), tan(3 pi/24), tan(5 pi/24).
+  const int k = (t > 0.13165249758739583) + (t > 0.41421356237309503) + (t > 0.76732698797895982);
+  const double ck = k == 0 ? 0.0 : k == 1 ? 0.2679491924311227 : k == 2 ? 0.5773502691896257 : 1.0;
+  const double hi = k == 0   ? 0.0
+                    : k == 1 ? 0.2617993877991494
+                    : k == 2 ? 0.5235987755982988
+                             : 0.7853981633974483;
+  const double lo = k == 0   ? 0.0
+                    : k == 1 ? 1.8752499114174e-17
+                    : k == 2 ? 3.2330503585443845e-17
+                             : 3.061616997868383e-17;
+  // Most calls (a bend spring's small angles) have k = 0, where r = t.
+  const double r = k == 0 ? t : (t - ck) / (1.0 + t * ck);
+  const double r2 = r * r;
+  const double atan_r =
+      r -
+      r * r2 *
+          (1.0 / 3 -
+           r2 * (1.0 / 5 -
+                 r2 * (1.0 / 7 -
+                       r2 * (1.0 / 9 -
+                             r2 * (1.0 / 11 -
+                                   r2 * (1.0 / 13 -
+                                         r2 * (1.0 / 15 - r2 * (1.0 / 17 - r2 * (1.0 / 19)))))))));
+  double a = hi + (atan_r + lo);  // atan t, in [0, pi/4]
+  a = ay > ax ? kPio2 - a : a;    // atan(ay / ax) in [0, pi/2]
+  a = x < 0.0 ? kPi - a : a;
+  return y < 0.0 ? -a : a;
+}
+
+}  // namespace hairsim
