@@ -32,17 +32,29 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
     const double dn = d.norm();
     if (dn > 1e-12) x[j] = x[j - 1] + d * (len / dn);
   };
-  // The sweeps place every node from the root: the skeleton stage need not
-  // have run (volumetric hair-hair reads only the global nodes).
+  // Every node placed from the root (the skeleton stage need not have
+  // run: volumetric hair-hair reads only the global nodes), then the
+  // capsules tested in order up to the first that touches: the sweeps
+  // start there, and the nodes before it are placed as they would place
+  // them. Placing is a chain from node to node and the tests are not, so
+  // apart the tests run side by side instead of waiting on the chain.
   PlaceRoot(model, state->head_pose, w, state->x.data(), frame, local);
-  for (int i = 1; i < model.nnode; ++i) contact_normal[i] = Vec3::Zero();
+  for (int i = 1; i < model.nnode; ++i) {
+    place(i);
+    contact_normal[i] = Vec3::Zero();
+  }
+  int touching = 1;
+  for (double s; touching < model.nnode; ++touching)
+    if (CapsuleBodyContact(model.body, state->head_pose, local[touching - 1], local[touching],
+                           state->radius[base + touching], &s)
+            .depth > 0.0)
+      break;
   // Sweeps toward the tip until no capsule moved: pushing node i-1 out for
   // capsule i can push capsule i-1 back in, which the next sweep undoes. A
   // sweep starts at the capsule before the first one the last sweep moved:
   // the nodes before it did not move, so their capsules still clear.
-  for (int sweep = 0, first = 1; sweep < kBodySweeps && first < model.nnode; ++sweep) {
-    const int start = std::max(1, first - 1);
-    first = model.nnode;
+  for (int sweep = 0, start = touching; sweep < kBodySweeps && start < model.nnode; ++sweep) {
+    int first = model.nnode;  // the first capsule this sweep moves
     for (int i = start; i < model.nnode; ++i) {
       const double r = state->radius[base + i];
       for (int it = 0; it <= mat.body_iterations; ++it) {
@@ -68,6 +80,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
         first = std::min(first, i);
       }
     }
+    start = first < model.nnode ? std::max(1, first - 1) : model.nnode;
   }
   for (int i = 1; i < model.nnode; ++i) contacts += contact_normal[i].squaredNorm() > 0.0;
   return contacts;
