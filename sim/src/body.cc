@@ -31,30 +31,47 @@ void PlaceNeckAndShoulders(const Vec3& head_center, double scale, BodyDef* b) {
   b->shoulders = {place(ref.shoulders.a), place(ref.shoulders.b), scale * ref.shoulders.radius};
 }
 
-double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal) {
+PosedBody::PosedBody(const BodyDef& b, const HeadPose& pose)
+    : body(&b),
+      position(pose.position),
+      to_head(pose.rotation.conjugate().toRotationMatrix()),
+      to_world(pose.rotation.toRotationMatrix()),
+      inv_radii(b.head_radii.cwiseInverse()),
+      min_radius(b.head_radii.minCoeff()),
+      sphere(b.head_radii.x() == b.head_radii.y() && b.head_radii.y() == b.head_radii.z()),
+      head_center_world(pose.Apply(b.head_center)),
+      capsules{{&b.neck, 0.5 * (b.neck.a + b.neck.b), 0.5 * (b.neck.b - b.neck.a).norm()},
+               {&b.shoulders, 0.5 * (b.shoulders.a + b.shoulders.b),
+                0.5 * (b.shoulders.b - b.shoulders.a).norm()}} {}
+
+double HeadSignedDistance(const PosedBody& pb, const Vec3& p, Vec3* normal) {
+  const BodyDef& body = *pb.body;
   if (body.head_mesh != nullptr) {
     Vec3 n;
-    const double d = body.head_mesh->Distance(pose.rotation.conjugate() * (p - pose.position), &n);
-    *normal = pose.rotation * n;
+    const double d = body.head_mesh->Distance(pb.to_head * (p - pb.position), &n);
+    *normal = pb.to_world * n;
     return d;
   }
   // Work in the head frame; scale the ellipsoid to a unit sphere.
-  // Divisions are the cost here (the contacts call this ~10^4 times a
-  // step): one reciprocal of the radii, then products.
-  const Vec3 q = pose.rotation.conjugate() * (p - pose.position) - body.head_center;
-  const Vec3& r = body.head_radii;
-  const Vec3 inv_r = r.cwiseInverse();
-  const Vec3 qs = q.cwiseProduct(inv_r);     // unit-sphere space
-  const Vec3 grad = qs.cwiseProduct(inv_r);  // gradient direction of |qs|^2
+  const Vec3 q = pb.to_head * (p - pb.position) - body.head_center;
+  if (pb.sphere) {  // exact
+    const double len = q.norm();
+    *normal = len > 1e-12 ? Vec3(pb.to_world * (q * (1.0 / len))) : pb.to_world * Vec3::UnitY();
+    return len - body.head_radii.x();
+  }
+  const Vec3 qs = q.cwiseProduct(pb.inv_radii);     // unit-sphere space
+  const Vec3 grad = qs.cwiseProduct(pb.inv_radii);  // gradient direction of |qs|^2
   const double k0 = qs.norm();
   const double k1 = grad.norm();
-  Vec3 n_head = k1 > 1e-12 ? Vec3(grad * (1.0 / k1)) : Vec3::UnitY();
-  *normal = pose.rotation * n_head;
-  if (r.x() == r.y() && r.y() == r.z()) return q.norm() - r.x();  // sphere: exact
   // Ellipsoid: first-order distance (|qs| - 1) / |grad |qs||, exact on the
   // surface and a close bound near it, where collisions happen.
-  if (k1 < 1e-12) return -r.minCoeff();
-  return k0 * (k0 - 1.0) / k1;
+  if (k1 < 1e-12) {
+    *normal = pb.to_world * Vec3::UnitY();
+    return -pb.min_radius;
+  }
+  const double inv_k1 = 1.0 / k1;
+  *normal = pb.to_world * (grad * inv_k1);
+  return k0 * (k0 - 1.0) * inv_k1;
 }
 
 // Penetration of sphere (p, r) into capsule c.
@@ -69,8 +86,9 @@ static BodyContact SphereCapsule(const Capsule& c, const Vec3& p, double r) {
   return out;
 }
 
-BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
-                               const Vec3& b, double r, double* s_out) {
+BodyContact CapsuleBodyContact(const PosedBody& pb, const Vec3& a, const Vec3& b, double r,
+                               double* s_out) {
+  const BodyDef& body = *pb.body;
   BodyContact best;
   best.depth = -1e30;
   double best_s = 0.0;
@@ -96,12 +114,10 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   double head_clear;
   if (body.head_mesh != nullptr) {
     Vec3 n;
-    head_clear = HeadSignedDistance(body, pose, mid, &n) - std::sqrt(3.0) * half;
+    head_clear = HeadSignedDistance(pb, mid, &n) - std::sqrt(3.0) * half;
   } else {
-    const Vec3 q = pose.rotation.conjugate() * (mid - pose.position) - body.head_center;
-    head_clear =
-        body.head_radii.minCoeff() * (q.cwiseProduct(body.head_radii.cwiseInverse()).norm() - 1.0) -
-        half;
+    const Vec3 q = pb.to_head * (mid - pb.position) - body.head_center;
+    head_clear = pb.min_radius * (q.cwiseProduct(pb.inv_radii).norm() - 1.0) - half;
   }
   if (head_clear >= r) {
     BodyContact c;
@@ -111,10 +127,10 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
     // Sample the segment at its ends and at the point nearest the head
     // centre (the deepest point for a sphere; close for an ellipsoid).
     // A mesh head's midpoint too, where the field may dip between the ends.
-    const double sc = ClosestPointParam(a, b, pose.Apply(body.head_center));
+    const double sc = ClosestPointParam(a, b, pb.head_center_world);
     auto sample = [&](double s) {
       BodyContact c;
-      c.depth = r - HeadSignedDistance(body, pose, a + s * (b - a), &c.normal);
+      c.depth = r - HeadSignedDistance(pb, a + s * (b - a), &c.normal);
       consider(c, s);
     };
     for (double s : {0.0, sc, 1.0}) sample(s);
@@ -122,9 +138,10 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
   }
   // Capsules: closest points between the two segments, unless the segments'
   // bounding spheres keep them apart by more than 1 nm (against rounding).
-  for (const Capsule* cap : {&body.neck, &body.shoulders}) {
-    const double reach = half + 0.5 * (cap->b - cap->a).norm() + cap->radius + r + 1e-9;
-    const double apart2 = (mid - 0.5 * (cap->a + cap->b)).squaredNorm();
+  for (const PosedBody::CapsuleBound& cb : pb.capsules) {
+    const Capsule& cap = *cb.capsule;
+    const double reach = half + cb.half + cap.radius + r + 1e-9;
+    const double apart2 = (mid - cb.center).squaredNorm();
     if (apart2 > reach * reach) {
       BodyContact c;
       c.depth = reach - std::sqrt(apart2);
@@ -132,8 +149,8 @@ BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const 
       continue;
     }
     double s, t;
-    ClosestSegmentParams(a, b, cap->a, cap->b, &s, &t);
-    consider(SphereCapsule(*cap, a + s * (b - a), r), s);
+    ClosestSegmentParams(a, b, cap.a, cap.b, &s, &t);
+    consider(SphereCapsule(cap, a + s * (b - a), r), s);
   }
   *s_out = best_s;
   return best;

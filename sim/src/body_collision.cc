@@ -21,6 +21,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   Vec3* local = &state->local[base];
   Frame* frame = &state->frame[base];
   int contacts = 0;
+  const PosedBody body(model.body, state->head_pose);
   // Frame and local node j from the (possibly moved) global nodes.
   auto place = [&](int j) { PlaceNode(model, base + j, x + j, frame + j, local + j); };
   // Moves x[j] by `delta` keeping the length of segment j: pushes turn
@@ -45,7 +46,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   }
   int touching = 1;
   for (double s; touching < model.nnode; ++touching)
-    if (CapsuleBodyContact(model.body, state->head_pose, local[touching - 1], local[touching],
+    if (CapsuleBodyContact(body, local[touching - 1], local[touching],
                            state->radius[base + touching], &s)
             .depth > 0.0)
       break;
@@ -65,8 +66,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
         place(i);
         if (it == mat.body_iterations) break;
         double s;
-        const BodyContact c =
-            CapsuleBodyContact(model.body, state->head_pose, local[i - 1], local[i], r, &s);
+        const BodyContact c = CapsuleBodyContact(body, local[i - 1], local[i], r, &s);
         if (c.depth <= 0.0) break;
         // Move the two global nodes in proportion to their weights at the
         // deepest point, so that point moves out by the depth (the root is
@@ -88,12 +88,13 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
 
 double MaxBodyPenetration(const HairModel& model, const HairState& state) {
   double worst = -1e30;
+  const PosedBody body(model.body, state.head_pose);
   for (int w = 0; w < model.nwisp; ++w)
     for (int i = 1; i < model.nnode; ++i) {
       const int n = model.Node(w, i);
       double s;
-      const BodyContact c = CapsuleBodyContact(model.body, state.head_pose, state.local[n - 1],
-                                               state.local[n], state.radius[n], &s);
+      const BodyContact c =
+          CapsuleBodyContact(body, state.local[n - 1], state.local[n], state.radius[n], &s);
       worst = std::max(worst, c.depth);
     }
   return worst;

@@ -54,8 +54,10 @@ void BondForces(const HairState& s, SolverScratch* w) {
 }
 
 // Forces and Jacobians of wisp w at the step's start.
-void WispForces(const HairModel& model, const HairState& s, const AirField& air, int w, bool body,
-                SolverScratch* ws) {
+// `body` is the body as posed at the step's start, or null without body
+// collisions.
+void WispForces(const HairModel& model, const HairState& s, const AirField& air, int w,
+                const PosedBody* body, SolverScratch* ws) {
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
   const double wet_drag = 1.0 / std::sqrt(static_cast<double>(model.nstrand));
@@ -92,14 +94,14 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
     ws->d_diag[n - 1] += c;
     ws->d_lower[n] = c;
   }
-  if (!body) return;
+  if (body == nullptr) return;
   // Body contacts in the solve: a stiff one-sided spring along the contact
   // normal on the far node of each local capsule touching the body.
   const double kc = mat.body_contact_stiffness * model.nstrand;
   for (int i = 1; i < model.nnode; ++i) {
     const int n = base + i;
     double sp;
-    const BodyContact c = CapsuleBodyContact(model.body, s.head_pose, s.local[n - 1], s.local[n],
+    const BodyContact c = CapsuleBodyContact(*body, s.local[n - 1], s.local[n],
                                              s.radius[n] + mat.body_contact_margin, &sp);
     if (c.depth <= 0.0) continue;
     const double pen = std::max(0.0, c.depth - mat.body_contact_margin);
@@ -168,8 +170,10 @@ void AssembleForces(const HairModel& model, const HairState& state, bool body, T
   scratch->Resize(model.NodeCount());
   BondForces(state, scratch);
   const AirField air = MakeAirField(state.env, state.time);
+  const PosedBody posed(model.body, state.head_pose);
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-    for (int w = begin; w < end; ++w) WispForces(model, state, air, w, body, scratch);
+    for (int w = begin; w < end; ++w)
+      WispForces(model, state, air, w, body ? &posed : nullptr, scratch);
   });
 }
 

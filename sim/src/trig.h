@@ -16,6 +16,22 @@ namespace hairsim {
 // three parts (the first two with 30 significant bits, so n * part is
 // exact for |n| < 2^23), then the Taylor series of sin and cos on
 // [-pi/4, pi/4] to within 1e-19.
+// c[0] + c[1] z + ... + c[7] z^7 (c: 8 coefficients) by Estrin's scheme: pairs, then pairs of
+// pairs, so the chain is four products deep where Horner's is eight (the
+// latency the step's per-node loops wait on).
+inline double Poly8(double z, const double* c) {
+  const double z2 = z * z, z4 = z2 * z2;
+  const double p01 = c[0] + c[1] * z, p23 = c[2] + c[3] * z;
+  const double p45 = c[4] + c[5] * z, p67 = c[6] + c[7] * z;
+  return (p01 + z2 * p23) + z4 * (p45 + z2 * p67);
+}
+
+// The same to c[8] z^8 (c: 9 coefficients).
+inline double Poly9(double z, const double* c) {
+  const double z4 = (z * z) * (z * z);
+  return Poly8(z, c) + (z4 * z4) * c[8];
+}
+
 inline double FastSin(double x) {
   constexpr double kTwoOverPi = 0.6366197723675814;
   constexpr double kPio2a = 1.570796325802803, kPio2b = 9.920935791635221e-10,
@@ -27,24 +43,14 @@ inline double FastSin(double x) {
   const double r = ((x - n * kPio2a) - n * kPio2b) - n * kPio2c;
   const double r2 = r * r;
   // sin r = r (1 - r^2/3! + r^4/5! - ...), to r^17; cos r to r^16.
-  const double s =
-      r + r * r2 *
-              (-1.0 / 6 +
-               r2 * (1.0 / 120 + r2 * (-1.0 / 5040 +
-                                       r2 * (1.0 / 362880 +
-                                             r2 * (-1.0 / 39916800 +
-                                                   r2 * (1.0 / 6227020800 +
-                                                         r2 * (-1.0 / 1307674368000 +
-                                                               r2 * (1.0 / 355687428096000))))))));
-  const double c =
-      1.0 +
-      r2 * (-0.5 +
-            r2 * (1.0 / 24 +
-                  r2 * (-1.0 / 720 +
-                        r2 * (1.0 / 40320 +
-                              r2 * (-1.0 / 3628800 + r2 * (1.0 / 479001600 +
-                                                           r2 * (-1.0 / 87178291200 +
-                                                                 r2 * (1.0 / 20922789888000))))))));
+  static constexpr double kSin[8] = {
+      -1.0 / 6,        1.0 / 120,        -1.0 / 5040,          1.0 / 362880,
+      -1.0 / 39916800, 1.0 / 6227020800, -1.0 / 1307674368000, 1.0 / 355687428096000};
+  static constexpr double kCos[8] = {
+      -0.5,           1.0 / 24,        -1.0 / 720,         1.0 / 40320,
+      -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200, 1.0 / 20922789888000};
+  const double s = r + r * r2 * Poly8(r2, kSin);
+  const double c = 1.0 + r2 * Poly8(r2, kCos);
   // Quadrant q = n mod 4: sin, cos, -sin, -cos.
   const int q = static_cast<int>(static_cast<long long>(n) & 3);
   const double v = (q & 1) ? c : s;
@@ -76,16 +82,9 @@ inline double FastAtan2(double y, double x) {
   // Most calls (a bend spring's small angles) have k = 0, where r = t.
   const double r = k == 0 ? t : (t - ck) / (1.0 + t * ck);
   const double r2 = r * r;
-  const double atan_r =
-      r -
-      r * r2 *
-          (1.0 / 3 -
-           r2 * (1.0 / 5 -
-                 r2 * (1.0 / 7 -
-                       r2 * (1.0 / 9 -
-                             r2 * (1.0 / 11 -
-                                   r2 * (1.0 / 13 -
-                                         r2 * (1.0 / 15 - r2 * (1.0 / 17 - r2 * (1.0 / 19)))))))));
+  static constexpr double kAtan[9] = {1.0 / 3,   -1.0 / 5, 1.0 / 7,   -1.0 / 9, 1.0 / 11,
+                                      -1.0 / 13, 1.0 / 15, -1.0 / 17, 1.0 / 19};
+  const double atan_r = r - r * r2 * Poly9(r2, kAtan);
   double a = hi + (atan_r + lo);  // atan t, in [0, pi/4]
   a = ay > ax ? kPio2 - a : a;    // atan(ay / ax) in [0, pi/2]
   a = x < 0.0 ? kPi - a : a;

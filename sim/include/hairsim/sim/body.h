@@ -54,16 +54,44 @@ struct BodyContact {
   Vec3 normal = Vec3::UnitY();
 };
 
+// A body in a pose, with what every contact query derives from the two
+// worked out once: the step asks ~10^4 of them a stage, each of which
+// would otherwise turn a quaternion into a rotation, divide by the radii
+// and measure the capsules again. Holds `body` by pointer.
+struct PosedBody {
+  PosedBody(const BodyDef& body, const HeadPose& pose);
+  const BodyDef* body;
+  Vec3 position;           // of the head frame's origin, m
+  Mat3 to_head, to_world;  // rotations world -> head frame and back
+  Vec3 inv_radii;          // 1 / head_radii, 1/m
+  double min_radius;       // smallest head radius, m
+  bool sphere;             // the three radii equal
+  Vec3 head_center_world;  // m
+  struct CapsuleBound {
+    const Capsule* capsule;
+    Vec3 center;  // midpoint of its segment, m
+    double half;  // half its segment's length, m
+  } capsules[2];  // neck, shoulders
+};
+
 // Signed distance (approximate for an ellipsoid) of point p to the posed
 // head surface, and the outward normal. Exact for a sphere; a mesh head's
 // is its field's (HeadMesh::Distance).
-double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p, Vec3* normal);
+double HeadSignedDistance(const PosedBody& body, const Vec3& p, Vec3* normal);
+inline double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, const Vec3& p,
+                                 Vec3* normal) {
+  return HeadSignedDistance(PosedBody(body, pose), p, normal);
+}
 
 // Deepest penetration of the capsule [a,b] of radius r into the body; also
 // returns, in *s, the parameter along [a,b] of the deepest point. When
 // nothing penetrates, depth is <= 0 but may be a bound on the clearance
 // rather than the clearance itself.
-BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
-                               const Vec3& b, double r, double* s);
+BodyContact CapsuleBodyContact(const PosedBody& body, const Vec3& a, const Vec3& b, double r,
+                               double* s);
+inline BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
+                                      const Vec3& b, double r, double* s) {
+  return CapsuleBodyContact(PosedBody(body, pose), a, b, r, s);
+}
 
 }  // namespace hairsim
