@@ -83,19 +83,31 @@ grpc::Status HairSimulationService::ListJobFrames(Ctx* ctx, const v1::ListJobFra
   if (req->start_frame() < 0 || req->start_frame() > plan.frames)
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "start_frame: must be in [0, " + std::to_string(plan.frames) + "]"};
-  for (int f = req->start_frame(); f < plan.frames; ++f) {
-    {
-      std::unique_lock<std::mutex> lock(j->mu);
-      while (j->frames_done <= f) {
-        if (j->removed) return {grpc::StatusCode::NOT_FOUND, "name: " + j->Name() + " was deleted"};
-        if (j->done() || !req->follow()) return grpc::Status::OK;  // no more frames
-        if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "cancelled"};
-        if (jobs_->shutting_down())
-          return {grpc::StatusCode::UNAVAILABLE,
-                  "server: shutting down; list the frames again from " + std::to_string(f)};
-        j->changed.wait_for(lock, kWaitPoll);
-      }
+  // Waits, when following, until `ready` (j->mu held); false with *out
+  // set when the stream ends first: no more frames, the job gone, the
+  // caller or the server leaving.
+  auto wait = [&](int f, const auto& ready, grpc::Status* out) {
+    std::unique_lock<std::mutex> lock(j->mu);
+    while (!ready()) {
+      *out = grpc::Status::OK;
+      if (j->removed)
+        *out = {grpc::StatusCode::NOT_FOUND, "name: " + j->Name() + " was deleted"};
+      else if (j->done() || !req->follow())
+        return false;  // no more frames
+      else if (ctx->IsCancelled())
+        *out = {grpc::StatusCode::CANCELLED, "cancelled"};
+      else if (jobs_->shutting_down())
+        *out = {grpc::StatusCode::UNAVAILABLE,
+                "server: shutting down; list the frames again from " + std::to_string(f)};
+      if (!out->ok()) return false;
+      j->changed.wait_for(lock, kWaitPoll);
     }
+    return true;
+  };
+  grpc::Status ended;
+  for (int f = req->start_frame(); f < plan.frames; ++f) {
+    const auto has_frame = [&] { return j->frames_done > f; };
+    if (!wait(f, has_frame, &ended)) return ended;
     v1::JobFrame out;
     if (auto s = jobs_->ReadFrame(*j, f, out.mutable_image()); !s.ok()) return ToGrpc(s);
     out.set_frame(f);
@@ -105,6 +117,11 @@ grpc::Status HairSimulationService::ListJobFrames(Ctx* ctx, const v1::ListJobFra
     out.set_height(plan.render.scene.height / plan.render.supersample);
     if (!writer->Write(out)) return {grpc::StatusCode::CANCELLED, "reader went away"};
   }
+  // A followed stream ends once the job has: the frames are all there a
+  // moment before the job says it succeeded, and a client that asks for
+  // the job when the stream ends must find it done.
+  const auto finished = [&] { return j->done(); };
+  if (req->follow() && !wait(plan.frames, finished, &ended)) return ended;
   return grpc::Status::OK;
 }
 

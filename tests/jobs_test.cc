@@ -171,6 +171,21 @@ TEST_F(JobsTest, FramesEqualTheSameCallsMadeByHand) {
 
 // The head path: each step's head target is the path's pose at the step's
 // end, as SetHeadPose before each step by hand gives.
+// A followed stream ends when the job does, not when its last frame is
+// written (a moment before the job says it succeeded): hairctl batch asks
+// for the job as the stream ends and must find it done. One-frame jobs
+// put that moment in every stream.
+TEST_F(JobsTest, AFollowedStreamEndsOnceTheJobIsDone) {
+  for (int k = 0; k < 6; ++k) {
+    pb::Job job;
+    ASSERT_TRUE(Submit(SmallShot(1), &job).ok());
+    EXPECT_EQ(Frames(job.name()).size(), 1u);
+    const pb::Job after = Get(job.name());
+    EXPECT_TRUE(after.done()) << k;
+    EXPECT_EQ(after.state(), pb::Job::SUCCEEDED) << k;
+  }
+}
+
 TEST_F(JobsTest, AHeadPathIsSetHeadPoseAtEveryStep) {
   pb::JobSpec spec = SmallShot(4);
   pb::HeadKey* key = spec.add_head_path();
