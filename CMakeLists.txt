@@ -28,6 +28,11 @@ endif()
 # Floating point: no contraction into FMA, so results do not depend on which
 # instructions the compiler picks (determinism tests hash the state bitwise).
 add_compile_options(-ffp-contract=off)
+# Nothing here unmasks floating-point exceptions, so no operation can trap:
+# -fno-trapping-math lets GCC vectorise loops holding floor and selects
+# (FastSin over a wisp's nodes, sim/src/trig.h). Results are the same IEEE
+# operations, bit for bit.
+add_compile_options(-fno-trapping-math)
 
 # x86-64-v3 (AVX2) without FMA: the same bits as the baseline x86-64 build
 # (golden hash and images), ~17% faster simulation and ~8% faster render

@@ -80,16 +80,36 @@ AirField MakeAirField(const Environment& e, double t) {
 }
 
 Vec3 AirField::Sample(const Vec3& p) const {
-  Vec3 v = mean;
-  if (turbulence > 0.0) {
-    Vec3 swirl = Vec3::Zero();
-    for (const Wave& w : waves)
-      swirl += w.amplitude * FastSin(k * w.k_dir.dot(p) - w.omega_t + w.phase);
-    v += turbulence * (swirl * (1.0 / std::sqrt(3.0)));
-  }
-  if (dryer != nullptr)
-    v += dryer->direction.normalized() * (dryer->speed * DryerWeight(*dryer, p));
+  Vec3 v;
+  SampleMany(&p, 1, &v);
   return v;
+}
+
+void AirField::SampleMany(const Vec3* p, int count, Vec3* out) const {
+  constexpr int kChunk = 16;  // points a pass: the swirl's arrays stay in registers and L1
+  for (int begin = 0; begin < count; begin += kChunk) {
+    const int n = std::min(kChunk, count - begin);
+    double sx[kChunk] = {}, sy[kChunk] = {}, sz[kChunk] = {};
+    if (turbulence > 0.0) {
+      for (const Wave& w : waves) {
+        double phase[kChunk];
+        for (int i = 0; i < n; ++i) phase[i] = k * w.k_dir.dot(p[begin + i]) - w.omega_t + w.phase;
+        for (int i = 0; i < n; ++i) {
+          const double sn = FastSin(phase[i]);
+          sx[i] += w.amplitude.x() * sn;
+          sy[i] += w.amplitude.y() * sn;
+          sz[i] += w.amplitude.z() * sn;
+        }
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      Vec3 v = mean;
+      if (turbulence > 0.0) v += turbulence * (Vec3(sx[i], sy[i], sz[i]) * (1.0 / std::sqrt(3.0)));
+      if (dryer != nullptr)
+        v += dryer->direction.normalized() * (dryer->speed * DryerWeight(*dryer, p[begin + i]));
+      out[begin + i] = v;
+    }
+  }
 }
 
 double DryerWeight(const DryerDef& d, const Vec3& p) {

@@ -61,13 +61,13 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
   const double wet_drag = 1.0 / std::sqrt(static_cast<double>(model.nstrand));
+  air.SampleMany(&s.x[base], model.nnode, &ws->force[base]);  // the air's velocity, for now
   for (int i = 0; i < model.nnode; ++i) {
     const int n = base + i;
     // Air drag goes with the width the wind sees: n separate strands dry,
     // one clump sqrt(n) strands wide when wet (decision, after docs/MODEL.md 3).
     const double drag = model.drag[n] * (1.0 - s.wetness[n] * (1.0 - wet_drag));
-    ws->force[n] =
-        s.mass[n] * s.env.gravity + drag * (air.Sample(s.x[n]) - s.v[n]) + ws->bond_force[n];
+    ws->force[n] = s.mass[n] * s.env.gravity + drag * (ws->force[n] - s.v[n]) + ws->bond_force[n];
     ws->k_diag[n] = ws->bond_k[n];
     ws->k_lower[n].setZero();
     ws->d_diag[n] = drag;

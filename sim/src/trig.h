@@ -51,10 +51,12 @@ inline double FastSin(double x) {
       -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200, 1.0 / 20922789888000};
   const double s = r + r * r2 * Poly8(r2, kSin);
   const double c = 1.0 + r2 * Poly8(r2, kCos);
-  // Quadrant q = n mod 4: sin, cos, -sin, -cos.
-  const int q = static_cast<int>(static_cast<long long>(n) & 3);
-  const double v = (q & 1) ? c : s;
-  return (q & 2) ? -v : v;
+  // Quadrant q = n mod 4 (0, 1, 2, 3: sin, cos, -sin, -cos), chosen by
+  // arithmetic that is exact (q, its halves and the products by 0 and 1
+  // are), so a loop of calls stays a vector loop: no branch, no int64.
+  const double q = n - 4.0 * std::floor(n * 0.25);
+  const double half = std::floor(q * 0.5), odd = q - 2.0 * half;
+  return ((1.0 - odd) * s + odd * c) * (1.0 - 2.0 * half);
 }
 
 // atan2(y, x), rad, in [-pi, pi]; 0 when both are 0. Within 2 ulp.

@@ -56,6 +56,9 @@ struct AirField {
   Wave waves[3];
   const DryerDef* dryer = nullptr;
   Vec3 Sample(const Vec3& p) const;
+  // out[i] = Sample(p[i]) for `count` points, the same bits: the swirl's
+  // sines run as vector loops over the points.
+  void SampleMany(const Vec3* p, int count, Vec3* out) const;
 };
 // The air of `env` at time t, s.
 AirField MakeAirField(const Environment& env, double t);
