@@ -10,15 +10,9 @@
 
 namespace hairsim {
 
-// sin x, rad. Within 2 ulp for |x| < 2^22, or within 1e-30 near the
-// zeros at multiples of pi (where the reduction's last part shows); beyond
-// 2^22 the reduction loses bits (the value stays in [-1, 1]). Cody-Waite reduction by pi/2 in
-// three parts (the first two with 30 significant bits, so n * part is
-// exact for |n| < 2^23), then the Taylor series of sin and cos on
-// [-pi/4, pi/4] to within 1e-19.
-// c[0] + c[1] z + ... + c[7] z^7 (c: 8 coefficients) by Estrin's scheme: pairs, then pairs of
-// pairs, so the chain is four products deep where Horner's is eight (the
-// latency the step's per-node loops wait on).
+// c[0] + c[1] z + ... + c[7] z^7 (c: 8 coefficients) by Estrin's scheme:
+// pairs, then pairs of pairs, so the chain is four products deep where
+// Horner's is eight (the latency the step's per-node loops wait on).
 inline double Poly8(double z, const double* c) {
   const double z2 = z * z, z4 = z2 * z2;
   const double p01 = c[0] + c[1] * z, p23 = c[2] + c[3] * z;
@@ -32,6 +26,12 @@ inline double Poly9(double z, const double* c) {
   return Poly8(z, c) + (z4 * z4) * c[8];
 }
 
+// sin x, rad. Within 2 ulp for |x| < 2^22, or within 1e-30 near the
+// zeros at multiples of pi (where the reduction's last part shows); beyond
+// 2^22 the reduction loses bits (the value stays in [-1, 1]). Cody-Waite
+// reduction by pi/2 in three parts (the first two with 30 significant
+// bits, so n * part is exact for |n| < 2^23), then the Taylor series of
+// sin and cos on [-pi/4, pi/4] to within 1e-19.
 inline double FastSin(double x) {
   constexpr double kTwoOverPi = 0.6366197723675814;
   constexpr double kPio2a = 1.570796325802803, kPio2b = 9.920935791635221e-10,
@@ -72,23 +72,21 @@ inline double FastAtan2(double y, double x) {
   const double t = big > 0.0 ? small / big : small + big;  // 0 / 0 is 0; NaN stays
   // Borders tan(pi/24), tan(3 pi/24), tan(5 pi/24).
   const int k = (t > 0.13165249758739583) + (t > 0.41421356237309503) + (t > 0.76732698797895982);
-  const double ck = k == 0 ? 0.0 : k == 1 ? 0.2679491924311227 : k == 2 ? 0.5773502691896257 : 1.0;
-  const double hi = k == 0   ? 0.0
-                    : k == 1 ? 0.2617993877991494
-                    : k == 2 ? 0.5235987755982988
-                             : 0.7853981633974483;
-  const double lo = k == 0   ? 0.0
-                    : k == 1 ? 1.8752499114174e-17
-                    : k == 2 ? 3.2330503585443845e-17
-                             : 3.061616997868383e-17;
+  // c_k, and atan c_k = k pi/12 plus c_k's rounding, as hi + lo.
+  static constexpr double kC[4] = {0.0, 0.2679491924311227, 0.5773502691896257, 1.0};
+  static constexpr double kHi[4] = {0.0, 0.2617993877991494, 0.5235987755982988,
+                                    0.7853981633974483};
+  static constexpr double kLo[4] = {0.0, 1.8752499114174e-17, 3.2330503585443845e-17,
+                                    3.061616997868383e-17};
+  const double ck = kC[k];
   // Most calls (a bend spring's small angles) have k = 0, where r = t.
   const double r = k == 0 ? t : (t - ck) / (1.0 + t * ck);
   const double r2 = r * r;
   static constexpr double kAtan[9] = {1.0 / 3,   -1.0 / 5, 1.0 / 7,   -1.0 / 9, 1.0 / 11,
                                       -1.0 / 13, 1.0 / 15, -1.0 / 17, 1.0 / 19};
   const double atan_r = r - r * r2 * Poly9(r2, kAtan);
-  double a = hi + (atan_r + lo);  // atan t, in [0, pi/4]
-  a = ay > ax ? kPio2 - a : a;    // atan(ay / ax) in [0, pi/2]
+  double a = kHi[k] + (atan_r + kLo[k]);  // atan t, in [0, pi/4]
+  a = ay > ax ? kPio2 - a : a;            // atan(ay / ax) in [0, pi/2]
   a = x < 0.0 ? kPi - a : a;
   return y < 0.0 ? -a : a;
 }
