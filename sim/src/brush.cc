@@ -35,10 +35,11 @@ Approach RaySegment(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b) 
 // field (steps of the distance, which never pass the surface), or +inf
 // once the ray is 5 m out or 256 steps have not reached it.
 double RayHeadMesh(const HairModel& model, const HairState& state, const Vec3& o, const Vec3& d) {
+  const PosedBody head(model.body, state.head_pose);
   double t = 0.0;
   for (int step = 0; step < 256 && t < 5.0; ++step) {
     Vec3 n;
-    const double dist = HeadSignedDistance(model.body, state.head_pose, o + t * d, &n);
+    const double dist = HeadSignedDistance(head, o + t * d, &n);
     if (dist < 1e-4) return t;
     t += dist;
   }

@@ -87,6 +87,7 @@ Vec3 AirField::Sample(const Vec3& p) const {
 
 void AirField::SampleMany(const Vec3* p, int count, Vec3* out) const {
   constexpr int kChunk = 16;  // points a pass: the swirl's arrays stay in registers and L1
+  const Vec3 jet = dryer != nullptr ? Vec3(dryer->direction.normalized()) : Vec3::Zero();
   for (int begin = 0; begin < count; begin += kChunk) {
     const int n = std::min(kChunk, count - begin);
     double sx[kChunk] = {}, sy[kChunk] = {}, sz[kChunk] = {};
@@ -105,8 +106,7 @@ void AirField::SampleMany(const Vec3* p, int count, Vec3* out) const {
     for (int i = 0; i < n; ++i) {
       Vec3 v = mean;
       if (turbulence > 0.0) v += turbulence * (Vec3(sx[i], sy[i], sz[i]) * (1.0 / std::sqrt(3.0)));
-      if (dryer != nullptr)
-        v += dryer->direction.normalized() * (dryer->speed * DryerWeight(*dryer, p[begin + i]));
+      if (dryer != nullptr) v += jet * (dryer->speed * DryerWeight(*dryer, p[begin + i]));
       out[begin + i] = v;
     }
   }

@@ -224,6 +224,7 @@ void CapRadii(ImportedGroom* g) {
 // (body_collision.cc), levering wisps up into the air.
 void ClearBody(ImportedGroom* g) {
   const int nn = g->nnode;
+  const PosedBody rest(g->body, HeadPose{});
   for (int w = 0; w < g->nwisp; ++w) {
     Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * nn];
     const double* r = &g->radius[static_cast<size_t>(w) * nn];
@@ -234,8 +235,7 @@ void ClearBody(ImportedGroom* g) {
       const double reach = std::max(r[i], r[std::min(i + 1, nn - 1)]) + 0.001;
       for (int it = 0; it < 4; ++it) {
         double s;
-        const BodyContact c =
-            CapsuleBodyContact(g->body, HeadPose{}, skeleton[i], skeleton[i], reach, &s);
+        const BodyContact c = CapsuleBodyContact(rest, skeleton[i], skeleton[i], reach, &s);
         if (c.depth <= 0.0) break;
         skeleton[i] += c.depth * c.normal;
         total += c.depth * c.normal;

@@ -64,11 +64,11 @@ std::vector<Vec3> ScalpPoints(int count) {
 }
 
 // Pushes p out of the body so that a sphere of radius `clearance` fits.
-Vec3 ClearOfBody(const BodyDef& body, const Vec3& p, double clearance) {
+Vec3 ClearOfBody(const PosedBody& body, const Vec3& p, double clearance) {
   Vec3 q = p;
   for (int it = 0; it < 4; ++it) {
     double s;
-    const BodyContact c = CapsuleBodyContact(body, HeadPose{}, q, q, clearance, &s);
+    const BodyContact c = CapsuleBodyContact(body, q, q, clearance, &s);
     if (c.depth <= 0.0) break;
     q += c.normal * c.depth;
   }
@@ -78,8 +78,10 @@ Vec3 ClearOfBody(const BodyDef& body, const Vec3& p, double clearance) {
 // Rest path of a global skeleton (decision: a simple comb). On the head the
 // hair follows the scalp downward, swept back and away from the face; below
 // the ears it falls with a slight outward flare. Returns nnode points.
-std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& normal, double seg,
+// `rest` is the body at rest (HeadPose{}).
+std::vector<Vec3> CombPath(const PosedBody& rest, const Vec3& root, const Vec3& normal, double seg,
                            int nnode, double clearance, Rng& rng) {
+  const BodyDef& body = *rest.body;
   std::vector<Vec3> p(nnode);
   p[0] = root;
   const Vec3 q = HeadUnit(body, root);
@@ -109,7 +111,7 @@ std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& no
     if (prev.y() > ear_y) {
       // Follow the scalp: gravity projected onto the head's tangent plane.
       Vec3 n;
-      HeadSignedDistance(body, HeadPose{}, prev, &n);
+      HeadSignedDistance(rest, prev, &n);
       const Vec3 g = Vec3(0.0, -1.0, 0.0) + 0.4 * sweep;
       desired = g - n * std::min(0.0, n.dot(g));
     } else {
@@ -119,10 +121,10 @@ std::vector<Vec3> CombPath(const BodyDef& body, const Vec3& root, const Vec3& no
     dir = (dir + 0.7 * desired.normalized()).normalized();
     if (prev.y() > ear_y) travelled += seg;
     const double lift = clearance + layer_gain * travelled;
-    p[i] = ClearOfBody(body, prev + seg * dir, lift);
+    p[i] = ClearOfBody(rest, prev + seg * dir, lift);
     // Keep the segment length after clearing: re-project onto the sphere of radius seg.
     p[i] = prev + (p[i] - prev).normalized() * seg;
-    p[i] = ClearOfBody(body, p[i], lift);
+    p[i] = ClearOfBody(rest, p[i], lift);
     dir = (p[i] - prev).normalized();
   }
   return p;
@@ -150,7 +152,7 @@ std::vector<Vec3> SmoothPath(const std::vector<Vec3>& p) {
 // out along the contact normal by its depth, until none is left or 2 nnode
 // moves. True if it moved anything (the rest lengths and frames are then
 // stale).
-bool LiftOffBody(const BodyDef& body, int w, HairModel* m) {
+bool LiftOffBody(const PosedBody& rest, int w, HairModel* m) {
   const int nn = m->nnode, base = m->Node(w, 0);
   std::vector<Frame> frames(nn);
   std::vector<Vec3> local(nn);
@@ -161,7 +163,7 @@ bool LiftOffBody(const BodyDef& body, int w, HairModel* m) {
     BodyContact c;
     double s = 0.0;
     for (; i < nn; ++i) {
-      c = CapsuleBodyContact(body, HeadPose{}, local[i - 1], local[i], m->dry_radius[base + i], &s);
+      c = CapsuleBodyContact(rest, local[i - 1], local[i], m->dry_radius[base + i], &s);
       if (c.depth > 0.0) break;
     }
     if (i == nn) break;
@@ -208,6 +210,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   if (Status s = ValidateGroomDef(groom); !s.ok()) return s;
   if (Status s = ValidateMaterialDef(material); !s.ok()) return s;
   if (Status s = ValidateBodyDef(body); !s.ok()) return s;
+  const PosedBody rest(body, HeadPose{});  // every contact query below is at rest
   if (const ImportedGroom* g = groom.imported.get(); g != nullptr) {
     const size_t nodes = static_cast<size_t>(g->nwisp) * g->nnode;
     if (g->nwisp != groom.wisp_count || g->nstrand != groom.strands_per_wisp ||
@@ -287,13 +290,13 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       // A mesh head's scalp: the point of its box's ellipsoid moved onto
       // the mesh down the field's gradient (three steps settle it).
       for (int k = 0; k < (body.head_mesh != nullptr ? 3 : 0); ++k)
-        surface -= HeadSignedDistance(body, HeadPose{}, surface, &normal) * normal;
-      HeadSignedDistance(body, HeadPose{}, surface, &normal);
+        surface -= HeadSignedDistance(rest, surface, &normal) * normal;
+      HeadSignedDistance(rest, surface, &normal);
       const Vec3 root = surface + normal * clearance;
       m.section[w] = Classify(q);
       const double length = groom.length * (1.0 + groom.length_jitter * rng.Uniform(-1.0, 1.0));
       seg = length / (m.nnode - 1);
-      path = CombPath(body, root, normal, seg, m.nnode, clearance, rng);
+      path = CombPath(rest, root, normal, seg, m.nnode, clearance, rng);
     }
     m.root_position[w] = path[0];
     const int base = m.Node(w, 0);
@@ -347,7 +350,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       }
     };
     set_rest();
-    if (imported != nullptr && LiftOffBody(body, w, &m)) set_rest();
+    if (imported != nullptr && LiftOffBody(rest, w, &m)) set_rest();
 
     // Masses (heavier near the root) and stiffnesses (stiffer near the root),
     // both per strand times the strands of the wisp.
