@@ -3,6 +3,7 @@
 // as StepSession, ApplySubstance, SetEnvironment and RenderFrame, so a
 // job's frame is the frame those calls would give.
 #include <algorithm>
+#include <optional>
 
 #include "service.h"
 
@@ -83,31 +84,27 @@ grpc::Status HairSimulationService::ListJobFrames(Ctx* ctx, const v1::ListJobFra
   if (req->start_frame() < 0 || req->start_frame() > plan.frames)
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "start_frame: must be in [0, " + std::to_string(plan.frames) + "]"};
-  // Waits, when following, until `ready` (j->mu held); false with *out
-  // set when the stream ends first: no more frames, the job gone, the
-  // caller or the server leaving.
-  auto wait = [&](int f, const auto& ready, grpc::Status* out) {
+  // Waits, under j->mu, until `ready`; the status to end the stream with
+  // when it must end first: no more frames (or not following), the job
+  // deleted, the caller or the server leaving.
+  auto wait = [&](int f, const auto& ready) -> std::optional<grpc::Status> {
     std::unique_lock<std::mutex> lock(j->mu);
     while (!ready()) {
-      *out = grpc::Status::OK;
       if (j->removed)
-        *out = {grpc::StatusCode::NOT_FOUND, "name: " + j->Name() + " was deleted"};
-      else if (j->done() || !req->follow())
-        return false;  // no more frames
-      else if (ctx->IsCancelled())
-        *out = {grpc::StatusCode::CANCELLED, "cancelled"};
-      else if (jobs_->shutting_down())
-        *out = {grpc::StatusCode::UNAVAILABLE,
-                "server: shutting down; list the frames again from " + std::to_string(f)};
-      if (!out->ok()) return false;
+        return grpc::Status(grpc::StatusCode::NOT_FOUND, "name: " + j->Name() + " was deleted");
+      if (j->done() || !req->follow()) return grpc::Status::OK;  // no more frames
+      if (ctx->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+      if (jobs_->shutting_down())
+        return grpc::Status(
+            grpc::StatusCode::UNAVAILABLE,
+            "server: shutting down; list the frames again from " + std::to_string(f));
       j->changed.wait_for(lock, kWaitPoll);
     }
-    return true;
+    return std::nullopt;
   };
-  grpc::Status ended;
   for (int f = req->start_frame(); f < plan.frames; ++f) {
     const auto has_frame = [&] { return j->frames_done > f; };
-    if (!wait(f, has_frame, &ended)) return ended;
+    if (const auto end = wait(f, has_frame)) return *end;
     v1::JobFrame out;
     if (auto s = jobs_->ReadFrame(*j, f, out.mutable_image()); !s.ok()) return ToGrpc(s);
     out.set_frame(f);
@@ -121,7 +118,8 @@ grpc::Status HairSimulationService::ListJobFrames(Ctx* ctx, const v1::ListJobFra
   // moment before the job says it succeeded, and a client that asks for
   // the job when the stream ends must find it done.
   const auto finished = [&] { return j->done(); };
-  if (req->follow() && !wait(plan.frames, finished, &ended)) return ended;
+  if (req->follow())
+    if (const auto end = wait(plan.frames, finished)) return *end;
   return grpc::Status::OK;
 }
 
