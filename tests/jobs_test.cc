@@ -114,6 +114,19 @@ class JobsTest : public ServiceTest {
     return Get(name);
   }
 
+  // By hand, on the test's other server: one frame's step of `name`,
+  // then its picture rendered as a job of `spec` renders it.
+  void StepAndRenderAsTheJob(const std::string& name, const pb::JobSpec& spec,
+                             pb::RenderFrameResponse* frame) {
+    ASSERT_TRUE(StepFrames(name, 1).ok());
+    pb::RenderFrameRequest rr;
+    rr.set_name(name);
+    *rr.mutable_options() = spec.render();
+    rr.mutable_options()->set_max_strand_stride(1);  // a job's default: every strand
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub()->RenderFrame(&ctx, rr, frame).ok());
+  }
+
   std::filesystem::path dir_;
   std::unique_ptr<JobServer> jobs_server_;
 };
@@ -153,14 +166,8 @@ TEST_F(JobsTest, FramesEqualTheSameCallsMadeByHand) {
       grpc::ClientContext ctx;
       ASSERT_TRUE(stub()->SetEnvironment(&ctx, e, &r).ok());
     }
-    ASSERT_TRUE(StepFrames(name, 1).ok());
-    pb::RenderFrameRequest rr;
-    rr.set_name(name);
-    *rr.mutable_options() = spec.render();
-    rr.mutable_options()->set_max_strand_stride(1);  // a job's default: every strand
     pb::RenderFrameResponse frame;
-    grpc::ClientContext ctx;
-    ASSERT_TRUE(stub()->RenderFrame(&ctx, rr, &frame).ok());
+    ASSERT_NO_FATAL_FAILURE(StepAndRenderAsTheJob(name, spec, &frame));
     EXPECT_EQ(frames[k].frame(), k);
     EXPECT_NEAR(frames[k].simulated_time(), frame.simulated_time(), 1e-12);
     EXPECT_TRUE(frames[k].image() == frame.image()) << "frame " << k << " differs";
@@ -219,14 +226,8 @@ TEST_F(JobsTest, AHeadPathIsSetHeadPoseAtEveryStep) {
       grpc::ClientContext ctx;
       ASSERT_TRUE(stub()->SetHeadPose(&ctx, hp, &r).ok());
     }
-    ASSERT_TRUE(StepFrames(name, 1).ok());
-    pb::RenderFrameRequest rr;
-    rr.set_name(name);
-    *rr.mutable_options() = spec.render();
-    rr.mutable_options()->set_max_strand_stride(1);
     pb::RenderFrameResponse frame;
-    grpc::ClientContext ctx;
-    ASSERT_TRUE(stub()->RenderFrame(&ctx, rr, &frame).ok());
+    ASSERT_NO_FATAL_FAILURE(StepAndRenderAsTheJob(name, spec, &frame));
     // The pose goes through an angle and axis and back, bit for bit here.
     EXPECT_TRUE(frames[k].image() == frame.image()) << "frame " << k;
   }
