@@ -1,5 +1,6 @@
 #include "hairsim/sim/body.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -40,9 +41,13 @@ PosedBody::PosedBody(const BodyDef& b, const HeadPose& pose)
       min_radius(b.head_radii.minCoeff()),
       sphere(b.head_radii.x() == b.head_radii.y() && b.head_radii.y() == b.head_radii.z()),
       head_center_world(pose.Apply(b.head_center)),
-      capsules{{&b.neck, 0.5 * (b.neck.a + b.neck.b), 0.5 * (b.neck.b - b.neck.a).norm()},
-               {&b.shoulders, 0.5 * (b.shoulders.a + b.shoulders.b),
-                0.5 * (b.shoulders.b - b.shoulders.a).norm()}} {}
+      capsules{Bound(b.neck), Bound(b.shoulders)} {}
+
+PosedBody::CapsuleBound PosedBody::Bound(const Capsule& c) {
+  const Vec3 axis = c.b - c.a;
+  const double len2 = axis.squaredNorm();
+  return {&c, axis, len2 > 1e-18 ? 1.0 / len2 : 0.0};
+}
 
 double HeadSignedDistance(const PosedBody& pb, const Vec3& p, Vec3* normal) {
   const BodyDef& body = *pb.body;
@@ -136,12 +141,15 @@ BodyContact CapsuleBodyContact(const PosedBody& pb, const Vec3& a, const Vec3& b
     for (double s : {0.0, sc, 1.0}) sample(s);
     if (body.head_mesh != nullptr) sample(0.5);
   }
-  // Capsules: closest points between the two segments, unless the segments'
-  // bounding spheres keep them apart by more than 1 nm (against rounding).
+  // Capsules: closest points between the two segments, unless the
+  // midpoint's distance to the capsule's axis, less `half`, keeps them
+  // apart by more than 1 nm (against rounding): a distance to a segment
+  // changes by at most the distance moved.
   for (const PosedBody::CapsuleBound& cb : pb.capsules) {
     const Capsule& cap = *cb.capsule;
-    const double reach = half + cb.half + cap.radius + r + 1e-9;
-    const double apart2 = (mid - cb.center).squaredNorm();
+    const double reach = half + cap.radius + r + 1e-9;
+    const double along = std::clamp((mid - cap.a).dot(cb.axis) * cb.inv_len2, 0.0, 1.0);
+    const double apart2 = (mid - cap.a - along * cb.axis).squaredNorm();
     if (apart2 > reach * reach) {
       BodyContact c;
       c.depth = reach - std::sqrt(apart2);

@@ -69,9 +69,10 @@ struct PosedBody {
   Vec3 head_center_world;  // m
   struct CapsuleBound {
     const Capsule* capsule;
-    Vec3 center;  // midpoint of its segment, m
-    double half;  // half its segment's length, m
-  } capsules[2];  // neck, shoulders
+    Vec3 axis;        // b - a, m
+    double inv_len2;  // 1 / |b - a|^2, 1/m^2 (0 for a point)
+  } capsules[2];      // neck, shoulders
+  static CapsuleBound Bound(const Capsule& c);
 };
 
 // Signed distance (approximate for an ellipsoid) of point p to the posed
