@@ -2,6 +2,9 @@
 // shoulders; the global skeleton is moved so the capsule is outside
 // (docs/MODEL.md 4). A global skeleton touching the body while its capsules do
 // not is left alone.
+#include <algorithm>
+#include <cstdint>
+
 #include "collision.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
@@ -22,8 +25,26 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   Frame* frame = &state->frame[base];
   int contacts = 0;
   const PosedBody body(model.body, state->head_pose);
-  // Frame and local node j from the (possibly moved) global nodes.
-  auto place = [&](int j) { PlaceNode(model, base + j, x + j, frame + j, local + j); };
+  // Nodes [0, placed) have the frame and local node that PlaceNode gives
+  // the global nodes as they are now; bit i of `clear` says capsule i
+  // (local nodes i-1 and i) tested clear as it is now. Placing or testing
+  // again what neither changed would give the same bits, so the sweeps
+  // redo only what a push moved.
+  int placed = 1;
+  uint64_t clear = 0;  // nnode <= 64 (ValidateGroom)
+  auto place_through = [&](int i) {
+    for (; placed <= i; ++placed) {
+      PlaceNode(model, base + placed, x + placed, frame + placed, local + placed);
+      clear &= ~(uint64_t{3} << placed);
+    }
+  };
+  auto test = [&](int i, double* s) {
+    if (clear >> i & 1) return BodyContact{-1.0, Vec3::UnitY()};
+    const BodyContact c =
+        CapsuleBodyContact(body, local[i - 1], local[i], state->radius[base + i], s);
+    if (c.depth <= 0.0) clear |= uint64_t{1} << i;
+    return c;
+  };
   // Moves x[j] by `delta` keeping the length of segment j: pushes turn
   // segments rather than stretch them (a stretched segment straightens its
   // curl, which would move the capsule again).
@@ -32,24 +53,18 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
     const Vec3 d = x[j] + delta - x[j - 1];
     const double dn = d.norm();
     if (dn > 1e-12) x[j] = x[j - 1] + d * (len / dn);
+    placed = std::min(placed, j);
   };
   // Every node placed from the root (the skeleton stage need not have
   // run: volumetric hair-hair reads only the global nodes), then the
   // capsules tested in order up to the first that touches: the sweeps
-  // start there, and the nodes before it are placed as they would place
-  // them. Placing is a chain from node to node and the tests are not, so
-  // apart the tests run side by side instead of waiting on the chain.
+  // start there. Placing is a chain from node to node and the tests are
+  // not, so apart the tests run side by side instead of waiting on it.
   PlaceRoot(model, state->head_pose, w, state->x.data(), frame, local);
-  for (int i = 1; i < model.nnode; ++i) {
-    place(i);
-    contact_normal[i] = Vec3::Zero();
-  }
+  place_through(model.nnode - 1);
+  std::fill(contact_normal + 1, contact_normal + model.nnode, Vec3::Zero());
   int touching = 1;
-  for (double s; touching < model.nnode; ++touching)
-    if (CapsuleBodyContact(body, local[touching - 1], local[touching],
-                           state->radius[base + touching], &s)
-            .depth > 0.0)
-      break;
+  for (double s; touching < model.nnode && test(touching, &s).depth <= 0.0;) ++touching;
   // Sweeps toward the tip until no capsule moved: pushing node i-1 out for
   // capsule i can push capsule i-1 back in, which the next sweep undoes. A
   // sweep starts at the capsule before the first one the last sweep moved:
@@ -57,16 +72,11 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   for (int sweep = 0, start = touching; sweep < kBodySweeps && start < model.nnode; ++sweep) {
     int first = model.nnode;  // the first capsule this sweep moves
     for (int i = start; i < model.nnode; ++i) {
-      const double r = state->radius[base + i];
       for (int it = 0; it <= mat.body_iterations; ++it) {
-        // Node i-1 was placed last while handling capsule i-1 (or i = 1,
-        // whose near node is the root); it moves, and is re-placed, only
-        // after a push.
-        if (i > 1 && it > 0) place(i - 1);
-        place(i);
+        place_through(i);
         if (it == mat.body_iterations) break;
         double s;
-        const BodyContact c = CapsuleBodyContact(body, local[i - 1], local[i], r, &s);
+        const BodyContact c = test(i, &s);
         if (c.depth <= 0.0) break;
         // Move the two global nodes in proportion to their weights at the
         // deepest point, so that point moves out by the depth (the root is
