@@ -77,6 +77,7 @@ Stencil At(const VolumeGrid& g, const Vec3& p) {
 // corners of the stencil; weights sum to 1, derivatives are per cell.
 template <class F>
 void ForCorners(const VolumeGrid& g, const Stencil& s, F&& f) {
+#pragma GCC unroll 8
   for (int c = 0; c < 8; ++c) {
     const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
     const double wx = di ? s.fx : 1 - s.fx, wy = dj ? s.fy : 1 - s.fy, wz = dk ? s.fz : 1 - s.fz;
@@ -95,7 +96,7 @@ double RestHairDensity(const HairModel& m) {
   for (int n = 0; n < m.NodeCount(); ++n) {
     if (IsRoot(m, n)) continue;
     ForCorners(g, At(g, m.rest_position[n]), [&](int c, double w, double, double, double) {
-      g.cells[c].mass += w * m.dry_mass[n];
+      g.cells[c].mass_momentum[0] += w * m.dry_mass[n];
     });
   }
   // Each node's density, sorted; the one that 90% of the mass lies below.
@@ -105,7 +106,7 @@ double RestHairDensity(const HairModel& m) {
     if (IsRoot(m, n)) continue;
     double rho = 0.0;
     ForCorners(g, At(g, m.rest_position[n]), [&](int c, double w, double, double, double) {
-      rho += w * g.cells[c].mass / volume;
+      rho += w * g.cells[c].mass() / volume;
     });
     at.emplace_back(rho, m.dry_mass[n]);
   }
@@ -138,14 +139,15 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
     const double mass = s->mass[n];
     const double rate = p.volume_friction + p.volume_friction_wet * s->wetness[n] +
                         p.volume_friction_fixative * s->fixative[n];
+    const Vec3& v = g->velocity[n];
+    const Eigen::Vector4d one_v(1.0, v.x(), v.y(), v.z());
+    const Eigen::Vector2d rate_wet(rate, s->wetness[n]);
     ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double, double, double) {
       VolumeGrid::Cell& cell = g->cells[c];
       const double wm = w * mass;
-      if (cell.mass == 0.0 && wm > 0.0) g->touched.push_back(c);
-      cell.mass += wm;
-      cell.momentum += wm * g->velocity[n];
-      cell.friction += wm * rate;
-      cell.wetness += wm * s->wetness[n];
+      if (cell.mass() == 0.0 && wm > 0.0) g->touched.push_back(c);
+      cell.mass_momentum += wm * one_v;
+      cell.friction_wetness += wm * rate_wet;
     });
   }
   // Each cell with mass on its own: its velocity, its blend over this step,
@@ -153,13 +155,15 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
   const double volume = g->cell * g->cell * g->cell;
   for (int c : g->touched) {
     VolumeGrid::Cell& cell = g->cells[c];
-    stats.grid_mass += cell.mass;
-    const double inv_mass = 1.0 / cell.mass;
-    cell.momentum *= inv_mass;
-    cell.friction = 1.0 - std::exp(-h * cell.friction * inv_mass);
+    const double mass = cell.mass();
+    stats.grid_mass += mass;
+    const double inv_mass = 1.0 / mass;
+    cell.mass_momentum.tail<3>() *= inv_mass;
+    double& friction = cell.friction_wetness[0];
+    friction = 1.0 - std::exp(-h * friction * inv_mass);
     const double target =
-        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.wetness * inv_mass);
-    cell.excess = target > 0.0 ? std::max(0.0, cell.mass / volume / target - 1.0) : 0.0;
+        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.friction_wetness[1] * inv_mass);
+    cell.excess = target > 0.0 ? std::max(0.0, mass / volume / target - 1.0) : 0.0;
     if (cell.excess > 0.0) ++stats.dense_cells;
   }
   // Gather: each free node blends toward the cells' velocities (the same
@@ -172,7 +176,7 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
       Vec3 dv = Vec3::Zero(), grad = Vec3::Zero();
       ForCorners(*g, At(*g, s->x[n]), [&](int c, double w, double gx, double gy, double gz) {
         const VolumeGrid::Cell& cell = g->cells[c];
-        dv += (w * cell.friction) * (cell.momentum - v);
+        dv += (w * cell.friction_wetness[0]) * (cell.mass_momentum.tail<3>() - v);
         grad += cell.excess * Vec3(gx, gy, gz);
       });
       Vec3 push = -p.volume_push * g->cell * grad;

@@ -24,13 +24,17 @@ struct VolumeGrid {
   double cell = 0.0;           // edge, m
   int nx = 0, ny = 0, nz = 0;
   // One cache line a cell. Sums of the splat (mass-weighted), then the
-  // cell's own values once finalised.
-  struct Cell {
-    double mass = 0;               // kg
-    Vec3 momentum = Vec3::Zero();  // kg m/s, then the cell's velocity, m/s
-    double friction = 0;           // mass x friction rate, then the cell's blend over the step
-    double wetness = 0;            // mass x wetness, then the mean
-    double excess = 0;             // relative density excess over the target, >= 0
+  // cell's own values once finalised. The sums sit side by side so that a
+  // node adds its share to a cell in two vector operations, not six.
+  struct alignas(64) Cell {
+    // Mass (kg) and momentum (kg m/s); once finalised, the mass and the
+    // cell's velocity (m/s).
+    Eigen::Vector4d mass_momentum = Eigen::Vector4d::Zero();
+    // mass x friction rate, once finalised the cell's blend over the step;
+    // mass x wetness.
+    Eigen::Vector2d friction_wetness = Eigen::Vector2d::Zero();
+    double excess = 0;  // relative density excess over the target, >= 0
+    double mass() const { return mass_momentum[0]; }
   };
   std::vector<Cell> cells;
   // Cells with mass, in the order the splat reached them; only these are
