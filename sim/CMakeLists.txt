@@ -38,7 +38,9 @@ add_library(hairsim_sim_internals INTERFACE)
 add_library(hairsim::sim_internals ALIAS hairsim_sim_internals)
 target_include_directories(hairsim_sim_internals INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(hairsim_sim_internals INTERFACE hairsim_sim)
-# The grid's pair tests are vector loops with selects and square roots: without
-# trapping math and errno the compiler may vectorise them. Neither option
-# changes a result (IEEE operations are the same; no fast-math).
-set_source_files_properties(src/hair_grid.cc PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno")
+# The grid's pair tests and the body's clearance bounds are vector loops with
+# selects and square roots: without trapping math and errno the compiler may
+# vectorise them. Neither option changes a result (IEEE operations are the
+# same; no fast-math).
+set_source_files_properties(src/hair_grid.cc src/body.cc PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-fno-math-errno")

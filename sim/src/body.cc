@@ -79,6 +79,90 @@ double HeadSignedDistance(const PosedBody& pb, const Vec3& p, Vec3* normal) {
   return k0 * (k0 - 1.0) * inv_k1;
 }
 
+namespace {
+
+// The bounds the body queries start with, for segment [a, b] (three
+// coordinates each). Plain double arithmetic, so that a loop over a
+// chain's segments vectorises (Eigen's Vec3 code uses 2-wide packets,
+// which stop GCC's loop vectoriser).
+struct SegmentBounds {
+  // Every point of [a, b] lies within `half` of its midpoint, so a lower
+  // bound on the midpoint's clearance less `half` bounds the segment's, m.
+  double half;
+  // An ellipsoid head, in its frame scaled to the unit sphere (q / radii,
+  // which stretches no length by more than 1 / r_min): a point at
+  // |q / radii| = k lies at least r_min (k - 1) outside it, and so does
+  // HeadSignedDistance's estimate for it. Less `half`, m.
+  double head;
+  // Squared distance of the midpoint from the neck's and the shoulders'
+  // axes (a distance to a segment changes by at most the distance moved), m^2.
+  double apart2[2];
+};
+
+[[gnu::always_inline]] inline SegmentBounds BoundsOf(const PosedBody& pb, const double* a,
+                                                     const double* b) {
+  SegmentBounds out;
+  double mid[3], len2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    mid[k] = 0.5 * (a[k] + b[k]);
+    const double d = b[k] - a[k];
+    len2 += d * d;
+  }
+  out.half = 0.5 * std::sqrt(len2);
+  const double e[3] = {mid[0] - pb.position[0], mid[1] - pb.position[1], mid[2] - pb.position[2]};
+  double k2 = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    const Mat3& m = pb.to_head;
+    const double q = m(r, 0) * e[0] + m(r, 1) * e[1] + m(r, 2) * e[2] - pb.body->head_center[r];
+    const double qs = q * pb.inv_radii[r];
+    k2 += qs * qs;
+  }
+  out.head = pb.min_radius * (std::sqrt(k2) - 1.0) - out.half;
+  for (int c = 0; c < 2; ++c) {
+    const PosedBody::CapsuleBound& cb = pb.capsules[c];
+    double f[3], along = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      f[k] = mid[k] - cb.capsule->a[k];
+      along += f[k] * cb.axis[k];
+    }
+    along = std::min(std::max(along * cb.inv_len2, 0.0), 1.0);
+    double apart2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double g = f[k] - along * cb.axis[k];
+      apart2 += g * g;
+    }
+    out.apart2[c] = apart2;
+  }
+  return out;
+}
+
+// Capsule c of the body is apart from a segment of radius r with bounds s
+// when its bound keeps them more than 1 nm apart (against rounding);
+// *reach is what the midpoint's distance to its axis exceeds then, m.
+[[gnu::always_inline]] inline bool CapsuleApart(const PosedBody& pb, const SegmentBounds& s, int c,
+                                                double r, double* reach) {
+  *reach = s.half + pb.capsules[c].capsule->radius + r + 1e-9;
+  return s.apart2[c] > *reach * *reach;
+}
+
+}  // namespace
+
+uint64_t CapsulesClearOfBody(const PosedBody& pb, const Vec3* p, const double* r, double margin,
+                             int n) {
+  if (pb.body->head_mesh != nullptr) return 0;
+  bool clear[64];
+  for (int i = 1; i < n; ++i) {
+    const SegmentBounds s = BoundsOf(pb, p[i - 1].data(), p[i].data());
+    const double ri = r[i] + margin;
+    double reach;
+    clear[i] =
+        (s.head >= ri) & CapsuleApart(pb, s, 0, ri, &reach) & CapsuleApart(pb, s, 1, ri, &reach);
+  }
+  uint64_t bits = 0;
+  for (int i = 1; i < n; ++i) bits |= uint64_t{clear[i]} << i;
+  return bits;
+}
+
 // Penetration of sphere (p, r) into capsule c.
 static BodyContact SphereCapsule(const Capsule& c, const Vec3& p, double r) {
   const double s = ClosestPointParam(c.a, c.b, p);
@@ -103,26 +187,16 @@ BodyContact CapsuleBodyContact(const PosedBody& pb, const Vec3& a, const Vec3& b
       best_s = s;
     }
   };
-  // Every point of [a, b] lies within `half` of `mid`, so a bound at the
-  // midpoint less `half` bounds the whole segment's clearance; when it
-  // clears by more than r, a negative depth from that bound stands in for
-  // the exact test (most of the hair, most of the time).
-  const Vec3 mid = 0.5 * (a + b);
-  const double half = 0.5 * (b - a).norm();
-  // Head. In the head frame scaled to the unit sphere (q / radii, which
-  // stretches no length by more than 1 / r_min), a point at |q / radii| = k
-  // lies at least r_min (k - 1) outside the ellipsoid, and so does
-  // HeadSignedDistance's estimate for it.
+  // Bounds first: when one clears by more than r, a negative depth from
+  // it stands in for the exact test (most of the hair, most of the time).
+  const SegmentBounds bounds = BoundsOf(pb, a.data(), b.data());
   // A mesh head's field changes by at most sqrt(3) a metre (trilinear in
   // samples of a distance), so its value at the midpoint less sqrt(3) half
   // bounds the segment's clearance.
-  double head_clear;
+  double head_clear = bounds.head;
   if (body.head_mesh != nullptr) {
     Vec3 n;
-    head_clear = HeadSignedDistance(pb, mid, &n) - std::sqrt(3.0) * half;
-  } else {
-    const Vec3 q = pb.to_head * (mid - pb.position) - body.head_center;
-    head_clear = pb.min_radius * (q.cwiseProduct(pb.inv_radii).norm() - 1.0) - half;
+    head_clear = HeadSignedDistance(pb, 0.5 * (a + b), &n) - std::sqrt(3.0) * bounds.half;
   }
   if (head_clear >= r) {
     BodyContact c;
@@ -141,18 +215,14 @@ BodyContact CapsuleBodyContact(const PosedBody& pb, const Vec3& a, const Vec3& b
     for (double s : {0.0, sc, 1.0}) sample(s);
     if (body.head_mesh != nullptr) sample(0.5);
   }
-  // Capsules: closest points between the two segments, unless the
-  // midpoint's distance to the capsule's axis, less `half`, keeps them
-  // apart by more than 1 nm (against rounding): a distance to a segment
-  // changes by at most the distance moved.
-  for (const PosedBody::CapsuleBound& cb : pb.capsules) {
-    const Capsule& cap = *cb.capsule;
-    const double reach = half + cap.radius + r + 1e-9;
-    const double along = std::clamp((mid - cap.a).dot(cb.axis) * cb.inv_len2, 0.0, 1.0);
-    const double apart2 = (mid - cap.a - along * cb.axis).squaredNorm();
-    if (apart2 > reach * reach) {
+  // Capsules: closest points between the two segments, unless a bound
+  // keeps them apart.
+  for (int k = 0; k < 2; ++k) {
+    const Capsule& cap = *pb.capsules[k].capsule;
+    double reach;
+    if (CapsuleApart(pb, bounds, k, r, &reach)) {
       BodyContact c;
-      c.depth = reach - std::sqrt(apart2);
+      c.depth = reach - std::sqrt(bounds.apart2[k]);
       consider(c, 0.5);
       continue;
     }

@@ -56,13 +56,13 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
     placed = std::min(placed, j);
   };
   // Every node placed from the root (the skeleton stage need not have
-  // run: volumetric hair-hair reads only the global nodes), then the
-  // capsules tested in order up to the first that touches: the sweeps
-  // start there. Placing is a chain from node to node and the tests are
-  // not, so apart the tests run side by side instead of waiting on it.
+  // run: volumetric hair-hair reads only the global nodes), then every
+  // capsule's bounds at once, and the capsules they do not clear tested in
+  // order up to the first that touches: the sweeps start there.
   PlaceRoot(model, state->head_pose, w, state->x.data(), frame, local);
   place_through(model.nnode - 1);
   std::fill(contact_normal + 1, contact_normal + model.nnode, Vec3::Zero());
+  clear = CapsulesClearOfBody(body, local, &state->radius[base], 0.0, model.nnode);
   int touching = 1;
   for (double s; touching < model.nnode && test(touching, &s).depth <= 0.0;) ++touching;
   // Sweeps toward the tip until no capsule moved: pushing node i-1 out for

@@ -98,7 +98,10 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
   // Body contacts in the solve: a stiff one-sided spring along the contact
   // normal on the far node of each local capsule touching the body.
   const double kc = mat.body_contact_stiffness * model.nstrand;
+  const uint64_t clear = CapsulesClearOfBody(*body, &s.local[base], &s.radius[base],
+                                             mat.body_contact_margin, model.nnode);
   for (int i = 1; i < model.nnode; ++i) {
+    if (clear >> i & 1) continue;
     const int n = base + i;
     double sp;
     const BodyContact c = CapsuleBodyContact(*body, s.local[n - 1], s.local[n],

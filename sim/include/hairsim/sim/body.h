@@ -2,6 +2,7 @@
 // shoulders (capsules, fixed to the world).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 
 #include "hairsim/sim/math.h"
@@ -90,6 +91,13 @@ inline double HeadSignedDistance(const BodyDef& body, const HeadPose& pose, cons
 // rather than the clearance itself.
 BodyContact CapsuleBodyContact(const PosedBody& body, const Vec3& a, const Vec3& b, double r,
                                double* s);
+// Bit i set (1 <= i < n <= 64): the bounds CapsuleBodyContact starts with
+// show capsule [p[i-1], p[i]] of radius r[i] + margin clear of the body,
+// so CapsuleBodyContact would return a depth <= 0 for it. The n capsules
+// of a chain at once, in a loop the compiler vectorises; a mesh head sets
+// no bit.
+uint64_t CapsulesClearOfBody(const PosedBody& body, const Vec3* p, const double* r, double margin,
+                             int n);
 inline BodyContact CapsuleBodyContact(const BodyDef& body, const HeadPose& pose, const Vec3& a,
                                       const Vec3& b, double r, double* s) {
   return CapsuleBodyContact(PosedBody(body, pose), a, b, r, s);
