@@ -114,56 +114,82 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
   }
 }
 
-// Linearised backward Euler for wisp w (Baraff-Witkin):
-// (M - h D - h^2 K) dv = h (f + h K v), solved by block Thomas elimination.
-// The root is kinematic: it moves to its posed position with velocity v0.
-void WispSolve(const HairModel& model, const Vec3& root_new, double h, SolverScratch* ws,
-               HairState* s, int w) {
-  const int base = model.Node(w, 0);
+// The system's blocks s I - hh K: the diagonal (m + h d) I - h^2 K_ii and
+// the off-diagonal -h d_lower I - h^2 K_lower, entry by entry as the
+// expressions with Mat3::Identity() round them (their zeros' signs
+// included), without multiplying by the identity's nine entries.
+Mat3 Block(double s, double hh, const Mat3& k) {
+  const double zero = s * 0.0;
+  Mat3 a;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) a(r, c) = (r == c ? s : zero) - hh * k(r, c);
+  return a;
+}
+
+// Linearised backward Euler for wisps [w0, w1) (Baraff-Witkin):
+// (M - h D - h^2 K) dv = h (f + h K v), solved per wisp by block Thomas
+// elimination. The root is kinematic: it moves to its posed position
+// `target` with velocity v0. Each elimination step waits on the one
+// before, so node i of every wisp in the group is eliminated before node
+// i + 1 of any: the wisps' chains run side by side. The same bits as one
+// wisp at a time. At most kSideBySide wisps: four chains fill the core's
+// reorder window (BM_Solve: two or eight are 3-5% slower).
+constexpr int kSideBySide = 4;
+void SolveWisps(const HairModel& model, const HeadPose& target, double h, SolverScratch* ws,
+                HairState* s, int w0, int w1) {
   const int nn = model.nnode;
-  const Vec3 v0 = (root_new - s->x[base]) / h;
-  const Vec3 dv0 = v0 - s->v[base];  // the root's velocity change, prescribed
-  s->v[base] = v0;
-  auto kv = [&](int i) {  // (K v)_i over the free nodes and the moving root
-    const int n = base + i;
+  const int count = w1 - w0;
+  Vec3 root[kSideBySide], dv0[kSideBySide], next_dv[kSideBySide];
+  for (int j = 0; j < count; ++j) {
+    const int base = model.Node(w0 + j, 0);
+    root[j] = target.Apply(model.root_position[w0 + j]);
+    const Vec3 v0 = (root[j] - s->x[base]) / h;
+    dv0[j] = v0 - s->v[base];  // the root's velocity change, prescribed
+    s->v[base] = v0;
+    next_dv[j] = Vec3::Zero();
+  }
+  auto kv = [&](int n, int i) {  // (K v)_i over the free nodes and the moving root
     Vec3 r = ws->k_diag[n] * s->v[n];
     r += ws->k_lower[n] * s->v[n - 1];
     if (i + 1 < nn) r += ws->k_lower[n + 1] * s->v[n + 1];
     return r;
   };
   // Forward elimination.
-  for (int i = 1; i < nn; ++i) {
-    const int n = base + i;
-    Mat3 a = s->mass[n] * Mat3::Identity() + h * ws->d_diag[n] * Mat3::Identity() -
-             h * h * ws->k_diag[n];
-    Vec3 b = h * (ws->force[n] + h * kv(i));
-    if (i == 1) b += h * ws->d_lower[n] * dv0;  // damping towards the moving root
-    if (i > 1) {
-      // Off-diagonal block A_(i,i-1) = -h D_lower - h^2 K_lower (symmetric).
-      const Mat3 l = -h * ws->d_lower[n] * Mat3::Identity() - h * h * ws->k_lower[n];
-      const Mat3 wm = l * ws->c_inv[n - 1];
-      a -= wm * l;
-      b -= wm * ws->y[n - 1];
+  for (int i = 1; i < nn; ++i)
+    for (int j = 0; j < count; ++j) {
+      const int n = model.Node(w0 + j, i);
+      Mat3 a = Block(s->mass[n] + h * ws->d_diag[n], h * h, ws->k_diag[n]);
+      Vec3 b = h * (ws->force[n] + h * kv(n, i));
+      if (i == 1) b += h * ws->d_lower[n] * dv0[j];  // damping towards the moving root
+      if (i > 1) {
+        // Off-diagonal block A_(i,i-1) = -h D_lower - h^2 K_lower (symmetric).
+        const Mat3 l = Block(-h * ws->d_lower[n], h * h, ws->k_lower[n]);
+        const Mat3 wm = l * ws->c_inv[n - 1];
+        a -= wm * l;
+        b -= wm * ws->y[n - 1];
+      }
+      ws->c_inv[n] = a.inverse();
+      ws->y[n] = b;
     }
-    ws->c_inv[n] = a.inverse();
-    ws->y[n] = b;
-  }
-  // Back substitution, then the position update.
-  Vec3 next_dv = Vec3::Zero();
-  for (int i = nn - 1; i >= 1; --i) {
-    const int n = base + i;
-    Vec3 rhs = ws->y[n];
-    if (i + 1 < nn) {
-      const Mat3 l = -h * ws->d_lower[n + 1] * Mat3::Identity() - h * h * ws->k_lower[n + 1];
-      rhs -= l * next_dv;
+  // Back substitution.
+  for (int i = nn - 1; i >= 1; --i)
+    for (int j = 0; j < count; ++j) {
+      const int n = model.Node(w0 + j, i);
+      Vec3 rhs = ws->y[n];
+      if (i + 1 < nn) {
+        const Mat3 l = Block(-h * ws->d_lower[n + 1], h * h, ws->k_lower[n + 1]);
+        rhs -= l * next_dv[j];
+      }
+      next_dv[j] = ws->c_inv[n] * rhs;
+      s->v[n] += next_dv[j];
     }
-    next_dv = ws->c_inv[n] * rhs;
-    s->v[n] += next_dv;
+  // The position update; global segments never exceed the local length.
+  for (int j = 0; j < count; ++j) {
+    const int base = model.Node(w0 + j, 0);
+    s->x[base] = root[j];
+    for (int i = 1; i < nn; ++i) s->x[base + i] += h * s->v[base + i];
+    LimitGlobalLengths(model, w0 + j, s->x.data());
   }
-  s->x[base] = root_new;
-  for (int i = 1; i < nn; ++i) s->x[base + i] += h * s->v[base + i];
-  // Global segments never exceed the local length.
-  LimitGlobalLengths(model, w, s->x.data());
 }
 
 }  // namespace
@@ -184,8 +210,8 @@ void SolveImplicit(const HairModel& model, double h, ThreadPool* pool, SolverScr
                    HairState* state) {
   const HeadPose target = state->head_target;
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
-    for (int w = begin; w < end; ++w)
-      WispSolve(model, target.Apply(model.root_position[w]), h, scratch, state, w);
+    for (int w = begin; w < end; w += kSideBySide)
+      SolveWisps(model, target, h, scratch, state, w, std::min(end, w + kSideBySide));
   });
   state->head_pose = target;
 }
