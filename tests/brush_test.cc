@@ -48,10 +48,12 @@ TEST(BrushTest, ThroughAGapTheScalpIsHit) {
 }
 
 // The shoulders stop the ray: a spray there does not wet the hair behind.
+// Aimed 5 cm off the middle, between the neck and the hair that falls over
+// the front of the shoulders (from 9-12 cm out).
 TEST(BrushTest, TheBodyStopsTheRay) {
   const HairModel m = test::MakePresetModel("figure5");
   const HairState s = MakeRestState(m);
-  const Vec3 shoulder = 0.5 * (m.body.shoulders.a + m.body.shoulders.b) + Vec3(0.12, 0, 0);
+  const Vec3 shoulder = 0.5 * (m.body.shoulders.a + m.body.shoulders.b) + Vec3(0.05, 0, 0);
   const BrushHit hit = CastBrush(m, s, shoulder + Vec3(0, 0, 1), Vec3(0, 0, -1), 0.01);
   ASSERT_EQ(hit.what, BrushHit::What::kBody) << BrushHitName(hit.what);
   EXPECT_NEAR(hit.distance, 1.0 - m.body.shoulders.radius, 1e-6);

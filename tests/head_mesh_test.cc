@@ -154,21 +154,24 @@ TEST(HeadMesh, HairRestsOnAMeshHeadWithoutPassingThroughIt) {
     StepN(m, &s, 45, &ws);
     return s;
   };
+  // The local skeleton: the hair as drawn, whose capsules the body pass
+  // keeps out (a global node may dip inside while its capsules clear,
+  // docs/MODEL.md 4).
   auto inside_and_resting = [&](const HairState& s, double* deepest, double* resting) {
     *deepest = 0.0;
     int near = 0;
-    for (const Vec3& x : s.x) {
+    for (const Vec3& x : s.local) {
       Vec3 n;
       const double d = mesh->Distance(x, &n);
       *deepest = std::min(*deepest, d);
       near += d < 0.011;  // touching: a section's radius (6 mm) and the margin off
     }
-    *resting = static_cast<double>(near) / s.x.size();
+    *resting = static_cast<double>(near) / s.local.size();
   };
   double deepest, resting;
   inside_and_resting(settle(body), &deepest, &resting);
   EXPECT_GT(deepest, -0.001) << "a node passed into the mesh head";
-  EXPECT_GT(resting, 0.04) << "hair should lie on the head";  // measured 0.063
+  EXPECT_GT(resting, 0.04) << "hair should lie on the head";  // measured 0.068
   inside_and_resting(settle(ellipsoid), &deepest, &resting);
   EXPECT_LT(deepest, -0.004) << "the ellipsoid should let hair into the box's corners";
 }

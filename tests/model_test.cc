@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <set>
+#include <vector>
 
 #include "hairsim/sim/state.h"
 #include "sim/src/collision.h"
@@ -130,6 +131,27 @@ TEST(Groom, CrownHairLiesOnTheHead) {
     double highest = -1.0;
     for (const Vec3& p : m.rest_position) highest = std::max(highest, p.y() - top);
     EXPECT_LT(highest, 0.06) << preset;
+  }
+}
+
+// No wisp arches off the head: over the scalp (above the ears), the
+// highest any wisp's rest skeleton stands off the head is within 1.6x the
+// median wisp's. Crown wisps once ran on level past the back of the head,
+// 18 cm off it in figure 5 against a median of 7 (2.5x); now 9 against 6.6
+// (1.36x), 1.34-1.42x over these presets.
+TEST(Groom, NoWispArchesOffTheHead) {
+  for (const char* preset : {"figure5", "straight-long", "wavy-medium", "straight-short"}) {
+    const HairModel m = test::MakePresetModel(preset);
+    const PosedBody body(m.body, HeadPose{});
+    const double ear_y = m.body.head_center.y() - 0.35 * m.body.head_radii.y();
+    std::vector<double> off(m.nwisp, 0.0);  // per wisp, m
+    for (int w = 0; w < m.nwisp; ++w)
+      for (int i = 0; i < m.nnode && m.rest_position[m.Node(w, i)].y() > ear_y; ++i) {
+        Vec3 n;
+        off[w] = std::max(off[w], HeadSignedDistance(body, m.rest_position[m.Node(w, i)], &n));
+      }
+    std::sort(off.begin(), off.end());
+    EXPECT_LT(off.back(), 1.6 * off[off.size() / 2]) << preset;
   }
 }
 

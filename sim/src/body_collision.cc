@@ -13,9 +13,9 @@
 namespace hairsim {
 
 // Most wisps settle in one sweep; a wisp wrapped around a shoulder can need
-// several (in the windy collision test 8 keep every capsule within 1e-8 m
-// of the body, 6 do not).
-constexpr int kBodySweeps = 8;
+// several (in the windy collision test 12 keep every capsule within 1e-7 m
+// of the body, 10 within 2e-6 m, 8 leave one 0.1 mm inside).
+constexpr int kBodySweeps = 12;
 
 int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {
   const MaterialDef& mat = model.material;

@@ -109,11 +109,18 @@ std::vector<Vec3> CombPath(const PosedBody& rest, const Vec3& root, const Vec3& 
     outward = outward.squaredNorm() > 1e-12 ? Vec3(outward.normalized()) : Vec3(0.0, 0.0, -1.0);
     Vec3 desired;
     if (prev.y() > ear_y) {
-      // Follow the scalp: gravity projected onto the head's tangent plane.
+      // Follow the scalp: gravity projected onto the head's tangent plane,
+      // and back down toward the scalp where the path stands more than
+      // kSlack above the height the layering gives it (the roots leave at
+      // 45 degrees, and over the crown the tangent plane alone would carry
+      // the hair on level, out past the back of the head).
       Vec3 n;
-      HeadSignedDistance(rest, prev, &n);
+      const double height = HeadSignedDistance(rest, prev, &n);
       const Vec3 g = Vec3(0.0, -1.0, 0.0) + 0.4 * sweep;
       desired = g - n * std::min(0.0, n.dot(g));
+      constexpr double kSlack = 0.02;  // m: the figure-5 crown wisp rose 18 cm, now 9
+      const double above = height - (clearance + layer_gain * travelled + kSlack);
+      desired -= n * std::clamp(above / seg, 0.0, 1.0);
     } else {
       desired = Vec3(0.0, -1.0, 0.0) + 0.2 * outward;
     }

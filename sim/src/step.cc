@@ -148,7 +148,7 @@ bool HairCollisionStage(const HairModel& model, const StepOptions& options, Thre
 
 // Capsules pushed out of the body, then every velocity from the step's
 // displacement. Wisps go out in blocks of 16 as threads free up: the cost
-// is in the wisps that touch the body (up to eight sweeps each,
+// is in the wisps that touch the body (up to twelve sweeps each,
 // body_collision.cc), and they sit together in the wisp order.
 void BodyCollisionStage(const HairModel& model, const StepOptions& options, ThreadPool* pool,
                         StepWorkspace::Scratch* ws, HairState* s, StepProfile* prof) {
