@@ -155,8 +155,10 @@ uint64_t CapsulesClearOfBody(const PosedBody& pb, const Vec3* p, const double* r
     const SegmentBounds s = BoundsOf(pb, p[i - 1].data(), p[i].data());
     const double ri = r[i] + margin;
     double reach;
-    clear[i] =
-        (s.head >= ri) & CapsuleApart(pb, s, 0, ri, &reach) & CapsuleApart(pb, s, 1, ri, &reach);
+    // All three tested, no short cut: a branch would stop the loop's vectorising.
+    const int head = s.head >= ri, neck = CapsuleApart(pb, s, 0, ri, &reach),
+              shoulders = CapsuleApart(pb, s, 1, ri, &reach);
+    clear[i] = (head & neck & shoulders) != 0;
   }
   uint64_t bits = 0;
   for (int i = 1; i < n; ++i) bits |= uint64_t{clear[i]} << i;
