@@ -13,9 +13,21 @@ command -v nginx >/dev/null || { echo "routing: nginx is not installed (scripts/
 work=$(mktemp -d)
 chmod 777 "$work"
 pids=()
+# TERM: nginx's master stops its workers, then itself. kill -9 on the
+# master alone left the workers running, holding the inherited descriptors
+# of whatever started the test (a build lock, in CI).
+stop_nginx() {
+  [ -f "$work/nginx.pid" ] || return 0
+  local master
+  master=$(cat "$work/nginx.pid")
+  kill -TERM "$master" 2>/dev/null || return 0
+  for _ in $(seq 50); do kill -0 "$master" 2>/dev/null || return 0; sleep 0.1; done
+  pkill -9 -P "$master" 2>/dev/null || true
+  kill -9 "$master" 2>/dev/null || true
+}
 cleanup() {
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  [ -f "$work/nginx.pid" ] && kill -9 "$(cat "$work/nginx.pid")" 2>/dev/null || true
+  stop_nginx
   rm -rf "$work"
 }
 trap cleanup EXIT

@@ -149,7 +149,8 @@ struct SegmentBounds {
 
 uint64_t CapsulesClearOfBody(const PosedBody& pb, const Vec3* p, const double* r, double margin,
                              int n) {
-  if (pb.body->head_mesh != nullptr) return 0;
+  // No bit is always a safe answer: the caller then tests every capsule.
+  if (pb.body->head_mesh != nullptr || n > 64) return 0;
   bool clear[64];
   for (int i = 1; i < n; ++i) {
     const SegmentBounds s = BoundsOf(pb, p[i - 1].data(), p[i].data());

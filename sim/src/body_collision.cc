@@ -31,7 +31,7 @@ int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* c
   // again what neither changed would give the same bits, so the sweeps
   // redo only what a push moved.
   int placed = 1;
-  uint64_t clear = 0;  // nnode <= 64 (ValidateGroom)
+  uint64_t clear = 0;  // nnode <= 64 (ValidateGroomDef)
   auto place_through = [&](int i) {
     for (; placed <= i; ++placed) {
       PlaceNode(model, base + placed, x + placed, frame + placed, local + placed);
