@@ -117,12 +117,27 @@ void BM_HairVolume(benchmark::State& st) {
 }
 BENCHMARK(BM_HairVolume)->Unit(benchmark::kMillisecond);
 
+// The body pass on the positions the solve leaves (restored outside the
+// timing): on a state it had already resolved it found no contacts to
+// push and timed about half of a step's body stage.
 void BM_BodyCollision(benchmark::State& st) {
   Fixture& f = Shared();
   std::vector<Vec3> normals(f.model.nnode);
-  HairState s = f.state;
-  for (auto _ : st)
-    for (int w = 0; w < f.model.nwisp; ++w) ResolveBodyContacts(f.model, w, &s, normals.data());
+  HairState solved = f.state;
+  SolverScratch scratch;
+  AssembleForces(f.model, solved, true, f.ws.pool(), &scratch);
+  SolveImplicit(f.model, 1.0 / 30, f.ws.pool(), &scratch, &solved);
+  HairState s = solved;
+  int contacts = 0;
+  for (auto _ : st) {
+    contacts = 0;
+    for (int w = 0; w < f.model.nwisp; ++w)
+      contacts += ResolveBodyContacts(f.model, w, &s, normals.data());
+    st.PauseTiming();
+    s.x = solved.x;
+    st.ResumeTiming();
+  }
+  st.counters["contacts"] = contacts;
 }
 BENCHMARK(BM_BodyCollision)->Unit(benchmark::kMillisecond);
 
