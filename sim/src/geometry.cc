@@ -1,11 +1,8 @@
 #include "hairsim/sim/geometry.h"
 
-#include <complex>
-
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
 #include "hairsim/sim/thread_pool.h"
-#include "rng.h"
 #include "skeleton.h"
 
 namespace hairsim {
@@ -50,32 +47,6 @@ void BundleShifts(const HairModel& m, const HairState& s, std::vector<Vec3>* shi
     }
   }
 }
-
-// A strand's own wandering (see kStrandJitter): three seeded phasors
-// turning at a fixed step from node to node, so a strand costs no
-// transcendental call per node.
-struct StrandWander {
-  std::complex<double> x, y, frizz;             // current phase of each wave
-  std::complex<double> step_x, step_y, step_f;  // turn per node
-  double frizz_scale;                           // [0.3, 1] of kStrandFrizz
-  StrandWander(uint64_t seed, size_t strand, int nnode) {
-    Rng rng(MixSeed(seed, 0x5742414eull + strand));
-    auto unit = [](double a) { return std::polar(1.0, a); };
-    const double per_node = 2.0 * kPi / std::max(1, nnode - 1);  // one cycle over the strand
-    x = unit(rng.Uniform(0.0, 2.0 * kPi));
-    y = unit(rng.Uniform(0.0, 2.0 * kPi));
-    frizz = unit(rng.Uniform(0.0, 2.0 * kPi));
-    step_x = unit(per_node * rng.Uniform(0.5, 1.5));
-    step_y = unit(per_node * rng.Uniform(0.5, 1.5));
-    step_f = unit(per_node * rng.Uniform(2.0, 4.0));
-    frizz_scale = rng.Uniform(0.3, 1.0);
-  }
-  void Next() {
-    x *= step_x;
-    y *= step_y;
-    frizz *= step_f;
-  }
-};
 
 }  // namespace
 
@@ -132,7 +103,7 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
                                                       o[2] * cross[i].v);
         } else {
           const Eigen::Vector2d o = model.strand_offset[sk];
-          StrandWander wander(model.groom.seed, sk, nn);
+          StrandWander wander = model.strand_wander[sk];
           for (int i = 0; i < nn; ++i, wander.Next()) {
             const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
             const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());

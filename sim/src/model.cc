@@ -137,6 +137,24 @@ std::vector<Vec3> CombPath(const PosedBody& rest, const Vec3& root, const Vec3& 
   return p;
 }
 
+// A strand's wander (StrandWander): its own seed, each wave's phase at
+// the root uniform, its turn such that it makes 0.5-1.5 cycles over the
+// strand (the frizz 2-4), the frizz's scale in [0.3, 1].
+StrandWander SeedStrandWander(uint64_t seed, size_t strand, int nnode) {
+  Rng rng(MixSeed(seed, 0x5742414eull + strand));
+  auto unit = [](double a) { return std::polar(1.0, a); };
+  const double per_node = 2.0 * kPi / std::max(1, nnode - 1);  // one cycle over the strand
+  StrandWander w;
+  w.x = unit(rng.Uniform(0.0, 2.0 * kPi));
+  w.y = unit(rng.Uniform(0.0, 2.0 * kPi));
+  w.frizz = unit(rng.Uniform(0.0, 2.0 * kPi));
+  w.step_x = unit(per_node * rng.Uniform(0.5, 1.5));
+  w.step_y = unit(per_node * rng.Uniform(0.5, 1.5));
+  w.step_f = unit(per_node * rng.Uniform(2.0, 4.0));
+  w.frizz_scale = rng.Uniform(0.3, 1.0);
+  return w;
+}
+
 // A path smoothed by weights (1, 2, 3, 2, 1) over its neighbours (the
 // ends clamped), its first point kept: an imported wisp's global skeleton,
 // its curls averaged out.
@@ -399,7 +417,13 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     }
     m.color[w] = groom.color;
   }
-  if (imported != nullptr) m.strand_node_offset = ImportedStrandOffsets(m, *imported);
+  if (imported != nullptr) {
+    m.strand_node_offset = ImportedStrandOffsets(m, *imported);
+  } else {
+    m.strand_wander.resize(m.strand_offset.size());
+    for (size_t sk = 0; sk < m.strand_wander.size(); ++sk)
+      m.strand_wander[sk] = SeedStrandWander(groom.seed, sk, m.nnode);
+  }
   m.rest_density = RestHairDensity(m);
   *out = std::move(m);
   return Status::Ok();

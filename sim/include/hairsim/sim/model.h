@@ -3,6 +3,7 @@
 // definitions; const while stepping.
 #pragma once
 
+#include <complex>
 #include <cstdint>
 #include <vector>
 
@@ -14,6 +15,21 @@
 #include "hairsim/sim/status.h"
 
 namespace hairsim {
+
+// A generated strand's wander about its offset (BuildStrandGeometry,
+// geometry.h's kStrandJitter and kStrandFrizz): three waves as unit
+// phasors, each with its phase at the root and its turn from node to
+// node, and the frizz's share of kStrandFrizz.
+struct StrandWander {
+  std::complex<double> x, y, frizz;             // phase at the root
+  std::complex<double> step_x, step_y, step_f;  // turn per node
+  double frizz_scale = 1.0;                     // [0.3, 1]
+  void Next() {                                 // to the next node
+    x *= step_x;
+    y *= step_y;
+    frizz *= step_f;
+  }
+};
 
 struct HairModel {
   // Definitions the model was built from (a snapshot stores these).
@@ -62,6 +78,10 @@ struct HairModel {
   // current radius (|offset| <= 1), so strands move inward as the radius shrinks.
   std::vector<Eigen::Vector2d> strand_offset;
   std::vector<Vec3> strand_color;
+  // Generated grooms only (empty for imported ones): each strand's own
+  // wander about its offset, seeded here so that drawing a frame draws no
+  // random number and takes no sine.
+  std::vector<StrandWander> strand_wander;
   // Imported grooms only (empty otherwise): each strand slot's offset from
   // the wisp's skeleton at every node, (t, u, v) in its cross-section
   // frame, in units of the current radius (nwisp * nstrand * nnode * 3);
