@@ -128,11 +128,12 @@ void BM_BodyCollision(benchmark::State& st) {
   AssembleForces(f.model, solved, true, f.ws.pool(), &scratch);
   SolveImplicit(f.model, 1.0 / 30, f.ws.pool(), &scratch, &solved);
   HairState s = solved;
+  const PosedBody body(f.model.body, s.head_pose);
   int contacts = 0;
   for (auto _ : st) {
     contacts = 0;
     for (int w = 0; w < f.model.nwisp; ++w)
-      contacts += ResolveBodyContacts(f.model, w, &s, normals.data());
+      contacts += ResolveBodyContacts(f.model, body, w, &s, normals.data());
     st.PauseTiming();
     s.x = solved.x;
     st.ResumeTiming();

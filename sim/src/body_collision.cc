@@ -17,14 +17,14 @@ namespace hairsim {
 // of the body, 10 within 2e-6 m, 8 leave one 0.1 mm inside).
 constexpr int kBodySweeps = 12;
 
-int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal) {
+int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, HairState* state,
+                        Vec3* contact_normal) {
   const MaterialDef& mat = model.material;
   const int base = model.Node(w, 0);
   Vec3* x = &state->x[base];
   Vec3* local = &state->local[base];
   Frame* frame = &state->frame[base];
   int contacts = 0;
-  const PosedBody body(model.body, state->head_pose);
   // Nodes [0, placed) have the frame and local node that PlaceNode gives
   // the global nodes as they are now; bit i of `clear` says capsule i
   // (local nodes i-1 and i) tested clear as it is now. Placing or testing

@@ -13,6 +13,7 @@ namespace hairsim {
 
 struct HairModel;
 struct HairState;
+struct PosedBody;
 class ThreadPool;
 
 // A pair of local-skeleton sections (segments) of different wisps whose
@@ -106,13 +107,15 @@ int ResolveHairContacts(const HairModel& model, const std::vector<SectionPair>& 
                         ThreadPool* pool, HairContactScratch* scratch, HairState* state);
 
 // Body response for wisp w, root to tip: places the wisp's frames and
-// local skeleton from its global nodes and the head pose, and moves each
+// local skeleton from its global nodes and the head pose (`body` is the
+// body posed as state->head_pose, made once for all wisps), and moves each
 // local capsule that penetrates the body out by moving the global nodes at
 // its two ends (weighted by where along it the deepest point lies; the
 // first section moves its far node only). contact_normal (nnode entries
 // for the wisp) receives the outward normal of each node's contact, or
 // zero. Returns the number of contacts.
-int ResolveBodyContacts(const HairModel& model, int w, HairState* state, Vec3* contact_normal);
+int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, HairState* state,
+                        Vec3* contact_normal);
 
 // Hair collisions skip pairs of sections that are both within this many
 // segments of their roots: there the scalp holds the hair in place and the

@@ -155,9 +155,10 @@ void BodyCollisionStage(const HairModel& model, const StepOptions& options, Thre
   ws->contact_normal.resize(model.NodeCount());
   if (options.body_collisions) {
     std::vector<int> contacts(model.nwisp, 0);
+    const PosedBody body(model.body, s->head_pose);
     ParallelForBlocks(pool, model.nwisp, 16, [&](int begin, int end, int) {
       for (int w = begin; w < end; ++w)
-        contacts[w] = ResolveBodyContacts(model, w, s, &ws->contact_normal[model.Node(w, 0)]);
+        contacts[w] = ResolveBodyContacts(model, body, w, s, &ws->contact_normal[model.Node(w, 0)]);
     });
     for (int c : contacts) prof->body_contacts += c;
   } else {
