@@ -176,8 +176,6 @@ TEST_F(JobsTest, FramesEqualTheSameCallsMadeByHand) {
   EXPECT_FALSE(frames[0].image() == frames[3].image());
 }
 
-// The head path: each step's head target is the path's pose at the step's
-// end, as SetHeadPose before each step by hand gives.
 // A followed stream ends when the job does, not when its last frame is
 // written (a moment before the job says it succeeded): hairctl batch asks
 // for the job as the stream ends and must find it done. One-frame jobs
@@ -193,6 +191,8 @@ TEST_F(JobsTest, AFollowedStreamEndsOnceTheJobIsDone) {
   }
 }
 
+// The head path: each step's head target is the path's pose at the step's
+// end, as SetHeadPose before each step by hand gives.
 TEST_F(JobsTest, AHeadPathIsSetHeadPoseAtEveryStep) {
   pb::JobSpec spec = SmallShot(4);
   pb::HeadKey* key = spec.add_head_path();
