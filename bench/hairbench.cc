@@ -1,7 +1,7 @@
 // hairbench: runs a named scenario and prints one JSON object of timings.
 //   hairbench --scenario NAME --frames N [--threads T] [--width W --height H] [--json]
 //             [--no-render] [--no-rpc] [--max-strand-stride K]
-//             [--interaction pairwise|volumetric]
+//             [--interaction pairwise|volumetric] [--children N]
 // Scenarios: figure5, figure5-wet, figure5-fixative, every-strand, and
 // figure5-wisps-N (figure 5 with N wisps, for scaling).
 // A frame is 1/30 s of simulated time. rpc_frame_ms is one StepSession plus
@@ -59,6 +59,7 @@ struct Scenario {
   int wisps = 484, strands = 20;
   Figure5Variant variant = Figure5Variant::kDry;
   HairInteraction interaction = HairInteraction::kPairwise;
+  int children = -1;  // interpolated children per wisp; -1: the groom's
 };
 
 bool ParseScenario(const std::string& name, Scenario* s) {
@@ -81,6 +82,7 @@ Status MakeScene(const Scenario& sc, StepWorkspace* ws, HairModel* m, HairState*
   g.wisp_count = sc.wisps;
   // Same hair, cut into more, thinner wisps (as the service does).
   SetStrandsPerWisp(std::max(1, sc.strands), &g);
+  if (sc.children >= 0) g.children_per_wisp = sc.children;
   MaterialDef material;
   material.hair_interaction = sc.interaction;
   if (Status st = BuildModel(g, material, BodyDef{}, m); !st.ok()) return st;
@@ -134,6 +136,7 @@ int main(int argc, char** argv) {
   int max_strand_stride = RenderScene{}.max_strand_stride;
   bool render = true, rpc = true;
   std::string interaction = "pairwise";
+  int children = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -155,12 +158,15 @@ int main(int argc, char** argv) {
       rpc = false;
     else if (a == "--interaction")
       interaction = next();
+    else if (a == "--children")
+      children = std::atoi(next().c_str());
     else if (a == "--json") {
     } else
       return Fail("unknown argument " + a);
   }
   Scenario sc;
   if (!ParseScenario(scenario_name, &sc)) return Fail("unknown scenario " + scenario_name);
+  sc.children = children;
   if (!ParseHairInteraction(interaction, &sc.interaction))
     return Fail("--interaction: '" + interaction + "' is not pairwise or volumetric");
   if (frames < 1 || threads < 1) return Fail("--frames and --threads must be at least 1");
@@ -199,12 +205,15 @@ int main(int argc, char** argv) {
     if (Status st = RenderPool::Create(1, "auto", &pool); !st.ok()) return Fail(st.message());
     renderer = pool->description();
     StrandGeometry g;
-    BuildStrandGeometry(m, s, 4, ws.pool(), &g);
     RenderScene scene = MakeSessionScene(m, s, &g);
     scene.camera = Figure5Camera();
     scene.width = width;
     scene.height = height;
     scene.max_strand_stride = max_strand_stride;
+    // As the service builds it: children only for a view that may draw them.
+    BuildStrandGeometry(
+        m, s, 4, ws.pool(), &g,
+        MayDrawChildren(scene, static_cast<float>(m.material.strand_radius), s.local));
     Image img;
     for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
       RenderTimings rt;
@@ -252,6 +261,7 @@ int main(int argc, char** argv) {
     cr.mutable_groom()->set_preset("figure5");
     cr.mutable_groom()->set_wisp_count(sc.wisps);
     cr.mutable_groom()->set_strands_per_wisp(std::max(1, sc.strands));
+    if (sc.children >= 0) cr.mutable_groom()->set_children_per_wisp(sc.children);
     cr.set_hair_interaction(HairInteractionToProto(sc.interaction));
     cr.mutable_environment()->mutable_wind()->set_speed(Figure5Wind().speed);
     v1::CreateSessionResponse created;

@@ -307,6 +307,8 @@ pb::Session Create(Client& c, const Args& a) {
     req.mutable_groom()->set_strands_per_wisp(Int(a.Get("--strands"), "--strands"));
   if (a.Has("--nodes"))
     req.mutable_groom()->set_nodes_per_skeleton(Int(a.Get("--nodes"), "--nodes"));
+  if (a.Has("--children"))
+    req.mutable_groom()->set_children_per_wisp(Int(a.Get("--children"), "--children"));
   req.set_seed(Seed(a.Get("--seed", "1"), "--seed"));
   req.set_session_id(a.Get("--id"));
   req.set_request_id(a.Get("--request-id"));
@@ -943,7 +945,8 @@ const Command kCommands[] = {
      "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up y|z]\n"
      "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N\n"
      "         either with [--head-mesh M.obj|M.ply [--mesh-format obj|ply]]: a mesh head\n"
-     "           (in the hair's units and up axis)",
+     "           (in the hair's units and up axis), and [--children N]: interpolated\n"
+     "           children per wisp (default: as many as strands; 0 for a file's hair)",
      CreateCommand},
     {"list", "[--page-size N]", ListCommand},
     {"get", "NAME", GetCommand},

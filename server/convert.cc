@@ -96,13 +96,8 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
   auto imported = std::make_shared<ImportedGroom>();
   if (Status s = WispsFromStrands(strands, o, imported.get()); !s.ok())
     return InvalidArgument("groom.file: " + s.message());
-  GroomDef g;
-  g.seed = seed;
-  g.wisp_count = imported->nwisp;
-  g.strands_per_wisp = imported->nstrand;
-  g.nodes_per_skeleton = imported->nnode;
-  g.imported = std::move(imported);
-  *out = std::move(g);
+  *out = ImportedGroomDef(std::move(imported), seed);
+  if (in.has_children_per_wisp()) out->children_per_wisp = in.children_per_wisp();
   return ValidateGroomDef(*out);
 }
 
@@ -141,6 +136,7 @@ Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
   if (in.has_curl_radius()) out->curl_radius = in.curl_radius();
   if (in.has_curl_period()) out->curl_period = in.curl_period();
   if (in.has_color()) out->color = V(in.color());
+  if (in.has_children_per_wisp()) out->children_per_wisp = in.children_per_wisp();
   return ValidateGroomDef(*out);
 }
 
@@ -158,6 +154,7 @@ void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out) 
   out->set_preset(preset);
   out->set_wisp_count(g.wisp_count);
   out->set_strands_per_wisp(g.strands_per_wisp);
+  out->set_children_per_wisp(g.children_per_wisp);
   out->set_nodes_per_skeleton(g.nodes_per_skeleton);
   out->set_length(g.length);
   out->set_curl_radius(g.curl_radius);

@@ -337,8 +337,12 @@ grpc::Status HairSimulationService::Render(const std::function<bool()>& cancelle
   // Strands and body under the session's lock; drawing and encoding after.
   {
     std::lock_guard<std::mutex> lock(e->mu);
+    // Children only for a view that may draw them (their strands cost as
+    // much as the wisps' own to build).
+    const bool children = MayDrawChildren(
+        rr.scene, static_cast<float>(e->model.material.strand_radius), e->state.local);
     BuildStrandGeometry(e->model, e->state, kStrandSubdivisions, e->workspace->pool(),
-                        &buffers->strands);
+                        &buffers->strands, children);
     rr.scene.body = MakeBodyMesh(e->model.body, e->state.head_pose);
     out->set_simulated_time(e->state.time);
   }

@@ -211,12 +211,14 @@ Status SessionManager::CreateDetached(const GroomDef& groom, const std::string& 
 
 Status SessionManager::CheckSize(const GroomDef& g) const {
   const int64_t wisps = g.wisp_count, nodes = g.nodes_per_skeleton, strands = g.strands_per_wisp;
+  const int64_t drawn = strands + g.children_per_wisp;
   if (wisps * nodes > limits_.max_nodes)
     return {StatusCode::kResourceExhausted,
             "groom: wisp_count * nodes_per_skeleton exceeds " + std::to_string(limits_.max_nodes)};
-  if (wisps * strands > limits_.max_strands)
+  if (wisps * drawn > limits_.max_strands)
     return {StatusCode::kResourceExhausted,
-            "groom: wisp_count * strands_per_wisp exceeds " + std::to_string(limits_.max_strands)};
+            "groom: wisp_count * (strands_per_wisp + children_per_wisp) exceeds " +
+                std::to_string(limits_.max_strands)};
   if (g.imported != nullptr && wisps * strands * nodes > limits_.max_imported_points)
     return {StatusCode::kResourceExhausted,
             "groom.file: " + std::to_string(wisps * strands * nodes) +

@@ -3,6 +3,7 @@ add_library(hairsim_sim
   src/body.cc
   src/body_collision.cc
   src/brush.cc
+  src/child_strands.cc
   src/environment.cc
   src/forces.cc
   src/geometry.cc

@@ -3,6 +3,10 @@
 // keeps curls under wind and moves hair in bundles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "hairsim/sim/body.h"
 #include "hairsim/sim/substances.h"
 #include "overlap.h"
 #include "sim/src/skeleton.h"
@@ -77,6 +81,52 @@ TEST_P(Figure5, WetHairTakesLessVolumeAndItsTipsHangLower) {
   EXPECT_LT(w.bounding_volume, d.bounding_volume);
   EXPECT_LT(w.mean_radial, d.mean_radial);
   EXPECT_LT(w.mean_tip_y, d.mean_tip_y - 0.002);  // at least 2 mm lower
+}
+
+// Median height above the head of the nodes that lie above the ear line
+// (global and local: the hair as simulated and as drawn), m.
+struct ScalpHeights {
+  double global = 0, local = 0;
+};
+ScalpHeights HeightsOverTheScalp(const HairModel& m, const HairState& s) {
+  const PosedBody body(m.body, s.head_pose);
+  std::vector<double> g, l;
+  Vec3 n;
+  for (int w = 0; w < m.nwisp; ++w)
+    for (int i = 1; i < m.nnode; ++i) {
+      const int k = m.Node(w, i);
+      if (AboveEarLine(body, s.x[k])) g.push_back(HeadSignedDistance(body, s.x[k], &n));
+      if (AboveEarLine(body, s.local[k])) l.push_back(HeadSignedDistance(body, s.local[k], &n));
+    }
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return {median(g), median(l)};
+}
+
+// Wet adhesion: soaked hair lies on the scalp (where dry hair stands off it
+// at its combed angle, curls above it), and below the ear line it still
+// hangs: its tips are as low as without adhesion or lower.
+TEST_P(Figure5, WetHairLiesFlatOnTheScalpAndHangsBelowIt) {
+  const HairModel m = Model();
+  MaterialDef no_film;
+  no_film.wet_adhesion = 0.0;
+  const HairModel m_no_film = Model(no_film);
+  HairState dry = MakeRestState(m), wet = dry, wet_no_film = dry;
+  StepWorkspace ws(2);
+  ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
+  ASSERT_TRUE(ApplyWater(m_no_film, Region::All(), 1.0, &wet_no_film, nullptr).ok());
+  test::StepN(m, &dry, 60, &ws);
+  test::StepN(m, &wet, 60, &ws);
+  test::StepN(m_no_film, &wet_no_film, 60, &ws);
+  const ScalpHeights d = HeightsOverTheScalp(m, dry), w = HeightsOverTheScalp(m, wet);
+  const ScalpHeights nf = HeightsOverTheScalp(m_no_film, wet_no_film);
+  EXPECT_LT(w.global, 0.5 * d.global) << "dry " << d.global << " m, wet " << w.global;
+  EXPECT_LT(w.local, 0.5 * d.local) << "dry " << d.local << " m, wet " << w.local;
+  EXPECT_LT(w.local, 0.5 * nf.local) << "without the film " << nf.local << " m";
+  EXPECT_LT(Measure(m, wet).mean_tip_y, Measure(m_no_film, wet_no_film).mean_tip_y + 0.005);
+  for (const Vec3& v : wet.v) ASSERT_LT(v.norm(), 5.0);  // held, not flung
 }
 
 TEST_P(Figure5, FixativeKeepsCurlsUnderWindAndMovesHairInBundles) {

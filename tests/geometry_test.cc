@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "hairsim/sim/substances.h"
 #include "sim_fixture.h"
 
@@ -15,12 +18,15 @@ TEST(StrandGeometry, EveryStrandFollowsItsLocalSkeletonInsideTheCrossSection) {
   StrandGeometry g;
   const int sub = 4;
   BuildStrandGeometry(m, s, sub, nullptr, &g);
-  EXPECT_EQ(g.strand_count, m.nwisp * m.nstrand);
+  EXPECT_EQ(g.strand_count, m.nwisp * (m.nstrand + m.nchild));
+  EXPECT_EQ(g.strands_per_wisp, m.nstrand + m.nchild);
+  EXPECT_EQ(g.children_per_wisp, m.nchild);
   EXPECT_EQ(g.verts_per_strand, (m.nnode - 1) * sub + 1);
   ASSERT_EQ(g.position.size(), static_cast<size_t>(g.strand_count) * g.verts_per_strand * 3);
   for (int w = 0; w < m.nwisp; w += 7)
     for (int k = 0; k < m.nstrand; ++k) {
-      const size_t strand = static_cast<size_t>(w) * m.nstrand + k;
+      const size_t strand = static_cast<size_t>(w) * g.strands_per_wisp + k;
+      const size_t model_strand = static_cast<size_t>(w) * m.nstrand + k;
       for (int i = 0; i < m.nnode; ++i) {
         // Curve samples at the nodes interpolate the control points: within
         // the node's current radius of the local node, and what the strand
@@ -34,7 +40,7 @@ TEST(StrandGeometry, EveryStrandFollowsItsLocalSkeletonInsideTheCrossSection) {
         EXPECT_LE((p - s.local[n]).norm(), reach * (1 + 1e-5) + 1e-6);
         EXPECT_FLOAT_EQ(g.wetness[v], static_cast<float>(s.wetness[n]));
       }
-      EXPECT_FLOAT_EQ(g.color[strand * 3], static_cast<float>(m.strand_color[strand].x()));
+      EXPECT_FLOAT_EQ(g.color[strand * 3], static_cast<float>(m.strand_color[model_strand].x()));
       EXPECT_FLOAT_EQ(g.radius[strand], static_cast<float>(m.material.strand_radius));
     }
 }
@@ -73,7 +79,7 @@ TEST(StrandGeometry, StrandsOfAWispWanderAcrossIt) {
   int pairs = 0;
   for (int w = 0; w < m.nwisp; w += 5)
     for (int k = 1; k < m.nstrand; ++k, ++pairs) {
-      const int a = w * m.nstrand, b = a + k;
+      const int a = w * g.strands_per_wisp, b = a + k;
       double lo = 1e9, hi = 0;
       for (int i = 1; i < m.nnode / 2; ++i) {  // the upper half: little frizz
         const double d = (at(a, i) - at(b, i)).norm();
@@ -104,7 +110,8 @@ TEST(StrandGeometry, BondedWispsAreDrawnAsBundles) {
     const int w = node / m.nnode, i = node % m.nnode;
     Vec3 c = Vec3::Zero();
     for (int k = 0; k < m.nstrand; ++k) {
-      const size_t v = (static_cast<size_t>(w) * m.nstrand + k) * g.verts_per_strand + i * sub;
+      const size_t v =
+          (static_cast<size_t>(w) * g.strands_per_wisp + k) * g.verts_per_strand + i * sub;
       c += Vec3(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
     }
     return Vec3(c / m.nstrand);
@@ -124,11 +131,67 @@ TEST(StrandGeometry, BondedWispsAreDrawnAsBundles) {
     for (int strand = 0; strand < g.strand_count; ++strand) {
       const size_t v = static_cast<size_t>(strand) * g.verts_per_strand + 4 * sub;
       const Vec3 p(g.position[v * 3], g.position[v * 3 + 1], g.position[v * 3 + 2]);
-      sum += (p - s.local[m.Node(strand / m.nstrand, 4)]).norm();
+      sum += (p - s.local[m.Node(strand / g.strands_per_wisp, 4)]).norm();
     }
     return sum;
   };
   EXPECT_LT(spread(apart), 0.8 * spread(untreated));
+}
+
+// Interpolated children (model.h's ChildStrand): they grow from the scalp
+// between wisps, so the gaps between the wisps' own roots close, and they
+// join their own wisp along the strand, sooner when wet.
+TEST(StrandGeometry, ChildrenFillTheScalpBetweenWispsAndClumpIntoTheirWisp) {
+  const HairModel m = test::MakePresetModel("curly-medium");
+  ASSERT_EQ(m.nchild, m.nstrand);
+  HairState dry = MakeRestState(m), wet = dry;
+  ASSERT_TRUE(ApplyWater(m, Region::All(), 1.0, &wet, nullptr).ok());
+  StrandGeometry g, gw;
+  BuildStrandGeometry(m, dry, 1, nullptr, &g);
+  BuildStrandGeometry(m, wet, 1, nullptr, &gw);
+  const int per = g.strands_per_wisp, vps = g.verts_per_strand;
+  auto vertex = [&](const StrandGeometry& geo, int strand, int i) {
+    const size_t v = static_cast<size_t>(strand) * vps + i;
+    return Vec3(geo.position[v * 3], geo.position[v * 3 + 1], geo.position[v * 3 + 2]);
+  };
+  // Midway between each wisp's root and its children's neighbours' roots:
+  // the nearest drawn root, of the wisps' own strands alone and of all.
+  double own = 0, all = 0;
+  int gaps = 0;
+  for (int w = 0; w < m.nwisp; w += 3)
+    for (int k = 0; k < m.nchild; k += 4) {
+      const ChildStrand& c = m.child[static_cast<size_t>(w) * m.nchild + k];
+      if (c.neighbour[0] == w) continue;
+      const Vec3 mid = 0.5 * (m.root_position[w] + m.root_position[c.neighbour[0]]);
+      double near_own = 1e9, near_all = 1e9;
+      for (int s = 0; s < g.strand_count; ++s) {
+        const double d = (vertex(g, s, 0) - mid).norm();
+        near_all = std::min(near_all, d);
+        if (s % per < m.nstrand) near_own = std::min(near_own, d);
+      }
+      own += near_own, all += near_all, ++gaps;
+    }
+  ASSERT_GT(gaps, 20);
+  EXPECT_LT(all, 0.6 * own) << "mean distance to the nearest root, " << own / gaps << " m without";
+  // Past kChildSpanDry (dry) and kChildSpanWet (wet) a child is one of its
+  // wisp's strands: within the reach the wisp's own strands keep.
+  for (int w = 0; w < m.nwisp; w += 5)
+    for (int k = 0; k < m.nchild; ++k) {
+      const int strand = w * per + m.nstrand + k;
+      for (int i = 0; i < m.nnode; ++i) {
+        const double u = static_cast<double>(i) / (m.nnode - 1);
+        const int n = m.Node(w, i);
+        const double reach =
+            dry.radius[n] * (1 + std::sqrt(2.0) * kStrandJitter) + kStrandFrizz * u * u + 1e-6;
+        if (u >= kChildSpanDry) {
+          EXPECT_LE((vertex(g, strand, i) - dry.local[n]).norm(), reach);
+        }
+        const double wet_reach = wet.radius[n] * (1 + std::sqrt(2.0) * kStrandJitter) + 1e-6;
+        if (u >= kChildSpanWet) {
+          EXPECT_LE((vertex(gw, strand, i) - wet.local[n]).norm(), wet_reach);
+        }
+      }
+    }
 }
 
 TEST(StrandGeometry, SameAnswerOnAnyThreadCount) {

@@ -47,12 +47,7 @@ StrandSet GridOfWisps(int rows, int cols, int per, int nnode) {
 }
 
 GroomDef ImportedGroomDef(const ImportedGroom& g) {
-  GroomDef def;
-  def.wisp_count = g.nwisp;
-  def.strands_per_wisp = g.nstrand;
-  def.nodes_per_skeleton = g.nnode;
-  def.imported = std::make_shared<ImportedGroom>(g);
-  return def;
+  return ImportedGroomDef(std::make_shared<ImportedGroom>(g), 1);
 }
 
 // A generated groom's rendered strands at rest (`subdivisions` curve points

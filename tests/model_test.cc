@@ -143,7 +143,7 @@ TEST(Groom, NoWispArchesOffTheHead) {
   for (const char* preset : {"figure5", "straight-long", "wavy-medium", "straight-short"}) {
     const HairModel m = test::MakePresetModel(preset);
     const PosedBody body(m.body, HeadPose{});
-    const double ear_y = m.body.head_center.y() - 0.35 * m.body.head_radii.y();
+    const double ear_y = m.body.head_center.y() - kEarLine * m.body.head_radii.y();
     std::vector<double> off(m.nwisp, 0.0);  // per wisp, m
     for (int w = 0; w < m.nwisp; ++w)
       for (int i = 0; i < m.nnode && m.rest_position[m.Node(w, i)].y() > ear_y; ++i) {

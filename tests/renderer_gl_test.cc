@@ -19,6 +19,12 @@
 namespace hairsim {
 namespace {
 
+// BodyShowsThrough's answer.
+struct ShowThrough {
+  std::vector<double> share;
+  int strand_stride = 0;
+};
+
 class RendererGLTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -27,6 +33,7 @@ class RendererGLTest : public ::testing::Test {
     GroomDef g = MakeGroomDef(HairStyle::kCurly, HairLength::kMedium, 2);
     g.wisp_count = 160;
     g.strands_per_wisp = 12;
+    g.children_per_wisp = 0;  // children have tests of their own
     model_ = new HairModel(test::MakeModel(g));
   }
   static void TearDownTestSuite() {
@@ -73,6 +80,39 @@ class RendererGLTest : public ::testing::Test {
     size_t n = 0;
     for (char c : m) n += c;
     return static_cast<double>(n) / m.size();
+  }
+
+  // How much of the body shows through m's hair at rest seen from `camera`
+  // (w x h pixels), per pixel where the body is seen: drawn once with skin
+  // and once with a green body, the change against the bare body's change.
+  // `hair_only`: only pixels the hair changes.
+  static ShowThrough BodyShowsThrough(const HairModel& m, const Camera& camera, int w, int h,
+                                      bool hair_only) {
+    const HairState s = MakeRestState(m);
+    StrandGeometry g;
+    BuildStrandGeometry(m, s, 3, nullptr, &g);
+    RenderScene skin;
+    skin.strands = &g;
+    skin.body = MakeBodyMesh(m.body, s.head_pose);
+    skin.camera = camera;
+    skin.width = w;
+    skin.height = h;
+    RenderScene green = skin, bare_skin = skin, bare_green = skin;
+    green.body.color = bare_green.body.color = Vec3(0.05, 0.6, 0.05);
+    bare_skin.strands = bare_green.strands = nullptr;
+    ShowThrough out;
+    RenderTimings t;
+    Image a;
+    EXPECT_TRUE(pool_->Render(skin, &a, &t).ok());
+    out.strand_stride = t.strand_stride;
+    const Image b = Render(green), c = Render(bare_skin), d = Render(bare_green);
+    for (size_t p = 0; p < a.rgba.size() / 4; ++p) {
+      const double body = std::abs(Luma(c, p) - Luma(d, p));
+      const double hair = std::abs(Luma(a, p) - Luma(c, p));
+      if (body > 40 && (!hair_only || hair > 20))
+        out.share.push_back(std::abs(Luma(a, p) - Luma(b, p)) / body);
+    }
+    return out;
   }
 
   static std::unique_ptr<RenderPool> pool_;
@@ -416,33 +456,50 @@ TEST_F(RendererGLTest, HairInShadowKeepsItsHueAndDarkens) {
 }
 
 // Figure 5's hair, dry and at rest, over the shoulders: where it lies on
-// the body the body hardly shows through. Drawn once with skin and once
-// with a green body, the change per pixel against the bare body's change
-// is the share of the body that shows.
+// the body the body hardly shows through.
 TEST_F(RendererGLTest, DenseDryHairHidesTheBodyBehindIt) {
-  const HairModel m = test::MakePresetModel("figure5");
-  const HairState s = MakeRestState(m);
-  StrandGeometry g;
-  BuildStrandGeometry(m, s, 3, nullptr, &g);
-  RenderScene skin;
-  skin.strands = &g;
-  skin.body = MakeBodyMesh(m.body, s.head_pose);
-  skin.camera = Figure5Camera();
-  skin.width = 320;
-  skin.height = 240;
-  RenderScene green = skin, bare_skin = skin, bare_green = skin;
-  green.body.color = bare_green.body.color = Vec3(0.05, 0.6, 0.05);
-  bare_skin.strands = bare_green.strands = nullptr;
-  const Image a = Render(skin), b = Render(green), c = Render(bare_skin), d = Render(bare_green);
-  std::vector<double> shows;
-  for (size_t p = 0; p < a.rgba.size() / 4; ++p) {
-    const double body = std::abs(Luma(c, p) - Luma(d, p)), hair = std::abs(Luma(a, p) - Luma(c, p));
-    if (body > 40 && hair > 20) shows.push_back(std::abs(Luma(a, p) - Luma(b, p)) / body);
-  }
+  std::vector<double> shows =
+      BodyShowsThrough(test::MakePresetModel("figure5"), Figure5Camera(), 320, 240, true).share;
   ASSERT_GT(shows.size(), 500u) << "too little hair over the body to judge";
   std::sort(shows.begin(), shows.end());
   EXPECT_LT(shows[shows.size() / 2], 0.15) << "median share of the body that shows";
   EXPECT_LT(shows[shows.size() * 3 / 4], 0.4) << "upper quartile";
+}
+
+// Interpolated children fill the scalp between wisps: in a close-up of the
+// crown from behind (strands over a pixel wide, so the level of detail
+// draws children), less of the head shows through figure 5's hair with
+// its children than without them (0.18% against 2.8%).
+TEST_F(RendererGLTest, ChildrenCoverTheScalpInACloseUp) {
+  GroomDef groom;
+  ASSERT_TRUE(GroomPreset("figure5", 1, &groom).ok());
+  GroomDef bare = groom;
+  bare.children_per_wisp = 0;
+  auto shows = [&](const GroomDef& def) {
+    const ShowThrough st =
+        BodyShowsThrough(test::MakeModel(def),
+                         NamedCamera(NamedView::kBack, Vec3(0, 0.06, 0), 0.35), 640, 480, false);
+    EXPECT_EQ(st.strand_stride, 1);
+    EXPECT_GT(st.share.size(), 3000u) << "too little of the head in the picture to judge";
+    double sum = 0;
+    for (double x : st.share) sum += x;
+    return sum / std::max<size_t>(st.share.size(), 1);
+  };
+  const double with = shows(groom), without = shows(bare);
+  // The service builds children only for such a view (MayDrawChildren):
+  // not for figure 5's own at 640x480, where strands are ~0.35 px wide.
+  const HairModel m = test::MakeModel(groom);
+  const HairState s = MakeRestState(m);
+  const float r = static_cast<float>(m.material.strand_radius);
+  RenderScene sc;
+  sc.camera = NamedCamera(NamedView::kBack, Vec3(0, 0.06, 0), 0.35);
+  EXPECT_TRUE(MayDrawChildren(sc, r, s.local));
+  sc.camera = Figure5Camera();
+  EXPECT_FALSE(MayDrawChildren(sc, r, s.local));
+  sc.max_strand_stride = 1;
+  EXPECT_TRUE(MayDrawChildren(sc, r, s.local));
+  EXPECT_LT(with, 0.5 * without) << "mean share of the head that shows: " << with << " with, "
+                                 << without << " without children";
 }
 
 // Gaps between hair along the picture's rows: runs of pixels without hair
@@ -581,7 +638,7 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
 TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
   auto drawn_radius = [](std::vector<float> width, int per_wisp, int max_stride, int* largest) {
     std::vector<float> drawn;
-    *largest = StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, per_wisp,
+    *largest = StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, per_wisp, 0,
                                    max_stride, &drawn);
     return drawn;
   };
@@ -601,6 +658,18 @@ TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
   EXPECT_EQ(drawn_radius(V(10, 0.1f), 5, 4, &k), (V{4, 0, 0, 0, 1, 4, 0, 0, 0, 1}));
   EXPECT_EQ(drawn_radius(V(4, 0.1f), 1, 4, &k), V(4, 1.0f));
   EXPECT_EQ(k, 1);
+  // Wisps of 4 strands and 4 children: children only where the wisp's own
+  // strands are a pixel wide or more, or every strand is asked for.
+  auto with_children = [](std::vector<float> width, int max_stride) {
+    std::vector<float> drawn;
+    StrandLevelOfDetail(std::vector<float>(width.size(), 1.0f), width, 8, 4, max_stride, &drawn);
+    return drawn;
+  };
+  EXPECT_EQ(with_children(V(8, 0.35f), 4), (V{2, 0, 2, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(with_children(V(8, 0.7f), 4), (V{1, 1, 1, 1, 0, 0, 0, 0}));
+  EXPECT_EQ(with_children(V(8, 1.2f), 4), V(8, 1.0f));
+  EXPECT_EQ(with_children(V(8, 0.35f), 1), V(8, 1.0f));
+  EXPECT_EQ(with_children(V{1.2f, 1.2f, 1.2f, 0.9f, 1, 1, 1, 1}, 4), (V{1, 1, 1, 1, 0, 0, 0, 0}));
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
   BuildStrandGeometry(*model_, s, 3, nullptr, &g);

@@ -179,11 +179,23 @@ TEST(Snapshot, KeepsTheHairInteractionAndLoadsVersionOneAsPairwise) {
   EXPECT_NE(refused.message().find("material.hair_interaction"), std::string::npos)
       << refused.message();
 
-  // Version 3: the same bytes without version 4's head-mesh flag (a byte
-  // just before the state's size); version 2 also without version 3's
-  // imported-groom flag (the byte before); version 1 also without the
-  // interaction (an int) and its five volume_* doubles before that.
-  const std::string v4 = SerializeSnapshot(m, rest);
+  // Version 4: the same bytes without version 5's children_per_wisp and
+  // wet adhesion (an int and three doubles just before the imported-groom
+  // flag and the head-mesh flag, which are the two bytes before the
+  // state's size); such a session had neither. Version 3 also without version 4's head-mesh flag;
+  // version 2 also without version 3's imported-groom flag; version 1 also without the interaction
+  // (an int) and its five volume_* doubles before that.
+  const std::string v5 = SerializeSnapshot(m, rest);
+  ASSERT_GT(m.nchild, 0);
+  const size_t v5_fields = 4 + 3 * 8;
+  const size_t v5_at = v5.size() - SerializeState(rest).size() - 8 - 2 - v5_fields;
+  std::string v4 = v5.substr(0, v5_at) + v5.substr(v5_at + v5_fields);
+  const uint32_t four = 4;
+  std::memcpy(&v4[4], &four, 4);
+  ASSERT_TRUE(DeserializeSnapshot(v4, &out_model, &out_state).ok());
+  EXPECT_EQ(out_model.nchild, 0);
+  EXPECT_EQ(out_model.material.wet_adhesion, 0.0);
+  EXPECT_EQ(StateHash(out_state), StateHash(rest));
   const size_t mesh_flag = v4.size() - SerializeState(rest).size() - 8 - 1;
   std::string v3 = v4.substr(0, mesh_flag) + v4.substr(mesh_flag + 1);
   const uint32_t three = 3;

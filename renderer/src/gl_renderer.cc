@@ -360,7 +360,6 @@ void GlRenderer::Impl::SetupViews(FrameViews* f) {
 void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
   const StrandGeometry& g = *f->g;
   const Camera& cam = f->scene->camera;
-  const HairShading& sh = f->scene->shading;
   const Eigen::Vector3f fwd = (cam.target - cam.eye).normalized().cast<float>();
   const Eigen::Vector3f eye = cam.eye.cast<float>();
   const float near_plane = static_cast<float>(cam.near_plane);
@@ -376,14 +375,14 @@ void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
         z_min = std::min(z_min, (Eigen::Vector3f(p[0], p[1], p[2]) - eye).dot(fwd));
       }
       if (z_min > near_plane) nearest[chunk] = std::min(nearest[chunk], z_min);
-      width_px[s] = static_cast<float>(2.0 * g.radius[s] * sh.width_scale * f->px_per_m_eye) /
-                    std::max(z_min, near_plane);
+      width_px[s] = StrandWidthPx(*f->scene, g.radius[s], std::max(z_min, near_plane));
     }
   });
   const float z_near = *std::min_element(nearest.begin(), nearest.end());
   if (z_near < 1e29f) f->zref = z_near;
-  f->strand_stride = StrandLevelOfDetail(g.radius, width_px, g.strands_per_wisp,
-                                         f->scene->max_strand_stride, &draw_radius);
+  f->strand_stride =
+      StrandLevelOfDetail(g.radius, width_px, g.strands_per_wisp, g.children_per_wisp,
+                          f->scene->max_strand_stride, &draw_radius);
   if (!cpu) {  // colour and drawn radius per strand for the compute shaders
     std::vector<float> per_strand(static_cast<size_t>(f->strands) * 4);
     for (int s = 0; s < f->strands; ++s) {

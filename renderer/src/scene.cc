@@ -1,6 +1,8 @@
 #include "hairsim/renderer/scene.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace hairsim {
 
@@ -95,33 +97,64 @@ Status ValidateScene(const RenderScene& s) {
   return Status::Ok();
 }
 
+float StrandWidthPx(const RenderScene& scene, float radius, float depth) {
+  const double px_per_m = 0.5 * scene.height / std::tan(0.5 * scene.camera.fov_y);
+  return static_cast<float>(2.0 * radius * scene.shading.width_scale * px_per_m) / depth;
+}
+
+bool MayDrawChildren(const RenderScene& scene, float radius, const std::vector<Vec3>& points) {
+  if (scene.max_strand_stride == 1) return true;
+  const Camera& cam = scene.camera;
+  const Vec3 fwd = (cam.target - cam.eye).normalized();
+  double nearest = std::numeric_limits<double>::max();
+  for (const Vec3& p : points) {
+    const double z = (p - cam.eye).dot(fwd);
+    if (z > cam.near_plane) nearest = std::min(nearest, z - kChildReach);
+  }
+  if (nearest == std::numeric_limits<double>::max()) return false;  // nothing in front
+  const float depth = static_cast<float>(std::max(nearest, cam.near_plane));
+  return StrandWidthPx(scene, radius, depth) >= 1.0f;
+}
+
 int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
-                        int strands_per_wisp, int max_stride, std::vector<float>* draw_radius) {
+                        int strands_per_wisp, int children_per_wisp, int max_stride,
+                        std::vector<float>* draw_radius) {
   const int n = static_cast<int>(radius.size());
   const int per_wisp = std::clamp(strands_per_wisp, 1, std::max(n, 1));
+  const int children = std::clamp(children_per_wisp, 0, per_wisp - 1);
   int k = 1;
   while (2 * k <= std::min(max_stride, per_wisp)) k *= 2;
   *draw_radius = radius;
   int largest = 1;
-  // The group of `size` strands from s0 (within a wisp ending at `end`),
-  // or its halves.
-  auto assign = [&](auto&& self, int s0, int size, int end) -> void {
-    if (size == 1 || s0 >= end) return;
+  // The group of `size` strands from s0 (within a run ending at `end`), or
+  // its halves. Returns the largest group drawn as one strand.
+  auto assign = [&](auto&& self, int s0, int size, int end) -> int {
+    if (size == 1 || s0 >= end) return 1;
     float widest = 0.0f;
     for (int s = s0; s < std::min(s0 + size, end); ++s) widest = std::max(widest, width_px[s]);
-    // A group past the wisp's last strand, or too wide: its halves instead.
-    if (s0 + size > end || !(static_cast<float>(size) * widest <= 1.0f)) {
-      self(self, s0, size / 2, end);
-      self(self, s0 + size / 2, size / 2, end);
-      return;
-    }
+    // A group past the run's last strand, or too wide: its halves instead.
+    if (s0 + size > end || !(static_cast<float>(size) * widest <= 1.0f))
+      return std::max(self(self, s0, size / 2, end), self(self, s0 + size / 2, size / 2, end));
     for (int s = s0 + 1; s < s0 + size; ++s) (*draw_radius)[s] = 0.0f;
     (*draw_radius)[s0] = radius[s0] * static_cast<float>(size);
-    largest = std::max(largest, size);
+    return size;
   };
   for (int w0 = 0; w0 < n; w0 += per_wisp) {
-    const int end = std::min(w0 + per_wisp, n);
-    for (int s0 = w0; s0 < end; s0 += k) assign(assign, s0, k, end);
+    const int end = std::min(w0 + per_wisp, n), parents_end = std::max(w0 + 1, end - children);
+    int grouped = 1;
+    float narrowest = std::numeric_limits<float>::max();
+    for (int s0 = w0; s0 < parents_end; s0 += k)
+      grouped = std::max(grouped, assign(assign, s0, k, parents_end));
+    for (int s = w0; s < parents_end; ++s) narrowest = std::min(narrowest, width_px[s]);
+    // Children only where the wisp's own strands are a pixel wide or more
+    // (or every strand is asked for).
+    if (max_stride > 1 && !(grouped == 1 && narrowest >= 1.0f)) {
+      for (int s = parents_end; s < end; ++s) (*draw_radius)[s] = 0.0f;
+    } else {
+      for (int s0 = parents_end; s0 < end; s0 += k)
+        grouped = std::max(grouped, assign(assign, s0, k, end));
+    }
+    largest = std::max(largest, grouped);
   }
   return largest;
 }

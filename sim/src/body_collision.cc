@@ -32,9 +32,10 @@ int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, Ha
   // redo only what a push moved.
   int placed = 1;
   uint64_t clear = 0;  // nnode <= 64 (ValidateGroomDef)
+  const ScalpPress press{&body, state->wetness.data()};
   auto place_through = [&](int i) {
     for (; placed <= i; ++placed) {
-      PlaceNode(model, base + placed, x + placed, frame + placed, local + placed);
+      PlaceNode(model, press, base + placed, x + placed, frame + placed, local + placed);
       clear &= ~(uint64_t{3} << placed);
     }
   };

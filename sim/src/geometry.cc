@@ -48,15 +48,48 @@ void BundleShifts(const HairModel& m, const HairState& s, std::vector<Vec3>* shi
   }
 }
 
+// A generated strand's control points (ctrl[1..nn], ends left to the
+// caller) about the skeleton L: its offset o in the cross-section frames,
+// scaled by the radius, with its wander and frizz.
+void WanderingStrand(const Vec3* L, const Frame* cross, const double* radius, const double* frizz,
+                     int nn, const Eigen::Vector2d& o, StrandWander wander, Vec3* ctrl) {
+  for (int i = 0; i < nn; ++i, wander.Next()) {
+    const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
+    const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());
+    const double f = frizz[i] * wander.frizz_scale;
+    ctrl[i + 1] = L[i] + (a + f * wander.frizz.real()) * cross[i].u +
+                  (b + f * wander.frizz.imag()) * cross[i].v;
+  }
+}
+
+// Child c of wisp w's skeleton (nn points): the own wisp's drawn skeleton
+// with the neighbours' shares fading along it (kChildSpanDry/Wet).
+void ChildSkeleton(const HairModel& m, const HairState& s, const std::vector<Vec3>& drawn, int w,
+                   const ChildStrand& c, Vec3* out) {
+  const int nn = m.nnode, base = m.Node(w, 0);
+  const int a = m.Node(c.neighbour[0], 0), b = m.Node(c.neighbour[1], 0);
+  for (int i = 0; i < nn; ++i) {
+    const double u = static_cast<double>(i) / (nn - 1);
+    const double clump = std::min(std::max(s.wetness[base + i], s.fixative[base + i]), 1.0);
+    const double span = kChildSpanDry + (kChildSpanWet - kChildSpanDry) * clump;
+    const double k = u < span ? (1.0 - u / span) * (1.0 - u / span) : 0.0;
+    const Vec3& own = drawn[base + i];
+    out[i] = own + k * (c.weight.x() * (drawn[a + i] - own) + c.weight.y() * (drawn[b + i] - own));
+  }
+}
+
 }  // namespace
 
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
-                         ThreadPool* pool, StrandGeometry* out) {
+                         ThreadPool* pool, StrandGeometry* out, bool children) {
   subdivisions = std::max(1, subdivisions);
   const int nn = model.nnode;
   const int vps = (nn - 1) * subdivisions + 1;
-  out->strand_count = model.nwisp * model.nstrand;
-  out->strands_per_wisp = model.nstrand;
+  const int nchild = children ? model.nchild : 0;
+  const int per_wisp = model.nstrand + nchild;
+  out->strand_count = model.nwisp * per_wisp;
+  out->strands_per_wisp = per_wisp;
+  out->children_per_wisp = nchild;
   out->verts_per_strand = vps;
   const size_t nv = static_cast<size_t>(out->strand_count) * vps;
   out->position.resize(nv * 3);
@@ -73,28 +106,49 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
     basis[4 * j + 2] = 0.5 * (t + 4.0 * t2 - 3.0 * t3);
     basis[4 * j + 3] = 0.5 * (-t2 + t3);
   }
-  std::vector<Vec3> shift;
-  BundleShifts(model, state, &shift);
+  // The drawn skeletons (local, moved by the bundles), read across wisps
+  // by the children.
+  std::vector<Vec3> drawn;
+  BundleShifts(model, state, &drawn);
+  for (int n = 0; n < model.NodeCount(); ++n) drawn[n] += state.local[n];
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     std::vector<Frame> cross(nn);
-    std::vector<Vec3> ctrl(nn + 2), drawn(nn);
+    std::vector<Vec3> ctrl(nn + 2), child(nn);
     std::vector<double> radius(nn), frizz(nn);
+    // Strand sk (index in the geometry) from ctrl[1..nn]: reflected ends,
+    // then the curve and the wisp's wetness at every vertex.
+    auto emit = [&](size_t sk, int base, const Vec3& color) {
+      ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
+      ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];
+      for (int a = 0; a < 3; ++a) out->color[sk * 3 + a] = static_cast<float>(color[a]);
+      size_t vi = sk * vps;
+      for (int i = 0; i < nn - 1; ++i)
+        for (int j = 0; j < subdivisions || (i == nn - 2 && j == subdivisions); ++j, ++vi) {
+          const double* b = &basis[4 * j];
+          const Vec3 p =
+              b[0] * ctrl[i] + b[1] * ctrl[i + 1] + b[2] * ctrl[i + 2] + b[3] * ctrl[i + 3];
+          for (int a = 0; a < 3; ++a) out->position[vi * 3 + a] = static_cast<float>(p[a]);
+          const double t = static_cast<double>(j) / subdivisions;
+          out->wetness[vi] =
+              static_cast<float>(Lerp(state.wetness[base + i], state.wetness[base + i + 1], t));
+        }
+    };
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);
       for (int i = 0; i < nn; ++i) {
         const int n = base + i;
-        drawn[i] = state.local[n] + shift[n];
         radius[i] = state.radius[n] * (1.0 - kBundleTighten * std::min(state.fixative[n], 1.0));
         const double u = static_cast<double>(i) / (nn - 1);
         frizz[i] = kStrandFrizz * u * u * (1.0 - state.wetness[n]);
       }
-      const Vec3* L = drawn.data();
+      const Vec3* L = &drawn[base];
       CrossSectionFrames(state.frame[base], L, nn, cross.data());
       for (int k = 0; k < model.nstrand; ++k) {
-        const size_t sk = static_cast<size_t>(w) * model.nstrand + k;
+        const size_t sm = static_cast<size_t>(w) * model.nstrand + k;  // the model's strand
+        const size_t sk = static_cast<size_t>(w) * per_wisp + k;
         if (!model.strand_node_offset.empty()) {
           // An imported strand: its own offset at every node, (t, u, v).
-          const float* o = &model.strand_node_offset[sk * nn * 3];
+          const float* o = &model.strand_node_offset[sm * nn * 3];
           const bool empty = std::isnan(o[0]);  // a slot its wisp does not fill
           if (empty) out->radius[sk] = 0.0f;
           for (int i = 0; i < nn; ++i, o += 3)
@@ -102,31 +156,17 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
                                 : L[i] + radius[i] * (o[0] * cross[i].t + o[1] * cross[i].u +
                                                       o[2] * cross[i].v);
         } else {
-          const Eigen::Vector2d o = model.strand_offset[sk];
-          StrandWander wander = model.strand_wander[sk];
-          for (int i = 0; i < nn; ++i, wander.Next()) {
-            const double a = radius[i] * (o.x() + kStrandJitter * wander.x.real());
-            const double b = radius[i] * (o.y() + kStrandJitter * wander.y.imag());
-            const double f = frizz[i] * wander.frizz_scale;
-            ctrl[i + 1] = L[i] + (a + f * wander.frizz.real()) * cross[i].u +
-                          (b + f * wander.frizz.imag()) * cross[i].v;
-          }
+          WanderingStrand(L, cross.data(), radius.data(), frizz.data(), nn, model.strand_offset[sm],
+                          model.strand_wander[sm], ctrl.data());
         }
-        ctrl[0] = 2.0 * ctrl[1] - ctrl[2];  // reflected end points
-        ctrl[nn + 1] = 2.0 * ctrl[nn] - ctrl[nn - 1];
-        for (int a = 0; a < 3; ++a)
-          out->color[sk * 3 + a] = static_cast<float>(model.strand_color[sk][a]);
-        size_t vi = sk * vps;
-        for (int i = 0; i < nn - 1; ++i)
-          for (int j = 0; j < subdivisions || (i == nn - 2 && j == subdivisions); ++j, ++vi) {
-            const double* b = &basis[4 * j];
-            const Vec3 p =
-                b[0] * ctrl[i] + b[1] * ctrl[i + 1] + b[2] * ctrl[i + 2] + b[3] * ctrl[i + 3];
-            for (int a = 0; a < 3; ++a) out->position[vi * 3 + a] = static_cast<float>(p[a]);
-            const double t = static_cast<double>(j) / subdivisions;
-            out->wetness[vi] =
-                static_cast<float>(Lerp(state.wetness[base + i], state.wetness[base + i + 1], t));
-          }
+        emit(sk, base, model.strand_color[sm]);
+      }
+      for (int k = 0; k < nchild; ++k) {
+        const ChildStrand& c = model.child[static_cast<size_t>(w) * model.nchild + k];
+        ChildSkeleton(model, state, drawn, w, c, child.data());
+        WanderingStrand(child.data(), cross.data(), radius.data(), frizz.data(), nn, c.offset,
+                        c.wander, ctrl.data());
+        emit(static_cast<size_t>(w) * per_wisp + model.nstrand + k, base, c.color);
       }
     }
   });

@@ -85,6 +85,8 @@ Status ValidateGroomDef(const GroomDef& g) {
     return InvalidArgument("groom.wisp_count: must be in [1, 20000]");
   if (g.strands_per_wisp < 1 || g.strands_per_wisp > 256)
     return InvalidArgument("groom.strands_per_wisp: must be in [1, 256]");
+  if (g.children_per_wisp < 0 || g.children_per_wisp > 256)
+    return InvalidArgument("groom.children_per_wisp: must be in [0, 256]");
   if (g.nodes_per_skeleton < 3 || g.nodes_per_skeleton > 64)
     return InvalidArgument("groom.nodes_per_skeleton: must be in [3, 64]");
   if (!std::isfinite(g.curl_radius) || g.curl_radius < 0.0 || g.curl_radius > 0.05)
@@ -106,6 +108,7 @@ void SetStrandsPerWisp(int strands, GroomDef* g) {
   if (strands > 0 && g->strands_per_wisp > 0)
     g->wisp_radius *= std::sqrt(static_cast<double>(strands) / g->strands_per_wisp);
   g->strands_per_wisp = strands;
+  g->children_per_wisp = strands;  // a child for every strand
 }
 
 }  // namespace hairsim

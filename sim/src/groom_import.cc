@@ -336,4 +336,15 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   return Status::Ok();
 }
 
+GroomDef ImportedGroomDef(std::shared_ptr<const ImportedGroom> imported, uint64_t seed) {
+  GroomDef g;
+  g.seed = seed;
+  g.wisp_count = imported->nwisp;
+  g.strands_per_wisp = imported->nstrand;
+  g.nodes_per_skeleton = imported->nnode;
+  g.children_per_wisp = 0;
+  g.imported = std::move(imported);
+  return g;
+}
+
 }  // namespace hairsim

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "child_strands.h"
 #include "forces.h"
 #include "hair_volume.h"
 #include "hairsim/sim/groom_import.h"
@@ -95,7 +96,7 @@ std::vector<Vec3> CombPath(const PosedBody& rest, const Vec3& root, const Vec3& 
   const Vec3 flow = Vec3(0.0, -1.0, 0.0) + 0.4 * sweep;
   const Vec3 along = (flow - normal * normal.dot(flow)).normalized();
   Vec3 dir = (along + normal).normalized();
-  const double ear_y = body.head_center.y() - 0.35 * body.head_radii.y();
+  const double ear_y = body.head_center.y() - kEarLine * body.head_radii.y();
   const double jitter = 0.15;
   // Layering (decision): hair lies on the hair rooted below it, so a wisp
   // stands off the scalp by a fraction of the length it has travelled over
@@ -137,24 +138,6 @@ std::vector<Vec3> CombPath(const PosedBody& rest, const Vec3& root, const Vec3& 
   return p;
 }
 
-// A strand's wander (StrandWander): its own seed, each wave's phase at
-// the root uniform, its turn such that it makes 0.5-1.5 cycles over the
-// strand (the frizz 2-4), the frizz's scale in [0.3, 1].
-StrandWander SeedStrandWander(uint64_t seed, size_t strand, int nnode) {
-  Rng rng(MixSeed(seed, 0x5742414eull + strand));
-  auto unit = [](double a) { return std::polar(1.0, a); };
-  const double per_node = 2.0 * kPi / std::max(1, nnode - 1);  // one cycle over the strand
-  StrandWander w;
-  w.x = unit(rng.Uniform(0.0, 2.0 * kPi));
-  w.y = unit(rng.Uniform(0.0, 2.0 * kPi));
-  w.frizz = unit(rng.Uniform(0.0, 2.0 * kPi));
-  w.step_x = unit(per_node * rng.Uniform(0.5, 1.5));
-  w.step_y = unit(per_node * rng.Uniform(0.5, 1.5));
-  w.step_f = unit(per_node * rng.Uniform(2.0, 4.0));
-  w.frizz_scale = rng.Uniform(0.3, 1.0);
-  return w;
-}
-
 // A path smoothed by weights (1, 2, 3, 2, 1) over its neighbours (the
 // ends clamped), its first point kept: an imported wisp's global skeleton,
 // its curls averaged out.
@@ -183,7 +166,8 @@ bool LiftOffBody(const PosedBody& rest, int w, HairModel* m) {
   std::vector<Vec3> local(nn);
   bool moved = false;
   for (int moves = 0; moves < 2 * nn; ++moves) {
-    ComputeSkeletons(*m, HeadPose{}, w, m->rest_position.data(), frames.data(), local.data());
+    ComputeSkeletons(*m, HeadPose{}, ScalpPress{}, w, m->rest_position.data(), frames.data(),
+                     local.data());
     int i = 1;
     BodyContact c;
     double s = 0.0;
@@ -212,7 +196,8 @@ std::vector<float> ImportedStrandOffsets(const HairModel& m, const ImportedGroom
     const int base = m.Node(w, 0);
     // ComputeSkeletons indexes x by node over all wisps; frames and local
     // are this wisp's.
-    ComputeSkeletons(m, HeadPose{}, w, m.rest_position.data(), frames.data(), local.data());
+    ComputeSkeletons(m, HeadPose{}, ScalpPress{}, w, m.rest_position.data(), frames.data(),
+                     local.data());
     CrossSectionFrames(frames[0], local.data(), nn, cross.data());
     for (int k = 0; k < m.nstrand; ++k) {
       const size_t at = (static_cast<size_t>(w) * m.nstrand + k) * nn * 3;
@@ -264,6 +249,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
   m.nwisp = groom.wisp_count;
   m.nnode = groom.nodes_per_skeleton;
   m.nstrand = groom.strands_per_wisp;
+  m.nchild = groom.children_per_wisp;
   const int nn = m.NodeCount();
   m.root_position.resize(m.nwisp);
   m.root_frame.resize(m.nwisp);
@@ -424,6 +410,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     for (size_t sk = 0; sk < m.strand_wander.size(); ++sk)
       m.strand_wander[sk] = SeedStrandWander(groom.seed, sk, m.nnode);
   }
+  m.child = SeedChildStrands(m);
   m.rest_density = RestHairDensity(m);
   *out = std::move(m);
   return Status::Ok();

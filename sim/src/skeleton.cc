@@ -1,5 +1,7 @@
 #include "skeleton.h"
 
+#include <algorithm>
+
 #include "hairsim/sim/body.h"
 #include "hairsim/sim/model.h"
 
@@ -20,6 +22,21 @@ Vec3 SegmentTangent(const Vec3& seg, double len, const Frame& parent) {
   return len > 1e-12 ? Vec3(seg * (1.0 / len)) : parent.t;
 }
 
+// The local offset `off` (length d > 0) of node n at global position x,
+// pressed onto the scalp (ScalpPress).
+Vec3 PressedOffset(const MaterialDef& mat, const ScalpPress& press, int n, const Vec3& x,
+                   const Vec3& off, double d) {
+  const double f = press.wetness[n];
+  if (!(f > 0.0) || !(mat.wet_adhesion > 0.0)) return off;
+  if (!AboveEarLine(*press.body, x)) return off;
+  Vec3 normal;
+  const double p = f * WetAdhesionShare(mat, HeadSignedDistance(*press.body, x, &normal));
+  if (!(p > 0.0)) return off;
+  const Vec3 flat = off - p * off.dot(normal) * normal;
+  const double len = flat.norm();
+  return len > 1e-9 * d ? Vec3(flat * (d / len)) : off;
+}
+
 }  // namespace
 
 void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
@@ -32,13 +49,16 @@ void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, cons
   }
 }
 
-void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local) {
+void PlaceNode(const HairModel& model, const ScalpPress& press, int n, const Vec3* x, Frame* frame,
+               Vec3* local) {
   const Vec3 seg = x[0] - x[-1];
   const double len = seg.norm();
   frame[0] = TransportFrame(frame[-1], SegmentTangent(seg, len, frame[-1]));
   const double d = LocalOffset(model.local_length[n], len);
   const Eigen::Vector2d& w_dir = model.style_dir[n];
-  local[0] = local[-1] + seg + d * (w_dir.x() * frame[0].u + w_dir.y() * frame[0].v);
+  Vec3 off = d * (w_dir.x() * frame[0].u + w_dir.y() * frame[0].v);
+  if (press.body != nullptr && d > 0.0) off = PressedOffset(model.material, press, n, x[0], off, d);
+  local[0] = local[-1] + seg + off;
 }
 
 void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* x, Frame* frame,
@@ -47,12 +67,12 @@ void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* 
   local[0] = x[model.Node(w, 0)];
 }
 
-void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
-                      Frame* frames, Vec3* local) {
+void ComputeSkeletons(const HairModel& model, const HeadPose& pose, const ScalpPress& press, int w,
+                      const Vec3* x, Frame* frames, Vec3* local) {
   const int base = model.Node(w, 0);
   PlaceRoot(model, pose, w, x, frames, local);
   for (int i = 1; i < model.nnode; ++i)
-    PlaceNode(model, base + i, x + base + i, frames + i, local + i);
+    PlaceNode(model, press, base + i, x + base + i, frames + i, local + i);
 }
 
 void CrossSectionFrames(const Frame& root, const Vec3* local, int nnode, Frame* frames) {

@@ -8,6 +8,19 @@ namespace hairsim {
 
 struct HairModel;
 struct HeadPose;
+struct PosedBody;
+
+// Wet hair pressed onto the scalp (MaterialDef::wet_adhesion): where a
+// wet node's global position lies within wet_adhesion_reach of the head,
+// its local offset loses a share p = f (1 - h / reach) of its part along
+// the head's normal (h the node's height above the head, f its wetness),
+// rescaled to its length: wet curls lie flat on the scalp instead of
+// standing above it, and every local segment keeps its length. Dry hair,
+// and a material without wet adhesion, are untouched.
+struct ScalpPress {
+  const PosedBody* body = nullptr;  // nullptr: nothing is pressed (the rest groom)
+  const double* wetness = nullptr;  // per node, all wisps
+};
 
 // Distance of the local node from the global segment's line, given the local
 // length dl and the global length dg: sqrt(dl^2 - dg^2), 0 when dg >= dl.
@@ -25,10 +38,12 @@ void ComputeWispFrames(const HairModel& model, const HeadPose& pose, int w, cons
 // and local node i-1. The frame is frame i-1 transported to segment i; the
 // local node is local_i = local_(i-1) + (x_i - x_(i-1)) + d_i w_i, with w_i
 // the unit vector at the style angle in the plane perpendicular to segment
-// i, and d_i = LocalOffset(dl_i, |x_i - x_(i-1)|), so every local segment has
-// length dl_i exactly while dg_i <= dl_i. `n` is node i's index; the
-// pointers point at node i (the body pass re-places the nodes it moves).
-void PlaceNode(const HairModel& model, int n, const Vec3* x, Frame* frame, Vec3* local);
+// i (turned by `press` for wet hair on the scalp), and d_i =
+// LocalOffset(dl_i, |x_i - x_(i-1)|), so every local segment has length dl_i
+// exactly while dg_i <= dl_i. `n` is node i's index; the pointers point at
+// node i (the body pass re-places the nodes it moves).
+void PlaceNode(const HairModel& model, const ScalpPress& press, int n, const Vec3* x, Frame* frame,
+               Vec3* local);
 
 // Frame 0 and local node 0 of wisp w (the pointers point at its root): the
 // posed root frame, and the root itself.
@@ -38,8 +53,8 @@ void PlaceRoot(const HairModel& model, const HeadPose& pose, int w, const Vec3* 
 // Frames and local skeleton of wisp w (nnode entries from `frames` and
 // `local`) from the global nodes `x` (all wisps): the posed root frame, the
 // root (PlaceRoot), then PlaceNode root to tip.
-void ComputeSkeletons(const HairModel& model, const HeadPose& pose, int w, const Vec3* x,
-                      Frame* frames, Vec3* local);
+void ComputeSkeletons(const HairModel& model, const HeadPose& pose, const ScalpPress& press, int w,
+                      const Vec3* x, Frame* frames, Vec3* local);
 
 // The frames strands are placed in across a wisp (BuildStrandGeometry, and
 // the import that measures strands against them): root frame `root`

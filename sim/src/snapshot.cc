@@ -11,8 +11,11 @@ namespace {
 constexpr char kMagic[4] = {'H', 'S', 'S', 'N'};
 // Version 2 added the hair-hair interaction and its volume_* fields; a
 // version 1 snapshot (the pairwise model, the only one then) still loads.
-// Version 3 added the imported groom (a flag, then its arrays).
-constexpr uint32_t kVersion = 4;
+// Version 3 added the imported groom (a flag, then its arrays). Version 5
+// added groom.children_per_wisp and material.wet_adhesion(_reach)
+// (earlier sessions were made without children or adhesion and load
+// without them).
+constexpr uint32_t kVersion = 5;
 
 // Bytes of an imported groom's arrays for a groom of these counts.
 uint64_t ImportedBytes(const GroomDef& g) {
@@ -48,6 +51,7 @@ void SizeImported(const GroomDef& g, ImportedGroom* m) {
 // for both directions.
 template <typename F>
 void VisitDefs(uint32_t version, GroomDef& g, MaterialDef& m, BodyDef& b, F&& f) {
+  if (version < 5) g.children_per_wisp = 0, m.wet_adhesion = 0.0;  // as they were made
   int style = static_cast<int>(g.style);
   f(style);
   g.style = static_cast<HairStyle>(style);
@@ -72,6 +76,8 @@ void VisitDefs(uint32_t version, GroomDef& g, MaterialDef& m, BodyDef& b, F&& f)
   m.hair_interaction = static_cast<HairInteraction>(interaction);
   f(m.volume_friction), f(m.volume_friction_wet), f(m.volume_friction_fixative);
   f(m.volume_wet_density_gain), f(m.volume_push);
+  if (version >= 5)
+    f(g.children_per_wisp), f(m.wet_adhesion), f(m.wet_adhesion_damping), f(m.wet_adhesion_reach);
 }
 
 }  // namespace

@@ -95,6 +95,24 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
     ws->d_lower[n] = c;
   }
   if (body == nullptr) return;
+  // Wet adhesion (MaterialDef::wet_adhesion): a damped spring onto the
+  // head for wet nodes within reach of the scalp (above the ear line).
+  if (mat.wet_adhesion > 0.0)
+    for (int i = 1; i < model.nnode; ++i) {
+      const int n = base + i;
+      if (!(s.wetness[n] > 0.0)) continue;
+      Vec3 normal;
+      const double h = HeadSignedDistance(*body, s.x[n], &normal);
+      if (!(h > 0.0 && h < mat.wet_adhesion_reach) || !AboveEarLine(*body, s.x[n])) continue;
+      // Metres of strand the node carries: half of each global segment at it, each strand.
+      double carried = 0.5 * model.rest_global_length[n];
+      if (i + 1 < model.nnode) carried += 0.5 * model.rest_global_length[n + 1];
+      const double film = s.wetness[n] * carried * model.nstrand;
+      const double k = mat.wet_adhesion * film;
+      ws->force[n] -= k * h * normal;
+      ws->k_diag[n] -= k * (normal * normal.transpose());
+      ws->d_diag[n] += mat.wet_adhesion_damping * film;
+    }
   // Body contacts in the solve: a stiff one-sided spring along the contact
   // normal on the far node of each local capsule touching the body.
   const double kc = mat.body_contact_stiffness * model.nstrand;

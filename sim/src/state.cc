@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "hairsim/sim/body.h"
 #include "hairsim/sim/environment.h"
 #include "hairsim/sim/hash.h"
 #include "hairsim/sim/model.h"
@@ -27,9 +28,11 @@ void UpdateDerived(const HairModel& model, HairState* s) {
   const int nn = model.NodeCount();
   s->local.resize(nn);
   s->frame.resize(nn);
+  const PosedBody body(model.body, s->head_pose);
+  const ScalpPress press{&body, s->wetness.data()};
   for (int w = 0; w < model.nwisp; ++w) {
     const int base = model.Node(w, 0);
-    ComputeSkeletons(model, s->head_pose, w, s->x.data(), &s->frame[base], &s->local[base]);
+    ComputeSkeletons(model, s->head_pose, press, w, s->x.data(), &s->frame[base], &s->local[base]);
   }
   UpdateSubstanceDerived(model, s);
 }

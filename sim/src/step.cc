@@ -94,10 +94,13 @@ void UpdateVelocities(const HairModel& model, double h, const std::vector<Vec3>&
 }
 
 void RecomputeSkeletons(const HairModel& model, ThreadPool* pool, HairState* s) {
+  const PosedBody body(model.body, s->head_pose);
+  const ScalpPress press{&body, s->wetness.data()};
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);
-      ComputeSkeletons(model, s->head_pose, w, s->x.data(), &s->frame[base], &s->local[base]);
+      ComputeSkeletons(model, s->head_pose, press, w, s->x.data(), &s->frame[base],
+                       &s->local[base]);
     }
   });
 }

@@ -12,7 +12,7 @@ size_t ExportedPointCount(const HairModel& model, StrandSource source, int subdi
   if (source == StrandSource::kSkeletons)
     return static_cast<size_t>(model.nwisp) * static_cast<size_t>(model.nnode);
   const size_t vps = static_cast<size_t>(model.nnode - 1) * std::max(1, subdivisions) + 1;
-  return static_cast<size_t>(model.nwisp) * static_cast<size_t>(model.nstrand) * vps;
+  return static_cast<size_t>(model.nwisp) * static_cast<size_t>(model.nstrand + model.nchild) * vps;
 }
 
 namespace {

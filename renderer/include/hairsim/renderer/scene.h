@@ -98,17 +98,40 @@ struct RenderScene {
   // wide, and the others not at all: the wisp covers the same area with 1/k
   // of its strands (figure 5 at 640x480: strands ~0.35 px wide, k = 2;
   // docs/PERFORMANCE.md). Strands near the camera
-  // (close-ups) are all drawn, and wisps of one strand always. 1: every
-  // strand, always.
+  // (close-ups) are all drawn, and wisps of one strand always; a wisp's
+  // interpolated children only where its own strands are a pixel wide or
+  // more. 1: every strand and child, always.
   int max_strand_stride = 4;
 };
 
 // The radius each strand is drawn with under max_strand_stride (see
 // there), from each strand's radius and its widest drawn width in pixels,
-// wisps of strands_per_wisp consecutive strands; 0: not drawn. Returns the
-// largest group drawn as one strand (1: none).
+// wisps of strands_per_wisp consecutive strands, the last
+// children_per_wisp of them interpolated children (StrandGeometry); 0: not
+// drawn. A wisp's children are drawn only where its own strands are all
+// a pixel wide or more (close-ups, where the scalp between wisps shows;
+// farther away they would add fragments the wisps' own strands already
+// blend over), or where max_stride is 1. Returns the largest group drawn as one strand
+// (1: none).
 int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
-                        int strands_per_wisp, int max_stride, std::vector<float>* draw_radius);
+                        int strands_per_wisp, int children_per_wisp, int max_stride,
+                        std::vector<float>* draw_radius);
+
+// Width in pixels scene's camera draws a strand of `radius` (m) with at
+// view depth `depth` (m): the level of detail's measure.
+float StrandWidthPx(const RenderScene& scene, float radius, float depth);
+
+// How far a wisp's strands and children may lie from its skeleton's nodes,
+// m: its dry radius with the strands' wander and frizz (~1.3 cm in figure
+// 5), and more for children reaching toward neighbouring roots.
+inline constexpr double kChildReach = 0.03;
+
+// Whether the level of detail may draw any interpolated children of hair
+// whose skeleton nodes are `points` (m, world), strands of `radius`:
+// max_strand_stride 1, or such a strand kChildReach nearer than the
+// nearest node drawn a pixel wide or more. A caller builds children's
+// geometry only then (StrandLevelOfDetail still decides wisp by wisp).
+bool MayDrawChildren(const RenderScene& scene, float radius, const std::vector<Vec3>& points);
 
 // Checks sizes (1..4096), finite camera and light; the message names the field.
 Status ValidateScene(const RenderScene& scene);

@@ -76,6 +76,17 @@ struct PosedBody {
   static CapsuleBound Bound(const Capsule& c);
 };
 
+// The ear line, in head radii below the head's centre: hair above it lies
+// on the scalp (the rest comb lays it in layers there; wet adhesion holds
+// it there), hair below it hangs.
+inline constexpr double kEarLine = 0.35;
+
+// Whether p (world) is above the posed head's ear line.
+inline bool AboveEarLine(const PosedBody& b, const Vec3& p) {
+  const Vec3 q = b.to_head * (p - b.position);
+  return q.y() > b.body->head_center.y() - kEarLine * b.body->head_radii.y();
+}
+
 // Signed distance (approximate for an ellipsoid) of point p to the posed
 // head surface, and the outward normal. Exact for a sphere; a mesh head's
 // is its field's (HeadMesh::Distance).

@@ -21,8 +21,12 @@ struct GroomDef {
   HairStyle style = HairStyle::kStraight;
   double length = 0.35;  // global skeleton length (hanging length), m
   int wisp_count = 121;
-  int strands_per_wisp = 20;            // rendered strands per wisp
-  int nodes_per_skeleton = 16;          // nodes of each skeleton, root included
+  int strands_per_wisp = 20;    // rendered strands per wisp
+  int nodes_per_skeleton = 16;  // nodes of each skeleton, root included
+  // Interpolated children per wisp (model.h's ChildStrand): strands drawn
+  // between neighbouring wisps, not simulated; the renderer's level of
+  // detail draws them only where strands are drawn one by one.
+  int children_per_wisp = 20;
   double curl_radius = 0.010;           // radius of curls / amplitude of waves, m
   double curl_period = 0.10;            // length along the global skeleton of one curl / wave, m
   double wisp_radius = 0.006;           // dry cross-section radius DR, m
@@ -61,7 +65,8 @@ Status ValidateGroomDef(const GroomDef& def);
 
 // The same hair cut into wisps of `strands` strands each: the wisp's
 // cross-section follows its strands (radius x sqrt(strands / before)), so
-// the hair's volume stays the groom's.
+// the hair's volume stays the groom's; children_per_wisp becomes
+// `strands` too.
 void SetStrandsPerWisp(int strands, GroomDef* groom);
 
 }  // namespace hairsim

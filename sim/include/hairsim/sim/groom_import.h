@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/groom.h"
 #include "hairsim/sim/hair_file.h"
 #include "hairsim/sim/math.h"
 #include "hairsim/sim/status.h"
@@ -72,5 +73,9 @@ struct ImportedGroom {
 // out of range, or hair that does not fit (after scaling, every point
 // within 5 m of the origin).
 Status WispsFromStrands(const StrandSet& strands, const ImportOptions& options, ImportedGroom* out);
+
+// The groom of imported hair: its counts, no interpolated children (the
+// file's strands are the hair), and `seed`.
+GroomDef ImportedGroomDef(std::shared_ptr<const ImportedGroom> imported, uint64_t seed);
 
 }  // namespace hairsim

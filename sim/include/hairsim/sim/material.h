@@ -3,6 +3,8 @@
 // docs/MODEL.md 8 gives each one's source and valid range.
 #pragma once
 
+#include <algorithm>
+
 #include <string>
 
 #include "hairsim/sim/status.h"
@@ -43,6 +45,17 @@ struct MaterialDef {
   // flatter and hangs lower; halving bending stiffness gives that, where the
   // stiffer k_len alone would hold wet curls up.
   double wet_bend_factor = 0.5;
+  // Wet adhesion (decision, docs/MODEL.md 3): the water film holds wet hair
+  // to the scalp. A wet node whose global position lies h above the head,
+  // 0 < h < wet_adhesion_reach, and above the ear line (body.h), is pulled onto it by a spring of
+  // stiffness wet_adhesion f per metre of strand it carries, damped by the film
+  // (wet_adhesion_damping f per metre of strand), both in the implicit
+  // solve; and its local offset is pressed flat along the scalp by f (1 -
+  // h / reach) (skeleton.h's ScalpPress): wet hair lies on the scalp
+  // instead of standing off it at its combed angle.
+  double wet_adhesion = 2.0;          // N/m per m of strand at f = 1
+  double wet_adhesion_damping = 0.1;  // N s/m per m of strand at f = 1
+  double wet_adhesion_reach = 0.04;   // m
 
   // --- Fixative (paper 5.1, 5.3) ---
   double fixative_klen_factor = 10.0;  // k_len multiplier at amount 1, strength 1
@@ -94,6 +107,13 @@ struct MaterialDef {
   // 40 C of jet temperature above the air.
   double dryer_drying_rate = 1.0 / 30.0;  // 1 / s
 };
+
+// The water film's hold on a node h above the head (m; <= 0 on or in it):
+// 1 on the skin, falling linearly to 0 at wet_adhesion_reach (per unit
+// wetness; MaterialDef::wet_adhesion).
+inline double WetAdhesionShare(const MaterialDef& m, double h) {
+  return std::clamp(1.0 - h / m.wet_adhesion_reach, 0.0, 1.0);
+}
 
 inline MaterialDef DefaultMaterialDef() {
   return MaterialDef{};

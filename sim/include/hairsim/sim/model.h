@@ -3,6 +3,7 @@
 // definitions; const while stepping.
 #pragma once
 
+#include <array>
 #include <complex>
 #include <cstdint>
 #include <vector>
@@ -31,6 +32,20 @@ struct StrandWander {
   }
 };
 
+// An interpolated child strand (Blender's "interpolated children"): drawn,
+// not simulated. It grows from the scalp between its own wisp and two
+// neighbouring ones, its skeleton their drawn skeletons blended by
+// `weight` at the root; along the strand the neighbours' share fades and
+// the child joins its own wisp (BuildStrandGeometry: the clump), so
+// children fill the scalp between wisps without leaving them.
+struct ChildStrand {
+  std::array<int, 2> neighbour{};  // wisps blended in (near roots; the own wisp if none)
+  Eigen::Vector2d weight = Eigen::Vector2d::Zero();  // their shares at the root, sum <= 2/3
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // in the own wisp's cross-section, |o| <= 1
+  StrandWander wander;
+  Vec3 color = Vec3::Zero();  // linear RGB albedo
+};
+
 struct HairModel {
   // Definitions the model was built from (a snapshot stores these).
   GroomDef groom;
@@ -40,6 +55,7 @@ struct HairModel {
   int nwisp = 0;    // number of wisps
   int nnode = 0;    // nodes per skeleton (root is node 0 of each wisp)
   int nstrand = 0;  // rendered strands per wisp
+  int nchild = 0;   // interpolated children per wisp (groom.children_per_wisp), drawn after them
   int NodeCount() const { return nwisp * nnode; }
   // Node i of wisp w lives at index w * nnode + i in every per-node array.
   int Node(int w, int i) const { return w * nnode + i; }
@@ -87,6 +103,9 @@ struct HairModel {
   // frame, in units of the current radius (nwisp * nstrand * nnode * 3);
   // NaN for a slot its wisp does not fill (not drawn).
   std::vector<float> strand_node_offset;
+
+  // --- Per child (nwisp * nchild), wisp by wisp ---
+  std::vector<ChildStrand> child;
 };
 
 // Builds a model from definitions. Deterministic in groom.seed.
