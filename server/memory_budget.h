@@ -1,6 +1,6 @@
 // One byte budget for the memory the server holds that grows with use,
 // sized from the pod's limit (hairsimd --memory-budget, docs/DEPLOY.md):
-//   - each session: its model and state (kSessionBytesPerNode a node) and
+//   - each session: its model and state (SessionBytes) and
 //     its step scratch (StepWorkspace::ScratchBytes, growing with touching
 //     pairs), re-measured after every step;
 //   - each session's render buffers, while it keeps them;
@@ -15,8 +15,14 @@
 
 namespace hairsim {
 
-// Model and state of a session, a node (measured: ~1.2 KB).
+// Model and state of a session, a node (measured: ~1.2 KB), and a drawn
+// strand's seeds in the model (wander, offset and colour; a child's
+// neighbours and weights too: at most ~180 bytes).
 inline constexpr int64_t kSessionBytesPerNode = 1200;
+inline constexpr int64_t kSessionBytesPerStrand = 180;
+inline int64_t SessionBytes(int64_t nodes, int64_t strands) {
+  return nodes * kSessionBytesPerNode + strands * kSessionBytesPerStrand;
+}
 // A step's scratch a node before it is measured (figure 5's ~80k touching
 // pairs: ~2.4 KB a node).
 inline constexpr int64_t kScratchBytesPerNode = 2500;

@@ -10,6 +10,19 @@
 #include "names.h"
 
 namespace hairsim {
+namespace {
+
+// SessionBytes of a groom before its model is built, and of a model.
+int64_t GroomBytes(const GroomDef& g) {
+  const int64_t wisps = g.wisp_count;
+  return SessionBytes(wisps * g.nodes_per_skeleton,
+                      wisps * (g.strands_per_wisp + g.children_per_wisp));
+}
+int64_t ModelBytes(const HairModel& m) {
+  return SessionBytes(m.NodeCount(), static_cast<int64_t>(m.nwisp) * (m.nstrand + m.nchild));
+}
+
+}  // namespace
 
 SessionSummary Summarize(const HairModel& model, const HairState& state) {
   SessionSummary s;
@@ -32,13 +45,13 @@ bool SessionEntry::ReserveForStep() {
   const int64_t nodes = model.NodeCount();
   const int64_t scratch = static_cast<int64_t>(workspace->ScratchBytes());
   const int64_t want =
-      nodes * kSessionBytesPerNode + std::max(scratch + scratch / 2, nodes * kScratchBytesPerNode);
+      ModelBytes(model) + std::max(scratch + scratch / 2, nodes * kScratchBytesPerNode);
   return memory.bytes() >= want || memory.Resize(want);
 }
 
 void SessionEntry::KeepScratchWithinBudget() {
   if (memory.bytes() == 0) return;  // no budget
-  const int64_t base = static_cast<int64_t>(model.NodeCount()) * kSessionBytesPerNode;
+  const int64_t base = ModelBytes(model);
   if (memory.Resize(base + static_cast<int64_t>(workspace->ScratchBytes()))) return;
   workspace->Trim();
   memory.Resize(base + static_cast<int64_t>(workspace->ScratchBytes()));  // shrinks: fits
@@ -72,7 +85,7 @@ Status SessionManager::NewId(const std::string& client_id, const std::string& te
       [&](const std::string& i) { return sessions_.count(i) > 0; }, id);
 }
 
-Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
+Status SessionManager::CheckTotal(int64_t nodes, int64_t bytes, const Caller& caller) const {
   if (static_cast<int>(sessions_.size()) >= limits_.max_sessions)
     return {StatusCode::kResourceExhausted,
             "sessions: the server holds its maximum of " + std::to_string(limits_.max_sessions)};
@@ -82,7 +95,6 @@ Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
     return {StatusCode::kResourceExhausted, "sessions: tenant " + caller.tenant +
                                                 " holds its quota of " +
                                                 std::to_string(caller.quota) + " sessions"};
-  const int64_t bytes = nodes * kSessionBytesPerNode;
   for (const auto& [id, other] : sessions_) nodes += other->model.NodeCount();
   if (nodes > limits_.max_total_nodes)
     return {StatusCode::kResourceExhausted,
@@ -98,11 +110,12 @@ Status SessionManager::CheckTotal(int64_t nodes, const Caller& caller) const {
 Status SessionManager::CheckFits(const GroomDef& g, const Caller& caller) {
   if (Status s = CheckSize(g); !s.ok()) return s;
   std::lock_guard<std::mutex> lock(mu_);
-  return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton, caller);
+  return CheckTotal(static_cast<int64_t>(g.wisp_count) * g.nodes_per_skeleton, GroomBytes(g),
+                    caller);
 }
 
 Status SessionManager::Add(std::shared_ptr<SessionEntry> e, const Caller& caller) {
-  if (Status s = CheckTotal(e->model.NodeCount(), caller); !s.ok()) return s;
+  if (Status s = CheckTotal(e->model.NodeCount(), ModelBytes(e->model), caller); !s.ok()) return s;
   e->tenant = caller.tenant;
   if (!Admit(e.get()))
     return {StatusCode::kResourceExhausted, "sessions: the server's memory budget is in use"};
@@ -111,10 +124,7 @@ Status SessionManager::Add(std::shared_ptr<SessionEntry> e, const Caller& caller
 }
 
 bool SessionManager::Admit(SessionEntry* e) {
-  if (budget_ != nullptr &&
-      !budget_->Reserve(static_cast<int64_t>(e->model.NodeCount()) * kSessionBytesPerNode,
-                        &e->memory))
-    return false;
+  if (budget_ != nullptr && !budget_->Reserve(ModelBytes(e->model), &e->memory)) return false;
   e->workspace = std::make_unique<StepWorkspace>(limits_.step_threads);
   e->last_used = std::chrono::steady_clock::now();
   e->Publish();
@@ -157,8 +167,8 @@ Status SessionManager::Create(const GroomDef& groom, const std::string& preset,
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (Status s = FindRequest(key, out); !s.ok() || *out) return s;
-    if (Status s =
-            CheckTotal(static_cast<int64_t>(groom.wisp_count) * groom.nodes_per_skeleton, caller);
+    if (Status s = CheckTotal(static_cast<int64_t>(groom.wisp_count) * groom.nodes_per_skeleton,
+                              GroomBytes(groom), caller);
         !s.ok())
       return s;
   }

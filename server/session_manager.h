@@ -177,7 +177,8 @@ class SessionManager {
   // A session's model and rest state from a groom, outside any lock.
   static Status Build(const GroomDef& groom, const std::string& preset, const Environment& env,
                       const MaterialDef& material, SessionEntry* e);
-  Status CheckTotal(int64_t nodes, const Caller& caller) const;  // mu_ held
+  // mu_ held; bytes: the session's model and state (SessionBytes)
+  Status CheckTotal(int64_t nodes, int64_t bytes, const Caller& caller) const;
   // The groom and environment valid and the groom within one session's size.
   Status CheckDefs(const GroomDef& groom, const Environment& env) const;
   // Gives a built session its share of the memory budget, its workspace

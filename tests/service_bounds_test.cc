@@ -330,7 +330,7 @@ TEST_F(ServiceTest, OneMemoryBudgetCoversSessionsScratchAndFrames) {
   ExpectError(create(20000, &big), grpc::StatusCode::RESOURCE_EXHAUSTED, "memory");
   ASSERT_TRUE(create(484, &small).ok());
   const int64_t held = budget.used();
-  EXPECT_GE(held, small.session().nodes() * kSessionBytesPerNode);
+  EXPECT_GE(held, SessionBytes(small.session().nodes(), 2 * small.session().strands()));
   {
     pb::StepSessionRequest req;
     req.set_name(small.session().name());
