@@ -180,12 +180,14 @@ int main(int argc, char** argv) {
   // Simulation: per-frame wall time and per-stage times.
   std::vector<double> sim_ms;
   std::vector<std::vector<double>> stage_ms(kStageCount);
+  int64_t body_contacts = 0;  // capsules pushed out of the body, all frames
   for (int f = 0; f < frames; ++f) {
     StepProfile p;
     const auto t0 = Clock::now();
     if (Status st = Step(m, StepOptions{}, &ws, &s, &p); !st.ok()) return Fail(st.message());
     sim_ms.push_back(Ms(t0, Clock::now()));
     for (int k = 0; k < kStageCount; ++k) stage_ms[k].push_back(p.stage_ms[k]);
+    body_contacts += p.body_contacts;
   }
 
   host_parallelism = std::max(host_parallelism, HostParallelism());
@@ -327,6 +329,7 @@ int main(int argc, char** argv) {
   std::printf("\"rpc_strand_stride\":%d,", rpc_strand_stride);
   std::printf("\"width\":%d,\"height\":%d,\"bonds\":%zu,\"renderer\":\"%s\",", width, height,
               s.bonds.size(), renderer.c_str());
+  std::printf("\"body_contacts_per_frame\":%.1f,", static_cast<double>(body_contacts) / frames);
   std::printf("\"host_parallelism\":%.2f}\n", host_parallelism);
   return 0;
 }

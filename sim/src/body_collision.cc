@@ -32,7 +32,7 @@ int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, Ha
   // redo only what a push moved.
   int placed = 1;
   uint64_t clear = 0;  // nnode <= 64 (ValidateGroomDef)
-  const ScalpPress press{&body, state->wetness.data()};
+  const ScalpPress press{&body, state->wetness.data(), state->radius.data()};
   auto place_through = [&](int i) {
     for (; placed <= i; ++placed) {
       PlaceNode(model, press, base + placed, x + placed, frame + placed, local + placed);

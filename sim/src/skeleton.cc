@@ -30,7 +30,9 @@ Vec3 PressedOffset(const MaterialDef& mat, const ScalpPress& press, int n, const
   if (!(f > 0.0) || !(mat.wet_adhesion > 0.0)) return off;
   if (!AboveEarLine(*press.body, x)) return off;
   Vec3 normal;
-  const double p = f * WetAdhesionShare(mat, HeadSignedDistance(*press.body, x, &normal));
+  const double h =
+      HeadSignedDistance(*press.body, x, &normal) - WetAdhesionRest(mat, press.radius[n]);
+  const double p = f * WetAdhesionShare(mat, h);
   if (!(p > 0.0)) return off;
   const Vec3 flat = off - p * off.dot(normal) * normal;
   const double len = flat.norm();

@@ -11,15 +11,17 @@ struct HeadPose;
 struct PosedBody;
 
 // Wet hair pressed onto the scalp (MaterialDef::wet_adhesion): where a
-// wet node's global position lies within wet_adhesion_reach of the head,
-// its local offset loses a share p = f (1 - h / reach) of its part along
-// the head's normal (h the node's height above the head, f its wetness),
+// wet node's global position lies within wet_adhesion_reach of its rest
+// on the head, its local offset loses a share p = f WetAdhesionShare(h) of
+// its part along the head's normal (h its height above that rest, f its
+// wetness),
 // rescaled to its length: wet curls lie flat on the scalp instead of
 // standing above it, and every local segment keeps its length. Dry hair,
 // and a material without wet adhesion, are untouched.
 struct ScalpPress {
   const PosedBody* body = nullptr;  // nullptr: nothing is pressed (the rest groom)
   const double* wetness = nullptr;  // per node, all wisps
+  const double* radius = nullptr;   // per node, all wisps, m
 };
 
 // Distance of the local node from the global segment's line, given the local

@@ -100,10 +100,11 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
   if (mat.wet_adhesion > 0.0)
     for (int i = 1; i < model.nnode; ++i) {
       const int n = base + i;
-      if (!(s.wetness[n] > 0.0)) continue;
+      if (!(s.wetness[n] > 0.0) || !AboveEarLine(*body, s.x[n])) continue;
       Vec3 normal;
-      const double h = HeadSignedDistance(*body, s.x[n], &normal);
-      if (!(h > 0.0 && h < mat.wet_adhesion_reach) || !AboveEarLine(*body, s.x[n])) continue;
+      const double h =
+          HeadSignedDistance(*body, s.x[n], &normal) - WetAdhesionRest(mat, s.radius[n]);
+      if (!(h > 0.0 && h < mat.wet_adhesion_reach)) continue;
       // Metres of strand the node carries: half of each global segment at it, each strand.
       double carried = 0.5 * model.rest_global_length[n];
       if (i + 1 < model.nnode) carried += 0.5 * model.rest_global_length[n + 1];

@@ -26,15 +26,15 @@ HairState MakeRestState(const HairModel& model) {
 
 void UpdateDerived(const HairModel& model, HairState* s) {
   const int nn = model.NodeCount();
+  UpdateSubstanceDerived(model, s);  // the radii first: the press reads them
   s->local.resize(nn);
   s->frame.resize(nn);
   const PosedBody body(model.body, s->head_pose);
-  const ScalpPress press{&body, s->wetness.data()};
+  const ScalpPress press{&body, s->wetness.data(), s->radius.data()};
   for (int w = 0; w < model.nwisp; ++w) {
     const int base = model.Node(w, 0);
     ComputeSkeletons(model, s->head_pose, press, w, s->x.data(), &s->frame[base], &s->local[base]);
   }
-  UpdateSubstanceDerived(model, s);
 }
 
 void UpdateSubstanceDerived(const HairModel& model, HairState* s) {

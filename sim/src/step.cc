@@ -95,7 +95,7 @@ void UpdateVelocities(const HairModel& model, double h, const std::vector<Vec3>&
 
 void RecomputeSkeletons(const HairModel& model, ThreadPool* pool, HairState* s) {
   const PosedBody body(model.body, s->head_pose);
-  const ScalpPress press{&body, s->wetness.data()};
+  const ScalpPress press{&body, s->wetness.data(), s->radius.data()};
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     for (int w = begin; w < end; ++w) {
       const int base = model.Node(w, 0);

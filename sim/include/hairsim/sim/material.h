@@ -46,13 +46,15 @@ struct MaterialDef {
   // stiffer k_len alone would hold wet curls up.
   double wet_bend_factor = 0.5;
   // Wet adhesion (decision, docs/MODEL.md 3): the water film holds wet hair
-  // to the scalp. A wet node whose global position lies h above the head,
-  // 0 < h < wet_adhesion_reach, and above the ear line (body.h), is pulled onto it by a spring of
-  // stiffness wet_adhesion f per metre of strand it carries, damped by the film
-  // (wet_adhesion_damping f per metre of strand), both in the implicit
-  // solve; and its local offset is pressed flat along the scalp by f (1 -
-  // h / reach) (skeleton.h's ScalpPress): wet hair lies on the scalp
-  // instead of standing off it at its combed angle.
+  // to the scalp. A wet node whose global position lies h above its rest
+  // on the head (its radius and 2.5 body_contact_margin above the skin),
+  // 0 < h < wet_adhesion_reach, and above the ear line (body.h), is pulled
+  // there by a spring of stiffness wet_adhesion f per metre of strand it
+  // carries, damped by the film (wet_adhesion_damping f per metre of
+  // strand), both in the implicit solve; and its local offset is pressed
+  // flat along the scalp by f (1 - h / reach) (skeleton.h's ScalpPress):
+  // wet hair lies on the scalp instead of standing off it at its combed
+  // angle.
   double wet_adhesion = 2.0;          // N/m per m of strand at f = 1
   double wet_adhesion_damping = 0.1;  // N s/m per m of strand at f = 1
   double wet_adhesion_reach = 0.04;   // m
@@ -108,9 +110,17 @@ struct MaterialDef {
   double dryer_drying_rate = 1.0 / 30.0;  // 1 / s
 };
 
-// The water film's hold on a node h above the head (m; <= 0 on or in it):
-// 1 on the skin, falling linearly to 0 at wet_adhesion_reach (per unit
-// wetness; MaterialDef::wet_adhesion).
+// Where the water film holds a wet node of `radius` (m) to the head: that
+// high above the skin, outside the band where body contacts enter the
+// solve (pulled onto the skin, soaked figure 5 left the body pass 712
+// capsules a frame to push out, against 583 here and 74 dry; the rest is
+// wet hair draped on the neck and shoulders), m.
+inline double WetAdhesionRest(const MaterialDef& m, double radius) {
+  return radius + 2.5 * m.body_contact_margin;
+}
+// The film's hold on a node h above that rest (m; <= 0 at or below it):
+// 1 there, falling linearly to 0 at wet_adhesion_reach (per unit wetness;
+// MaterialDef::wet_adhesion).
 inline double WetAdhesionShare(const MaterialDef& m, double h) {
   return std::clamp(1.0 - h / m.wet_adhesion_reach, 0.0, 1.0);
 }
