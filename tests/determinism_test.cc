@@ -27,7 +27,7 @@ uint64_t RunScene(int threads, bool trim = false,
 }
 
 // Update only when the physics is meant to change, and say so in the commit.
-constexpr uint64_t kGoldenHash = 0x53d30c396c760538ull;
+constexpr uint64_t kGoldenHash = 0xe05bd7b0b6eecb65ull;
 
 TEST(Determinism, GoldenHashForOneAndTwoThreads) {
   const uint64_t one = RunScene(1), two = RunScene(2), three = RunScene(3);
@@ -38,7 +38,7 @@ TEST(Determinism, GoldenHashForOneAndTwoThreads) {
 
 // The volumetric interaction's own golden hash: its splat runs in node
 // order, so any thread count gives the same bits.
-constexpr uint64_t kVolumetricGoldenHash = 0x62d14c994c60c8a3ull;
+constexpr uint64_t kVolumetricGoldenHash = 0xca4b617bb5e6b172ull;
 
 TEST(Determinism, VolumetricGoldenHashForOneTwoAndThreeThreads) {
   const HairInteraction v = HairInteraction::kVolumetric;

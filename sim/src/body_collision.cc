@@ -16,6 +16,10 @@ namespace hairsim {
 // several (in the windy collision test 12 keep every capsule within 1e-7 m
 // of the body, 10 within 2e-6 m, 8 leave one 0.1 mm inside).
 constexpr int kBodySweeps = 12;
+// A sweep whose deepest push was under this needs no other, m (a wisp
+// draped on the body pushes its capsules back and forth by less every
+// sweep; soaked figure 5's keep it sweeping to kBodySweeps).
+constexpr double kSettled = 1e-6;
 
 int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, HairState* state,
                         Vec3* contact_normal) {
@@ -72,6 +76,7 @@ int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, Ha
   // the nodes before it did not move, so their capsules still clear.
   for (int sweep = 0, start = touching; sweep < kBodySweeps && start < model.nnode; ++sweep) {
     int first = model.nnode;  // the first capsule this sweep moves
+    double deepest = 0.0;     // the deepest capsule it pushed out, m
     for (int i = start; i < model.nnode; ++i) {
       for (int it = 0; it <= mat.body_iterations; ++it) {
         place_through(i);
@@ -89,9 +94,11 @@ int ResolveBodyContacts(const HairModel& model, const PosedBody& body, int w, Ha
         if (i > 1 && wa > 0.0) contact_normal[i - 1] = c.normal;
         contact_normal[i] = c.normal;
         first = std::min(first, i);
+        deepest = std::max(deepest, c.depth);
       }
     }
-    start = first < model.nnode ? std::max(1, first - 1) : model.nnode;
+    // Pushes under kSettled undo no visible penetration: settled.
+    start = first < model.nnode && deepest > kSettled ? std::max(1, first - 1) : model.nnode;
   }
   for (int i = 1; i < model.nnode; ++i) contacts += contact_normal[i].squaredNorm() > 0.0;
   return contacts;
