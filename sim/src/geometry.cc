@@ -62,17 +62,26 @@ void WanderingStrand(const Vec3* L, const Frame* cross, const double* radius, co
   }
 }
 
-// Child c of wisp w's skeleton (nn points): the own wisp's drawn skeleton
-// with the neighbours' shares fading along it (kChildSpanDry/Wet).
-void ChildSkeleton(const HairModel& m, const HairState& s, const std::vector<Vec3>& drawn, int w,
-                   const ChildStrand& c, Vec3* out) {
-  const int nn = m.nnode, base = m.Node(w, 0);
-  const int a = m.Node(c.neighbour[0], 0), b = m.Node(c.neighbour[1], 0);
-  for (int i = 0; i < nn; ++i) {
-    const double u = static_cast<double>(i) / (nn - 1);
+// The neighbours' share of wisp w's children at each of its nodes (nn
+// values into `fade`): (1 - u / span)^2, gone past span (kChildSpanDry/Wet).
+void ChildFade(const HairModel& m, const HairState& s, int w, double* fade) {
+  const int base = m.Node(w, 0);
+  for (int i = 0; i < m.nnode; ++i) {
+    const double u = static_cast<double>(i) / (m.nnode - 1);
     const double clump = std::min(std::max(s.wetness[base + i], s.fixative[base + i]), 1.0);
     const double span = kChildSpanDry + (kChildSpanWet - kChildSpanDry) * clump;
-    const double k = u < span ? (1.0 - u / span) * (1.0 - u / span) : 0.0;
+    fade[i] = u < span ? (1.0 - u / span) * (1.0 - u / span) : 0.0;
+  }
+}
+
+// Child c of wisp w's skeleton (nn points): the own wisp's drawn skeleton
+// with the neighbours' shares, times `fade` (ChildFade).
+void ChildSkeleton(const HairModel& m, const std::vector<Vec3>& drawn, int w, const double* fade,
+                   const ChildStrand& c, Vec3* out) {
+  const int base = m.Node(w, 0);
+  const int a = m.Node(c.neighbour[0], 0), b = m.Node(c.neighbour[1], 0);
+  for (int i = 0; i < m.nnode; ++i) {
+    const double k = fade[i];
     const Vec3& own = drawn[base + i];
     out[i] = own + k * (c.weight.x() * (drawn[a + i] - own) + c.weight.y() * (drawn[b + i] - own));
   }
@@ -114,7 +123,7 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
   ParallelFor(pool, model.nwisp, [&](int begin, int end, int) {
     std::vector<Frame> cross(nn);
     std::vector<Vec3> ctrl(nn + 2), child(nn);
-    std::vector<double> radius(nn), frizz(nn);
+    std::vector<double> radius(nn), frizz(nn), fade(nn);
     // Strand sk (index in the geometry) from ctrl[1..nn]: reflected ends,
     // then the curve and the wisp's wetness at every vertex.
     auto emit = [&](size_t sk, int base, const Vec3& color) {
@@ -161,9 +170,10 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
         }
         emit(sk, base, model.strand_color[sm]);
       }
+      if (nchild > 0) ChildFade(model, state, w, fade.data());
       for (int k = 0; k < nchild; ++k) {
         const ChildStrand& c = model.child[static_cast<size_t>(w) * model.nchild + k];
-        ChildSkeleton(model, state, drawn, w, c, child.data());
+        ChildSkeleton(model, drawn, w, fade.data(), c, child.data());
         WanderingStrand(child.data(), cross.data(), radius.data(), frizz.data(), nn, c.offset,
                         c.wander, ctrl.data());
         emit(static_cast<size_t>(w) * per_wisp + model.nstrand + k, base, c.color);

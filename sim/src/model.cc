@@ -369,13 +369,12 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     for (int i = 0; i < m.nnode; ++i) {
       const int n = base + i;
       const double s = static_cast<double>(i) / (m.nnode - 1);  // 0 root .. 1 tip
-      double carried = 0.0, global = 0.0;
-      if (i > 0) carried += 0.5 * m.local_length[n], global += 0.5 * m.rest_global_length[n];
-      if (i + 1 < m.nnode)
-        carried += 0.5 * m.local_length[n + 1], global += 0.5 * m.rest_global_length[n + 1];
+      double carried = 0.0;
+      if (i > 0) carried += 0.5 * m.local_length[n];
+      if (i + 1 < m.nnode) carried += 0.5 * m.local_length[n + 1];
       m.dry_mass[n] =
           n_strands * strand_linear_density * carried * Lerp(material.root_mass_factor, 1.0, s);
-      m.drag[n] = material.air_drag * global;
+      m.drag[n] = material.air_drag * RestSpan(m, n);
       if (i > 0) {
         const double sb = static_cast<double>(i - 1) / std::max(1, m.nnode - 2);
         m.bend_stiffness[n] =

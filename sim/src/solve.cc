@@ -105,10 +105,8 @@ void WispForces(const HairModel& model, const HairState& s, const AirField& air,
       const double h =
           HeadSignedDistance(*body, s.x[n], &normal) - WetAdhesionRest(mat, s.radius[n]);
       if (!(h > 0.0 && h < mat.wet_adhesion_reach)) continue;
-      // Metres of strand the node carries: half of each global segment at it, each strand.
-      double carried = 0.5 * model.rest_global_length[n];
-      if (i + 1 < model.nnode) carried += 0.5 * model.rest_global_length[n + 1];
-      const double film = s.wetness[n] * carried * model.nstrand;
+      // Metres of strand the node carries: its span, each strand.
+      const double film = s.wetness[n] * RestSpan(model, n) * model.nstrand;
       const double k = mat.wet_adhesion * film;
       ws->force[n] -= k * h * normal;
       ws->k_diag[n] -= k * (normal * normal.transpose());

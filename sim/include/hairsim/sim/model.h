@@ -108,6 +108,16 @@ struct HairModel {
   std::vector<ChildStrand> child;
 };
 
+// Rest length of global skeleton node n stands for: half of each rest
+// global segment at it, m (its drag and its wet film go with it).
+inline double RestSpan(const HairModel& m, int n) {
+  const int i = n % m.nnode;
+  double span = 0.0;
+  if (i > 0) span += 0.5 * m.rest_global_length[n];
+  if (i + 1 < m.nnode) span += 0.5 * m.rest_global_length[n + 1];
+  return span;
+}
+
 // Builds a model from definitions. Deterministic in groom.seed.
 Status BuildModel(const GroomDef& groom, const MaterialDef& material, const BodyDef& body,
                   HairModel* out);
