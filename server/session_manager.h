@@ -83,8 +83,8 @@ struct SessionLimits {
   int max_sessions = 64;
   int step_threads = 1;    // threads each session steps with
   int max_nodes = 400000;  // per session (wisps * nodes per skeleton)
-  int max_strands =
-      200000;  // per session (wisps * (strands + children) per wisp): bounds render memory
+  // Per session (wisps * (strands + children) per wisp): bounds render memory.
+  int max_strands = 200000;
   // Per session from a hair file: its strands kept point by point (wisps x
   // strands per wisp x nodes, 12 bytes each in the model and a snapshot).
   int64_t max_imported_points = 4000000;

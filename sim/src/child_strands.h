@@ -1,4 +1,5 @@
-// Seeding of a model's interpolated children (model.h's ChildStrand).
+// Seeding of a model's drawn strands: each strand's wander (StrandWander),
+// and the interpolated children (ChildStrand), both once per model.
 #pragma once
 
 #include <cstdint>

@@ -14,10 +14,9 @@ struct PosedBody;
 // wet node's global position lies within wet_adhesion_reach of its rest
 // on the head, its local offset loses a share p = f WetAdhesionShare(h) of
 // its part along the head's normal (h its height above that rest, f its
-// wetness),
-// rescaled to its length: wet curls lie flat on the scalp instead of
-// standing above it, and every local segment keeps its length. Dry hair,
-// and a material without wet adhesion, are untouched.
+// wetness), rescaled to its length: wet curls lie flat on the scalp
+// instead of standing above it, and every local segment keeps its length.
+// Dry hair, and a material without wet adhesion, are untouched.
 struct ScalpPress {
   const PosedBody* body = nullptr;  // nullptr: nothing is pressed (the rest groom)
   const double* wetness = nullptr;  // per node, all wisps

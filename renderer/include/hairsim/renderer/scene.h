@@ -111,8 +111,8 @@ struct RenderScene {
 // drawn. A wisp's children are drawn only where its own strands are all
 // a pixel wide or more (close-ups, where the scalp between wisps shows;
 // farther away they would add fragments the wisps' own strands already
-// blend over), or where max_stride is 1. Returns the largest group drawn as one strand
-// (1: none).
+// blend over), or where max_stride is 1. Returns the largest group drawn
+// as one strand (1: none).
 int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<float>& width_px,
                         int strands_per_wisp, int children_per_wisp, int max_stride,
                         std::vector<float>* draw_radius);
