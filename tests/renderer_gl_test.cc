@@ -727,8 +727,13 @@ TEST_F(RendererGLTest, CpuAndComputeStrandPathsDrawTheSameImage) {
     EXPECT_EQ(cpu1.rgba, cpu3.rgba);
     EXPECT_GT(Fraction(HairMask(cpu1, background)), 0.1);  // the hair is there
     const ImageDiff d = Compare(gpu, cpu1, 2);
-    EXPECT_LE(d.max, 8);  // measured on llvmpipe: 1
     EXPECT_LE(d.fraction_over, 0.002);
+    // Rounding may flip which walk draws a segment about a pixel wide
+    // (thin or wide), or which of two segments takes a joint's pixel: a
+    // handful of pixels (llvmpipe: 3 of 43,200 in the close-up, by 10-13).
+    const ImageDiff far = Compare(gpu, cpu1, 8);
+    EXPECT_LE(far.fraction_over * gpu.width * gpu.height, 10.0);
+    EXPECT_LE(d.max, 24);
     if (sc.transparent) {
       for (const Image* img : {&gpu, &cpu1, &background}) EXPECT_EQ(img->rgba[3], 0);  // a corner
     }

@@ -76,16 +76,45 @@ void main() {
   SPLAT_SEGMENT(a, b, n0.z, n1.z, 2.0 * hw * g_cov_scale);
 #else
   SEGMENT_BEGIN();
-  bool first = i == 0, last = i == segs - 1;
-  // Pixel centres within reach = hw + 0.5 of the segment have coverage. Walk
-  // the major axis over the band's extent (the segment's span, widened by
-  // the band's slant and, at the strand's ends, by the round caps), and on
-  // each line only the centres within the band.
+  ivec2 vp = ivec2(u_viewport);
   vec2 d = b - a;
-  float len2 = max(dot(d, d), 1e-8);
   bool major_x = abs(d.x) >= abs(d.y);
   float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
   float dM = major_x ? d.x : d.y, dN = major_x ? d.y : d.x;
+  int sizeM = major_x ? vp.x : vp.y, sizeN = major_x ? vp.y : vp.x;
+  if (hw <= 0.5) {
+    // A strand at most a pixel wide, as WalkThin (strand_walk.h): two
+    // pixels per step along the major axis, split by where the line
+    // crosses it, sec(angle) * cov_scale * (1 - |minor distance|) each.
+    if (abs(dM) < 1e-6) return;
+    float inv_dM = 1.0 / dM, slope = dN * inv_dM;
+    float k = g_cov_scale * sqrt(1.0 + slope * slope);
+    float lo = clamp(min(aM, aM + dM) - 0.5, -2.0, float(sizeM) + 1.0);
+    float hi = clamp(max(aM, aM + dM) - 0.5, -2.0, float(sizeM) + 1.0);
+    int m0 = dM > 0.0 ? int(ceil(lo)) : int(floor(lo)) + 1;
+    int m1 = dM > 0.0 ? int(ceil(hi)) - 1 : int(floor(hi));
+    m0 = max(m0, 0), m1 = min(m1, sizeM - 1);
+    for (int m = m0; m <= m1; ++m) {
+      float t = clamp((float(m) + 0.5 - aM) * inv_dM, 0.0, 1.0);
+      float v = aN + dN * t - 0.5;
+      int n = int(floor(v));
+      float f = v - float(n);
+      float depth01 = mix(n0.z, n1.z, t) * 0.5 + 0.5;
+      float zview = mix(za, zb, t);
+      if (n >= 0 && n < sizeN && f < 1.0)
+        FRAGMENT(major_x ? ivec2(m, n) : ivec2(n, m), t, depth01, zview, min(1.0, k * (1.0 - f)));
+      if (n + 1 >= 0 && n + 1 < sizeN && f > 0.0)
+        FRAGMENT(major_x ? ivec2(m, n + 1) : ivec2(n + 1, m), t, depth01, zview, min(1.0, k * f));
+    }
+    return;
+  }
+  bool first = i == 0, last = i == segs - 1;
+  // A wider strand: pixel centres within reach = hw + 0.5 of the segment
+  // have coverage. Walk
+  // the major axis over the band's extent (the segment's span, widened by
+  // the band's slant and, at the strand's ends, by the round caps), and on
+  // each line only the centres within the band.
+  float len2 = max(dot(d, d), 1e-8);
   float reach = hw + 0.5;
   float slant = reach * abs(dN) * inversesqrt(len2);
   float lo_m = min(aM, aM + dM) - slant, hi_m = max(aM, aM + dM) + slant;
@@ -93,8 +122,6 @@ void main() {
   // far side belong to the next segment and fail the ownership test below.
   if (first) lo_m = min(lo_m, aM - reach), hi_m = max(hi_m, aM + reach);
   if (last) lo_m = min(lo_m, aM + dM - reach), hi_m = max(hi_m, aM + dM + reach);
-  ivec2 vp = ivec2(u_viewport);
-  int sizeM = major_x ? vp.x : vp.y, sizeN = major_x ? vp.y : vp.x;
   int m0 = max(0, int(ceil(lo_m - 0.5))), m1 = min(sizeM - 1, int(floor(hi_m - 0.5)));
   if (m1 - m0 > 4096) return;  // degenerate projection
   float inv_dM = abs(dM) > 1e-6 ? 1.0 / dM : 0.0;

@@ -226,6 +226,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const FragmentTables& tables = Tables();
   const int vps = g.verts_per_strand;
   const BodyOccluder occluder(in.body_depth, camera.width, camera.height, &body_tiles_);
+  const PixelRect view_rect{0, 0, camera.width - 1, camera.height - 1};
   std::vector<StrandLighting> lighting(pool_->threads());
   ForEachStrandBlock(g.strand_count, npix * kSums, [&](int s0, int s1, int thread, uint32_t* acc) {
     StrandLighting& rad = lighting[thread];
@@ -251,21 +252,24 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
           const float alpha1 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i + 1];
           const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
           const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
-          Walk(camera, a, b, i == 0, i + 2 == vps, hw, cov_scale,
-               [&](size_t idx, float t, float depth01, float cov) {
-                 if (depth01 > in.body_depth[idx]) return;
-                 const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
-                 const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
-                 // Each sum below 2^23 per fragment: int32 conversions (one
-                 // instruction each, unlike float to uint32 without AVX-512).
-                 const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
-                                       w * (io0.y() + (io1.y() - io0.y()) * t),
-                                       w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
-                 uint32_t* p = acc + idx * kSums;
-                 for (int k = 0; k < 4; ++k)
-                   p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
-                 p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
-               });
+          auto frag = [&](size_t idx, float t, float depth01, float cov) {
+            if (depth01 > in.body_depth[idx]) return;
+            const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
+            const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
+            // Each sum below 2^23 per fragment: int32 conversions (one
+            // instruction each, unlike float to uint32 without AVX-512).
+            const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
+                                  w * (io0.y() + (io1.y() - io0.y()) * t),
+                                  w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
+            uint32_t* p = acc + idx * kSums;
+            for (int k = 0; k < 4; ++k) p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
+            p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
+          };
+          if (hw <= 0.5f) {
+            WalkThin(a, b, cov_scale, view_rect, frag);
+          } else {
+            Walk(a, b, i == 0, i + 2 == vps, hw, cov_scale, view_rect, frag);
+          }
         });
   });
 }

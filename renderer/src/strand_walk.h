@@ -71,27 +71,41 @@ inline void PixelRange(float lo, float hi, int size, int* i0, int* i1) {
   *i1 = std::min(size - 1, floor_of(static_cast<double>(hi) - 0.5));
 }
 
-// The segment walk of kStrandMain: every pixel centre within reach of the
-// segment a-b (pixels), half-open along the strand so joints are drawn once;
-// the same pixels and coverage, found by spans instead of tests. Lines run
-// along the major axis M (at fixed minor coordinate N). On a line, t and
-// the signed distance to the axis, sd, are linear in M: inside a strand a
-// centre belongs to the segment when t is in [0, 1) and |sd| < reach, two
-// intervals, and along the span t, sd and the depth change by constant
-// steps. Round caps (a strand's end segments) test each centre of the
-// |sd| < reach interval against the exact distance instead.
-// frag(pixel index y * width + x, t, depth01, coverage); coverage may be 0,
-// and then the fragment must add nothing.
+// Inclusive rectangle of pixels a walk is clipped to (the view); fragment
+// indices count from (x0, y0), rows of x1 - x0 + 1.
+struct PixelRect {
+  int x0, y0, x1, y1;
+  int width() const { return x1 - x0 + 1; }
+};
+
+// Strands drawn at most this wide (pixels) are walked as thin lines
+// (WalkThin); wider ones by their distance (Walk).
+inline constexpr float kThinWidthPx = 1.0f;
+
+// The segment walk of kStrandMain for strands wider than a pixel: every
+// pixel centre within reach of the segment a-b (pixels), half-open along
+// the strand so joints are drawn once; the same pixels and coverage, found
+// by spans instead of tests. Lines run along the major axis M (at fixed
+// minor coordinate N). On a line, t and the signed distance to the axis,
+// sd, are linear in M: inside a strand a centre belongs to the segment
+// when t is in [0, 1) and |sd| < reach, two intervals, and along the span
+// t, sd and the depth change by constant steps. Round caps (a strand's end
+// segments) test each centre of the |sd| < reach interval against the
+// exact distance instead.
+// frag(index in clip, t, depth01, coverage); coverage may be 0, and then
+// the fragment must add nothing.
 template <class Frag>
-void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool first, bool last,
-          float hw, float cov_scale, Frag&& frag) {
+void Walk(const ViewVertex& a, const ViewVertex& b, bool first, bool last, float hw,
+          float cov_scale, const PixelRect& clip, Frag&& frag) {
   const float dx = b.x - a.x, dy = b.y - a.y;
   const bool major_x = std::abs(dx) >= std::abs(dy);
   const float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
   const float dM = major_x ? dx : dy, dN = major_x ? dy : dx;
   if (std::abs(dM) < 1e-6f) return;  // a point: no length to cover
-  const int sizeM = major_x ? view.width : view.height, sizeN = major_x ? view.height : view.width;
-  const size_t strideM = major_x ? 1 : view.width, strideN = major_x ? view.width : 1;
+  const int cM0 = major_x ? clip.x0 : clip.y0, cM1 = major_x ? clip.x1 : clip.y1;
+  const int cN0 = major_x ? clip.y0 : clip.x0, cN1 = major_x ? clip.y1 : clip.x1;
+  const size_t row = static_cast<size_t>(clip.width());
+  const size_t strideM = major_x ? 1 : row, strideN = major_x ? row : 1;
   const float len2 = dM * dM + dN * dN, inv_len2 = 1.0f / len2, inv_len = std::sqrt(inv_len2);
   const float reach = hw + 0.5f, reach_len = reach / inv_len;
   const float inv_dM = 1.0f / dM;
@@ -105,11 +119,13 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
   const bool sd_along_m = std::abs(dN) > 1e-6f;
   const float sd_per_n = sd_along_m ? dM / dN : 0.0f;
   const float sd_half = sd_along_m ? reach_len / std::abs(dN) : 0.0f;
-  const float view_lo = 0.5f - aM, view_hi = static_cast<float>(sizeM) - 0.5f - aM;
+  const float view_lo = static_cast<float>(cM0) + 0.5f - aM;
+  const float view_hi = static_cast<float>(cM1) + 0.5f - aM;
   const float cap_lo = std::min(0.0f, dM) - reach, cap_hi = std::max(0.0f, dM) + reach;
   const float cs = cov_scale, cs_reach = cov_scale * reach;
   int n0, n1;
-  PixelRange(std::min(aN, aN + dN) - reach, std::max(aN, aN + dN) + reach, sizeN, &n0, &n1);
+  PixelRange(std::min(aN, aN + dN) - reach, std::max(aN, aN + dN) + reach, cN1 + 1, &n0, &n1);
+  n0 = std::max(n0, cN0);
   for (int n = n0; n <= n1; ++n) {
     const float uN = static_cast<float>(n) + 0.5f - aN;
     float lo = view_lo, hi = view_hi;
@@ -127,14 +143,14 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
       lo = std::max(lo, e), hi = std::min(hi, e + t_width);
     }
     if (!(lo <= hi)) continue;
-    // Centres m + 0.5 - aM in [lo, hi], within the view: 0 <= m0 <= m1 < sizeM.
+    // Centres m + 0.5 - aM in [lo, hi], within the clip: cM0 <= m0 <= m1 <= cM1.
     const float first_m = lo + aM - 0.5f, last_m = hi + aM - 0.5f;
     int m0 = static_cast<int>(first_m);
     m0 += static_cast<float>(m0) < first_m;   // ceil
     const int m1 = static_cast<int>(last_m);  // floor
     const float uM = static_cast<float>(m0) + 0.5f - aM;
     float t = (uM * dM + uN * dN) * inv_len2;
-    size_t idx = static_cast<size_t>(n) * strideN + static_cast<size_t>(m0) * strideM;
+    size_t idx = static_cast<size_t>(n - cN0) * strideN + static_cast<size_t>(m0 - cM0) * strideM;
     if (caps) {
       for (int m = m0; m <= m1; ++m, idx += strideM, t += t_step) {
         if ((t < 0.0f && !first) || (t >= 1.0f && !last)) continue;
@@ -149,6 +165,58 @@ void Walk(const StrandView& view, const ViewVertex& a, const ViewVertex& b, bool
     float d01 = (a.ndc_z + dz * t) * 0.5f + 0.5f;
     for (int m = m0; m <= m1; ++m, idx += strideM, t += t_step, sd += sd_step, d01 += d01_step)
       frag(idx, t, d01, std::max(0.0f, std::min(cs, cs_reach - cs * std::abs(sd))));
+  }
+}
+
+// The walk of a strand drawn at most a pixel wide (kThinWidthPx), as
+// kStrandMain's thin branch: an anti-aliased line, two pixels per step
+// along the major axis M, split by where the line crosses the step (the
+// tent of the minor-axis distance dn, 1 - |dn|). The line covers 1 / cos
+// of a pixel per step (sec = sqrt(1 + slope^2)), so each pixel gets
+// cov_scale sec (1 - |dn|), at most 1: the same coverage per length at
+// every angle. Steps whose centre has t in [0, 1) belong to the segment
+// (joints drawn once); no caps (they would reach half a pixel).
+// frag(index in clip, t, depth01, coverage > 0).
+template <class Frag>
+void WalkThin(const ViewVertex& a, const ViewVertex& b, float cov_scale, const PixelRect& clip,
+              Frag&& frag) {
+  const float dx = b.x - a.x, dy = b.y - a.y;
+  const bool major_x = std::abs(dx) >= std::abs(dy);
+  const float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
+  const float dM = major_x ? dx : dy, dN = major_x ? dy : dx;
+  if (std::abs(dM) < 1e-6f) return;
+  const int cM0 = major_x ? clip.x0 : clip.y0, cM1 = major_x ? clip.x1 : clip.y1;
+  const int cN0 = major_x ? clip.y0 : clip.x0, cN1 = major_x ? clip.y1 : clip.x1;
+  const int row = clip.width();
+  const int strideM = major_x ? 1 : row, strideN = major_x ? row : 1;
+  const float inv_dM = 1.0f / dM, slope = dN * inv_dM;
+  const float k = cov_scale * std::sqrt(1.0f + slope * slope);
+  const float dz = b.ndc_z - a.ndc_z;
+  // Steps m with t = (m + 0.5 - aM) / dM in [0, 1).
+  auto floor_of = [](float x) { return static_cast<int>(x + 16384.0f) - 16384; };
+  // (Clamped first: no int overflow; steps outside the clip are dropped.)
+  const float c_lo = static_cast<float>(cM0) - 2.0f, c_hi = static_cast<float>(cM1) + 2.0f;
+  const float lo = std::clamp(std::min(aM, aM + dM) - 0.5f, c_lo, c_hi);
+  const float hi = std::clamp(std::max(aM, aM + dM) - 0.5f, c_lo, c_hi);
+  int m0 = floor_of(lo), m1 = floor_of(hi);
+  m0 += dM > 0.0f ? static_cast<float>(m0) < lo : 1;    // dM > 0: ceil(lo); else floor(lo) + 1
+  if (dM > 0.0f && static_cast<float>(m1) == hi) --m1;  // dM > 0: t < 1 excludes hi itself
+  m0 = std::max(m0, cM0), m1 = std::min(m1, cM1);
+  const float c_n_lo = static_cast<float>(cN0) - 2.0f, c_n_hi = static_cast<float>(cN1) + 2.0f;
+  for (int m = m0; m <= m1; ++m) {
+    // (The steps' range is exact; t only interpolates.)
+    const float t = std::clamp((static_cast<float>(m) + 0.5f - aM) * inv_dM, 0.0f, 1.0f);
+    // Exact floor (the minor coordinate clamped first: no int overflow).
+    const float v = std::clamp(aN + dN * t - 0.5f, c_n_lo, c_n_hi);
+    int n = static_cast<int>(v);
+    n -= static_cast<float>(n) > v;
+    const float f = v - static_cast<float>(n);
+    const float d01 = (a.ndc_z + dz * t) * 0.5f + 0.5f;
+    const size_t at = static_cast<size_t>(m - cM0) * strideM;
+    if (n >= cN0 && n <= cN1 && f < 1.0f)
+      frag(at + static_cast<size_t>(n - cN0) * strideN, t, d01, std::min(1.0f, k * (1.0f - f)));
+    if (n + 1 >= cN0 && n + 1 <= cN1 && f > 0.0f)
+      frag(at + static_cast<size_t>(n + 1 - cN0) * strideN, t, d01, std::min(1.0f, k * f));
   }
 }
 
