@@ -61,6 +61,7 @@ struct FrameViews {
   const RenderScene* scene = nullptr;
   const StrandGeometry* g = nullptr;  // null: body only
   int w = 0, h = 0, ss = 0, slices = 0;
+  int bs = 0;  // the body's depth map from the light, texels a side (BodyShadowSize)
   int strands = 0, vps = 0, segments = 0;
   size_t npix = 0;
   GLuint groups = 0;        // compute groups of 64 segments
@@ -72,12 +73,20 @@ struct FrameViews {
   int strand_stride = 1;    // level of detail drawn
 };
 
+// The body's shadow is hard-edged (a depth test), the hair's soft (summed
+// opacity): the body's depth map from the light is twice as fine as the
+// opacity map.
+int BodyShadowSize(const RenderScene& scene) {
+  return std::min(4096, 2 * scene.shadow_size);
+}
+
 FrameViews FrameViewsOf(const RenderScene& scene) {
   FrameViews f;
   f.scene = &scene;
   f.g = scene.strands;
   f.w = scene.width, f.h = scene.height;
   f.ss = scene.shadow_size, f.slices = scene.shadow_slices;
+  f.bs = BodyShadowSize(scene);
   f.strands = f.g ? f.g->strand_count : 0;
   f.vps = f.g ? f.g->verts_per_strand : 0;
   f.segments = f.strands * std::max(0, f.vps - 1);
@@ -279,7 +288,8 @@ StrandPath GlRenderer::strand_path() const {
 Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* timings) {
   if (Status s = ValidateScene(scene); !s.ok()) return s;
   Impl& m = *impl_;
-  if (Status s = m.EnsureTargets(scene.width, scene.height, scene.shadow_size); !s.ok()) return s;
+  if (Status s = m.EnsureTargets(scene.width, scene.height, BodyShadowSize(scene)); !s.ok())
+    return s;
   DrainGlErrors();
   RenderTimings t;
   Lap lap;
@@ -439,7 +449,7 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
   if (!cpu_pass) ClearUint(buf[kBufOpacity], static_cast<size_t>(f.ss) * f.ss * f.slices, 0u);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufOpacity, buf[kBufOpacity]);
   glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
-  glViewport(0, 0, f.ss, f.ss);
+  glViewport(0, 0, f.bs, f.bs);
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
@@ -453,7 +463,7 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
   if (cpu_pass) {
     cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
     hairsim::Upload(buf[kBufOpacity], cpu_opacity.size() * 4, cpu_opacity.data());
-    cpu_light_depth.resize(static_cast<size_t>(f.ss) * f.ss);
+    cpu_light_depth.resize(static_cast<size_t>(f.bs) * f.bs);
     glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
                       static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
   } else if (scene.shadows && f.segments > 0) {
@@ -497,7 +507,7 @@ void GlRenderer::Impl::BodyPass(const FrameViews& f) {
     SetVec3(body_prog, "u_light_color", scene.light.color);
     SetFloat(body_prog, "u_ambient", scene.light.ambient);
     ShadowUniforms(body_prog, f);
-    SetFloat(body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * f.light_radius / f.ss));
+    SetFloat(body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * f.light_radius / f.bs));
     glBindVertexArray(vao);
     // The body's meshes are closed and wind clockwise seen from outside:
     // their far sides are culled, not shaded and then hidden. The light's
@@ -559,8 +569,8 @@ void GlRenderer::Impl::CpuShade(const FrameViews& f) {
   in.shading = scene.shading;
   in.layer = kLayer;
   in.zref = f.zref;
-  in.shadow = {scene.shadows, f.light_vp,         f.ss,
-               f.slices,      cpu_opacity.data(), cpu_light_depth.data()};
+  in.shadow = {scene.shadows,          f.light_vp, f.ss, f.slices, cpu_opacity.data(),
+               cpu_light_depth.data(), f.bs};
   cpu->Shade(*f.g, CpuView(f, false), in);
 }
 

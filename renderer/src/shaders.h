@@ -230,7 +230,8 @@ bool OutsideLight(vec3 n) {
 float BodyLit(vec3 p, float bias) {
   vec3 n = LightCoords(p);
   if (u_shadows == 0 || OutsideLight(n)) return 1.0;
-  float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(u_shadow_size)), ivec2(0), ivec2(u_shadow_size - 1)), 0).r;
+  int size = textureSize(u_body_light_depth, 0).x;  // finer than the opacity map
+  float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(size)), ivec2(0), ivec2(size - 1)), 0).r;
   return n.z - bias > body ? 0.0 : 1.0;
 }
 // Transmittance of the hair in front of p along the light.

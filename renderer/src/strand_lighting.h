@@ -23,9 +23,11 @@ inline float ShadowAt(const StrandShadow& sh, float nx, float ny, float nz, floa
   const float fs = static_cast<float>(size);
   // Floors below are truncations of numbers >= -1 (std::floor is a library
   // call without SSE4.1).
-  const int bx = std::min(static_cast<int>(nx * fs), size - 1);
-  const int by = std::min(static_cast<int>(ny * fs), size - 1);
-  const float lit = nz - bias > sh.body_depth[by * size + bx] ? 0.0f : 1.0f;
+  const int bsize = sh.body_size;
+  const float fb = static_cast<float>(bsize);
+  const int bx = std::min(static_cast<int>(nx * fb), bsize - 1);
+  const int by = std::min(static_cast<int>(ny * fb), bsize - 1);
+  const float lit = nz - bias > sh.body_depth[by * bsize + bx] ? 0.0f : 1.0f;
   const float s =
       std::clamp(nz * static_cast<float>(slices) - 0.5f, 0.0f, static_cast<float>(slices) - 1.0f);
   const int k = static_cast<int>(s);

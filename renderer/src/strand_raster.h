@@ -40,7 +40,8 @@ struct StrandShadow {
   Eigen::Matrix4f light_view_proj;
   int size = 0, slices = 0;
   const uint32_t* opacity = nullptr;  // size^2 * slices, prefix-summed, alpha * 1024
-  const float* body_depth = nullptr;  // size^2, the body's depth from the light, [0, 1]
+  const float* body_depth = nullptr;  // body_size^2, the body's depth from the light, [0, 1]
+  int body_size = 0;
 };
 
 struct StrandShadeInputs {

@@ -87,10 +87,12 @@ struct RenderScene {
   bool transparent = false;
   int width = 640, height = 480;  // pixels
   bool shadows = true;
-  // Opacity shadow map resolution. Opacity shadows are soft: at 640x480 the
-  // figure-5 frame looks the same at 256 as at 512, at a fraction of the
-  // cost on llvmpipe.
-  int shadow_size = 256;
+  // Opacity shadow map resolution, texels a side (the body's own depth
+  // map from the light is twice as fine: its shadow is hard-edged).
+  // Opacity shadows are soft: at 640x480 the figure-5 frame looks the same
+  // at 128 as at 512 (a texel is ~1 cm, a wisp's width), at a fraction of
+  // the cost on llvmpipe (docs/PERFORMANCE.md).
+  int shadow_size = 128;
   int shadow_slices = 16;  // opacity map layers along the light
   // Strand level of detail. A wisp's strands are taken in aligned groups of
   // k (a power of two, at most this): a group whose strands are all drawn
