@@ -631,6 +631,63 @@ Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
   return img;
 }
 
+// Renders `scenes` in turn with one renderer of its own context (options:
+// the strand path), keeping each frame's timings.
+std::vector<Image> RenderInTurn(const std::vector<RenderScene>& scenes, StrandPath path,
+                                std::vector<RenderTimings>* timings) {
+  std::unique_ptr<EglContext> ctx;
+  std::vector<Image> images(scenes.size());
+  timings->assign(scenes.size(), RenderTimings{});
+  EXPECT_TRUE(EglContext::Create("auto", &ctx).ok());
+  if (!ctx || !ctx->MakeCurrent().ok()) return images;
+  {
+    std::unique_ptr<GlRenderer> r;
+    EXPECT_TRUE(GlRenderer::Create(&r, {path, 2}).ok());
+    for (size_t k = 0; r && k < scenes.size(); ++k) {
+      const Status s = r->Render(scenes[k], &images[k], &(*timings)[k]);
+      EXPECT_TRUE(s.ok()) << s.message();
+    }
+  }
+  ctx->Release();
+  return images;
+}
+
+// A renderer keeps the body of its last frame while the camera, frame
+// size, light and body stay: the hair moving over it (its shadow on the
+// skin with it) must give the frame a fresh renderer draws, and a change
+// of any of them must draw the body again.
+TEST_F(RendererGLTest, AStillBodyIsDrawnOnceAndTheFrameIsTheSame) {
+  StrandGeometry g1;
+  const RenderScene first = WetBackScene(&g1, 240, 180);
+  StrandGeometry g2 = g1;  // the hair 1 cm to the side and 5 mm down
+  for (size_t i = 0; i < g2.position.size(); i += 3) g2.position[i] += 0.01f;
+  for (size_t i = 1; i < g2.position.size(); i += 3) g2.position[i] -= 0.005f;
+  RenderScene moved = first;
+  moved.strands = &g2;
+  RenderScene turned = moved;  // another camera
+  turned.camera = NamedCamera(NamedView::kLeft, Vec3(0, -0.05, 0), 0.9);
+  RenderScene lit = moved;  // another light
+  lit.light.direction = Vec3(-0.4, 0.8, 0.6);
+  RenderScene posed = moved;  // the head turned
+  HeadPose pose;
+  pose.rotation = Quat(Eigen::AngleAxisd(0.2, Vec3::UnitY()));
+  posed.body = MakeBodyMesh(model_->body, pose);
+  for (StrandPath path : {StrandPath::kCpu, StrandPath::kCompute}) {
+    std::vector<RenderTimings> t;
+    const std::vector<Image> run =
+        RenderInTurn({first, moved, turned, moved, lit, posed, posed}, path, &t);
+    const std::vector<bool> drawn = {true, false, true, true, true, true, false};
+    for (size_t k = 0; k < drawn.size(); ++k) EXPECT_EQ(t[k].body_drawn, drawn[k]) << k;
+    std::vector<RenderTimings> fresh_t;
+    const std::vector<Image> fresh = RenderInTurn({moved}, path, &fresh_t);
+    EXPECT_EQ(run[1].rgba, fresh[0].rgba);  // the kept body, the hair moved
+    EXPECT_EQ(run[3].rgba, fresh[0].rgba);  // after another camera
+    EXPECT_NE(run[0].rgba, run[1].rgba);    // the hair did move
+    const std::vector<Image> fresh_posed = RenderInTurn({posed}, path, &fresh_t);
+    EXPECT_EQ(run[6].rgba, fresh_posed[0].rgba);
+  }
+}
+
 // The strand level of detail (RenderScene::max_strand_stride): groups of k
 // strands all drawn under 1/k of a pixel wide are drawn as one strand k
 // times as wide. The hair must cover as much and keep its tone, and a

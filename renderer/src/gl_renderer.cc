@@ -15,6 +15,7 @@
 #include "hairsim/sim/thread_pool.h"
 #include "shaders.h"
 #include "srgb.h"
+#include "strand_lighting.h"
 #include "strand_raster.h"
 
 namespace hairsim {
@@ -68,9 +69,12 @@ struct FrameViews {
   Vec3 ldir;                // towards the light, unit
   double light_radius = 0;  // of the sphere around the scene the light's view holds, m
   Mat4f light_view, light_vp, view, vp;
-  double px_per_m_eye = 0;  // pixels per metre at unit view depth
-  double zref = 0;          // view depth of the nearest hair in front of the eye, m
-  int strand_stride = 1;    // level of detail drawn
+  Mat4f body_light_vp;           // the body's depth map's view: the body's bounds only
+  double body_light_radius = 0;  // m
+  double px_per_m_eye = 0;       // pixels per metre at unit view depth
+  double zref = 0;               // view depth of the nearest hair in front of the eye, m
+  int strand_stride = 1;         // level of detail drawn
+  bool body_cached = false;      // the body's targets hold this frame's body (BodyCache)
 };
 
 // The body's shadow is hard-edged (a depth test), the hair's soft (summed
@@ -115,6 +119,37 @@ std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* 
   return {0.5 * (lo + hi), std::max(0.05, 0.5 * (hi - lo).norm() * 1.05)};
 }
 
+// What the body's targets hold: its depth map from the light, and its
+// ambient light, direct light and depth from the camera. They depend on
+// the camera, the frame's size, the light, the body and the shadow
+// setting, not on the hair (whose shadow on the skin the composite adds),
+// so a frame that changes none of them draws no body: a salon preview's
+// still camera while the hair moves.
+struct BodyCache {
+  bool valid = false;
+  Camera camera;
+  Light light;
+  BodyMesh body;
+  int width = 0, height = 0, shadow_size = 0;
+  bool shadows = false;
+
+  bool Holds(const RenderScene& s) const {
+    const Camera& c = s.camera;
+    return valid && c.eye == camera.eye && c.target == camera.target && c.up == camera.up &&
+           c.fov_y == camera.fov_y && c.near_plane == camera.near_plane &&
+           c.far_plane == camera.far_plane && s.light.direction == light.direction &&
+           s.light.color == light.color && s.light.ambient == light.ambient &&
+           s.body.color == body.color && s.body.position == body.position &&
+           s.body.normal == body.normal && s.body.index == body.index && s.width == width &&
+           s.height == height && s.shadow_size == shadow_size && s.shadows == shadows;
+  }
+  void Remember(const RenderScene& s) {
+    camera = s.camera, light = s.light, body = s.body;
+    width = s.width, height = s.height, shadow_size = s.shadow_size, shadows = s.shadows;
+    valid = true;
+  }
+};
+
 GLenum DrainGlErrors() {
   GLenum first = GL_NO_ERROR;
   for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError())
@@ -133,13 +168,16 @@ struct GlRenderer::Impl {
   GLuint body_vbo = 0, body_nbo = 0, body_ibo = 0;
   // Light depth map (body), camera MSAA target and its resolve.
   GLuint light_fbo = 0, light_depth = 0;
-  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
-  GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
+  // Colour attachments: 0 the body's ambient light, 1 its direct light.
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_direct = 0, msaa_depth = 0;
+  GLuint resolve_fbo = 0, resolve_color = 0, resolve_direct = 0, resolve_depth = 0;
+  BodyCache body_cache;  // what the body targets hold
   int shadow_size = 0, width = 0, height = 0;
   // The C++ strand passes (StrandPath::kCpu) and what they read back.
   std::unique_ptr<StrandRaster> cpu;
   std::vector<uint32_t> cpu_opacity;
-  std::vector<float> cpu_light_depth, cpu_body_depth, cpu_body_color;
+  std::vector<float> cpu_light_depth, cpu_body_depth, cpu_body_color, cpu_body_direct;
+  std::vector<float> cpu_hair_depth;  // cpu_body_depth, 1 where the body covers part of a pixel
   std::vector<float> width_px, draw_radius;  // per strand, level of detail
 
   ~Impl() {
@@ -156,13 +194,14 @@ struct GlRenderer::Impl {
   void FreeTargets() {
     GLuint fbos[] = {light_fbo, msaa_fbo, resolve_fbo};
     glDeleteFramebuffers(3, fbos);
-    GLuint rbs[] = {msaa_color, msaa_depth};
-    glDeleteRenderbuffers(2, rbs);
-    GLuint tex[] = {light_depth, resolve_color, resolve_depth};
-    glDeleteTextures(3, tex);
-    light_fbo = msaa_fbo = resolve_fbo = msaa_color = msaa_depth = 0;
-    light_depth = resolve_color = resolve_depth = 0;
+    GLuint rbs[] = {msaa_color, msaa_direct, msaa_depth};
+    glDeleteRenderbuffers(3, rbs);
+    GLuint tex[] = {light_depth, resolve_color, resolve_direct, resolve_depth};
+    glDeleteTextures(4, tex);
+    light_fbo = msaa_fbo = resolve_fbo = msaa_color = msaa_direct = msaa_depth = 0;
+    light_depth = resolve_color = resolve_direct = resolve_depth = 0;
     shadow_size = width = height = 0;
+    body_cache.valid = false;
   }
 
   static GLuint Texture(GLenum format, int w, int h) {
@@ -182,15 +221,23 @@ struct GlRenderer::Impl {
     glNamedFramebufferTexture(light_fbo, GL_DEPTH_ATTACHMENT, light_depth, 0);
     glCreateRenderbuffers(1, &msaa_color);
     glNamedRenderbufferStorageMultisample(msaa_color, 4, GL_RGBA16F, w, h);
+    glCreateRenderbuffers(1, &msaa_direct);
+    glNamedRenderbufferStorageMultisample(msaa_direct, 4, GL_RGBA16F, w, h);
     glCreateRenderbuffers(1, &msaa_depth);
     glNamedRenderbufferStorageMultisample(msaa_depth, 4, GL_DEPTH_COMPONENT32F, w, h);
     glCreateFramebuffers(1, &msaa_fbo);
     glNamedFramebufferRenderbuffer(msaa_fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
+    glNamedFramebufferRenderbuffer(msaa_fbo, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, msaa_direct);
     glNamedFramebufferRenderbuffer(msaa_fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
     resolve_color = Texture(GL_RGBA16F, w, h);
+    resolve_direct = Texture(GL_RGBA16F, w, h);
     resolve_depth = Texture(GL_DEPTH_COMPONENT32F, w, h);
     glCreateFramebuffers(1, &resolve_fbo);
     glNamedFramebufferTexture(resolve_fbo, GL_COLOR_ATTACHMENT0, resolve_color, 0);
+    glNamedFramebufferTexture(resolve_fbo, GL_COLOR_ATTACHMENT1, resolve_direct, 0);
+    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(msaa_fbo, 2, both);
+    glNamedFramebufferDrawBuffers(resolve_fbo, 2, both);
     glNamedFramebufferTexture(resolve_fbo, GL_DEPTH_ATTACHMENT, resolve_depth, 0);
     for (GLuint f : {light_fbo, msaa_fbo, resolve_fbo})
       if (glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
@@ -208,6 +255,8 @@ struct GlRenderer::Impl {
   void SetupViews(FrameViews* f);
   void ShadowPass(const FrameViews& f);
   void BodyPass(const FrameViews& f);
+  void DrawBody(const FrameViews& f);
+  void ReadBackBody(const FrameViews& f);
   void HairPass(const FrameViews& f);
   void Composite(const FrameViews& f, Image* out, RenderTimings* t);
   void ReleaseFrameBuffers();
@@ -218,6 +267,7 @@ struct GlRenderer::Impl {
   void ShadowUniforms(GLuint p, const FrameViews& f);
   void CpuShade(const FrameViews& f);
   StrandView CpuView(const FrameViews& f, bool light) const;
+  StrandShadow CpuShadow(const FrameViews& f) const;
 };
 
 namespace {
@@ -252,7 +302,8 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOpti
       {&m.shade_prog,
        {{GL_COMPUTE_SHADER,
          Concat({kVersion, kStrandCommon, kShadingGlsl, kShadowLookup, kHairShade, kStrandMain})}}},
-      {&m.composite_prog, {{GL_COMPUTE_SHADER, Concat({kVersion, kSrgbGlsl, kComposite})}}},
+      {&m.composite_prog,
+       {{GL_COMPUTE_SHADER, Concat({kVersion, kSrgbGlsl, kShadowLookup, kComposite})}}},
       {&m.body_depth_prog,
        {{GL_VERTEX_SHADER, Concat({kVersion, kBodyVertex})},
         {GL_FRAGMENT_SHADER, Concat({kVersion, kBodyDepthFragment})}}},
@@ -294,18 +345,21 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   RenderTimings t;
   Lap lap;
   FrameViews f = FrameViewsOf(scene);
+  f.body_cached = m.body_cache.Holds(scene);
   m.Upload(f);
   t.upload_ms = lap();
   m.SetupViews(&f);
   m.ShadowPass(f);
   t.shadow_ms = lap();  // with the views and the level of detail
   m.BodyPass(f);
+  m.body_cache.Remember(scene);
   t.body_ms = lap();
   m.HairPass(f);
   t.hair_ms = lap();
   m.Composite(f, out, &t);
   if (f.npix > kKeepBuffersPixels) m.ReleaseFrameBuffers();
   t.strand_stride = f.strand_stride;
+  t.body_drawn = !f.body_cached;
   const GLenum err = DrainGlErrors();
   t.total_ms = lap.total();
   if (timings != nullptr) *timings = t;
@@ -329,6 +383,7 @@ void GlRenderer::Impl::Upload(const FrameViews& f) {
     hairsim::Upload(shading_ubo, sizeof block, &block);
     glBindBufferBase(GL_UNIFORM_BUFFER, kShadingBinding, shading_ubo);
   }
+  if (f.body_cached) return;
   const BodyMesh& body = f.scene->body;
   hairsim::Upload(body_vbo, body.position.size() * 4, body.position.data());
   hairsim::Upload(body_nbo, body.normal.size() * 4, body.normal.data());
@@ -347,12 +402,19 @@ void GlRenderer::Impl::Upload(const FrameViews& f) {
 // strands' level of detail and reference depth.
 void GlRenderer::Impl::SetupViews(FrameViews* f) {
   const RenderScene& scene = *f->scene;
-  const auto [centre, radius] = SceneBounds(scene.body, f->g);
-  f->light_radius = radius;
   f->ldir = scene.light.direction.normalized();
   const Vec3 lup = std::abs(f->ldir.y()) > 0.95 ? Vec3::UnitZ() : Vec3::UnitY();
+  // The opacity map holds the hair and the body; the body's depth map the
+  // body alone, so it does not move with the hair (a still body is drawn
+  // once: BodyCache).
+  const auto [centre, radius] = SceneBounds(scene.body, f->g);
+  f->light_radius = radius;
   f->light_view = LookAt(centre + f->ldir * (2.0 * radius), centre, lup);
   f->light_vp = Ortho(radius, radius, 3.0 * radius) * f->light_view;
+  const auto [body_centre, body_radius] = SceneBounds(scene.body, nullptr);
+  f->body_light_radius = body_radius;
+  f->body_light_vp = Ortho(body_radius, body_radius, 3.0 * body_radius) *
+                     LookAt(body_centre + f->ldir * (2.0 * body_radius), body_centre, lup);
   const Camera& cam = scene.camera;
   f->view = LookAt(cam.eye, cam.target, cam.up);
   f->vp = Perspective(cam.fov_y, static_cast<double>(f->w) / f->h, cam.near_plane, cam.far_plane) *
@@ -420,6 +482,7 @@ void GlRenderer::Impl::StrandUniforms(GLuint p, const FrameViews& f, bool light)
 
 void GlRenderer::Impl::ShadowUniforms(GLuint p, const FrameViews& f) {
   SetMat(p, "u_light_view_proj", f.light_vp);
+  SetMat(p, "u_body_light_view_proj", f.body_light_vp);
   SetInt(p, "u_shadow_size", f.ss);
   SetInt(p, "u_slices", f.slices);
   SetInt(p, "u_shadows", f.scene->shadows ? 1 : 0);
@@ -448,24 +511,29 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
   const bool cpu_pass = scene.shadows && f.segments > 0 && cpu;
   if (!cpu_pass) ClearUint(buf[kBufOpacity], static_cast<size_t>(f.ss) * f.ss * f.slices, 0u);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufOpacity, buf[kBufOpacity]);
-  glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
-  glViewport(0, 0, f.bs, f.bs);
-  glClearDepth(1.0);
-  glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  if (scene.shadows && !body.index.empty()) {
-    glUseProgram(body_depth_prog);
-    SetMat(body_depth_prog, "u_mvp", f.light_vp);
-    glBindVertexArray(vao);
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT, nullptr);
+  if (!f.body_cached) {
+    glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
+    glViewport(0, 0, f.bs, f.bs);
+    glClearDepth(1.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    if (scene.shadows && !body.index.empty()) {
+      glUseProgram(body_depth_prog);
+      SetMat(body_depth_prog, "u_mvp", f.body_light_vp);
+      glBindVertexArray(vao);
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT,
+                     nullptr);
+    }
+    if (cpu) {  // the C++ passes' copy, kept with the target
+      cpu_light_depth.resize(static_cast<size_t>(f.bs) * f.bs);
+      glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                        static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
+    }
   }
   if (cpu_pass) {
     cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
     hairsim::Upload(buf[kBufOpacity], cpu_opacity.size() * 4, cpu_opacity.data());
-    cpu_light_depth.resize(static_cast<size_t>(f.bs) * f.bs);
-    glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                      static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
   } else if (scene.shadows && f.segments > 0) {
     glUseProgram(opacity_prog);
     StrandUniforms(opacity_prog, f, true);
@@ -482,15 +550,26 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
   glBindTextureUnit(1, light_depth);
 }
 
-// Pass 2: the body from the camera, 4x MSAA, resolved. Cleared, drawn and
-// resolved only within the body's rectangle on screen (on llvmpipe the
-// MSAA clear and resolve cost by the pixel); the rest of the resolved view
-// is cleared plainly.
+// Pass 2: the body from the camera, 4x MSAA, resolved: its ambient and
+// direct light (kBodyFragment) and depth; nothing when the targets hold
+// this frame's body already (BodyCache). Cleared, drawn and resolved only
+// within the body's rectangle on screen (on llvmpipe the MSAA clear and
+// resolve cost by the pixel); the rest of the resolved view is cleared
+// plainly. The C++ passes keep a copy of what the targets hold.
 void GlRenderer::Impl::BodyPass(const FrameViews& f) {
+  if (!f.body_cached) DrawBody(f);
+  glBindTextureUnit(0, resolve_depth);
+  glBindTextureUnit(2, resolve_color);
+  glBindTextureUnit(3, resolve_direct);
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+}
+
+void GlRenderer::Impl::DrawBody(const FrameViews& f) {
   const RenderScene& scene = *f.scene;
   const BodyMesh& body = scene.body;
   const float clear[4] = {0, 0, 0, 0}, far_depth = 1.0f;
   glClearTexImage(resolve_color, 0, GL_RGBA, GL_FLOAT, clear);
+  glClearTexImage(resolve_direct, 0, GL_RGBA, GL_FLOAT, clear);
   glClearTexImage(resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT, &far_depth);
   const auto [bx, by, bw, bh] = ScreenBounds(body.position, f.vp, f.w, f.h);
   glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
@@ -498,6 +577,7 @@ void GlRenderer::Impl::BodyPass(const FrameViews& f) {
   glEnable(GL_SCISSOR_TEST);
   glScissor(bx, by, bw, bh);
   glClearBufferfv(GL_COLOR, 0, clear);
+  glClearBufferfv(GL_COLOR, 1, clear);
   glClear(GL_DEPTH_BUFFER_BIT);
   if (!body.index.empty()) {
     glUseProgram(body_prog);
@@ -507,7 +587,7 @@ void GlRenderer::Impl::BodyPass(const FrameViews& f) {
     SetVec3(body_prog, "u_light_color", scene.light.color);
     SetFloat(body_prog, "u_ambient", scene.light.ambient);
     ShadowUniforms(body_prog, f);
-    SetFloat(body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * f.light_radius / f.bs));
+    SetFloat(body_prog, "u_normal_offset", std::max(0.002, 1.5 * 2.0 * f.body_light_radius / f.bs));
     glBindVertexArray(vao);
     // The body's meshes are closed and wind clockwise seen from outside:
     // their far sides are culled, not shaded and then hidden. The light's
@@ -519,14 +599,39 @@ void GlRenderer::Impl::BodyPass(const FrameViews& f) {
     glDisable(GL_CULL_FACE);
   }
   glDisable(GL_SCISSOR_TEST);
-  if (bw > 0 && bh > 0)
-    for (GLbitfield mask : {GL_COLOR_BUFFER_BIT, GL_DEPTH_BUFFER_BIT})
+  if (bw > 0 && bh > 0) {
+    for (GLenum a : {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1}) {
+      glNamedFramebufferReadBuffer(msaa_fbo, a);
+      glNamedFramebufferDrawBuffer(resolve_fbo, a);
       glBlitNamedFramebuffer(msaa_fbo, resolve_fbo, bx, by, bx + bw, by + bh, bx, by, bx + bw,
-                             by + bh, mask, GL_NEAREST);
+                             by + bh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glBlitNamedFramebuffer(msaa_fbo, resolve_fbo, bx, by, bx + bw, by + bh, bx, by, bx + bw,
+                           by + bh, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    const GLenum both[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(resolve_fbo, 2, both);
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glBindTextureUnit(0, resolve_depth);
-  glBindTextureUnit(2, resolve_color);
-  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  if (cpu) ReadBackBody(f);
+}
+
+// The C++ passes' copy of the body's targets: ambient and direct light,
+// depth, and the depth hair must be in front of (as kHairShade: the body
+// hides hair only where it covers the whole pixel, see there).
+void GlRenderer::Impl::ReadBackBody(const FrameViews& f) {
+  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  cpu_body_depth.resize(f.npix);
+  glGetTextureImage(resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                    static_cast<GLsizei>(f.npix * 4), cpu_body_depth.data());
+  for (auto [tex, copy] :
+       {std::pair{resolve_color, &cpu_body_color}, std::pair{resolve_direct, &cpu_body_direct}}) {
+    copy->resize(f.npix * 4);
+    glGetTextureImage(tex, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(copy->size() * 4),
+                      copy->data());
+  }
+  cpu_hair_depth = cpu_body_depth;
+  for (size_t p = 0; p < f.npix; ++p)
+    if (cpu_body_color[4 * p + 3] < 1.0f) cpu_hair_depth[p] = 1.0f;
 }
 
 // Pass 3: every strand fragment shaded and summed per pixel.
@@ -550,18 +655,8 @@ void GlRenderer::Impl::HairPass(const FrameViews& f) {
 // The C++ hair pass, from the body's depth and colour read back.
 void GlRenderer::Impl::CpuShade(const FrameViews& f) {
   const RenderScene& scene = *f.scene;
-  cpu_body_depth.resize(f.npix);
-  glGetTextureImage(resolve_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                    static_cast<GLsizei>(f.npix * 4), cpu_body_depth.data());
-  cpu_body_color.resize(f.npix * 4);
-  glGetTextureImage(resolve_color, 0, GL_RGBA, GL_FLOAT,
-                    static_cast<GLsizei>(cpu_body_color.size() * 4), cpu_body_color.data());
-  // As kHairShade: the body hides hair only where it covers the whole
-  // pixel (see there).
-  for (size_t p = 0; p < f.npix; ++p)
-    if (cpu_body_color[4 * p + 3] < 1.0f) cpu_body_depth[p] = 1.0f;
   StrandShadeInputs in;
-  in.body_depth = cpu_body_depth.data();
+  in.body_depth = cpu_hair_depth.data();
   in.eye = scene.camera.eye;
   in.light_dir = f.ldir;
   in.light_color = scene.light.color;
@@ -569,9 +664,13 @@ void GlRenderer::Impl::CpuShade(const FrameViews& f) {
   in.shading = scene.shading;
   in.layer = kLayer;
   in.zref = f.zref;
-  in.shadow = {scene.shadows,          f.light_vp, f.ss, f.slices, cpu_opacity.data(),
-               cpu_light_depth.data(), f.bs};
+  in.shadow = CpuShadow(f);
   cpu->Shade(*f.g, CpuView(f, false), in);
+}
+
+StrandShadow GlRenderer::Impl::CpuShadow(const FrameViews& f) const {
+  return {f.scene->shadows, f.light_vp,         f.body_light_vp,        f.ss,
+          f.slices,         cpu_opacity.data(), cpu_light_depth.data(), f.bs};
 }
 
 // Pass 4: hair over the body and the background, sRGB, read back.
@@ -582,8 +681,15 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
   Lap lap;
   if (cpu && f.segments > 0) {  // the C++ sums (and the body's colour) are on this side
     t->readback_ms = 0.0;
-    cpu->Composite(cpu_body_color.data(), f.scene->background, f.scene->transparent, f.w, f.h,
-                   out->rgba.data());
+    BodyLight body;
+    body.ambient = cpu_body_color.data();
+    body.direct = cpu_body_direct.data();
+    body.depth = cpu_body_depth.data();
+    body.inv_view_proj = f.vp.inverse();
+    body.light_dir = f.ldir.cast<float>();
+    body.width = f.w, body.height = f.h;
+    body.shadow = CpuShadow(f);
+    cpu->Composite(body, f.scene->background, f.scene->transparent, out->rgba.data());
     t->composite_ms = lap();
     return;
   }
@@ -594,6 +700,9 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
   SetVec3(composite_prog, "u_background", f.scene->background);
   glProgramUniform1i(composite_prog, glGetUniformLocation(composite_prog, "u_transparent"),
                      f.scene->transparent ? 1 : 0);
+  SetMat(composite_prog, "u_inv_view_proj", f.vp.inverse());
+  SetVec3(composite_prog, "u_light_dir", f.ldir);
+  ShadowUniforms(composite_prog, f);
   glDispatchCompute(static_cast<GLuint>((f.w + 7) / 8), static_cast<GLuint>((f.h + 7) / 8), 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   t->composite_ms = lap();
@@ -609,6 +718,8 @@ void GlRenderer::Impl::ReleaseFrameBuffers() {
   if (cpu) cpu->ReleaseScratch();
   std::vector<float>().swap(cpu_body_depth);
   std::vector<float>().swap(cpu_body_color);
+  std::vector<float>().swap(cpu_body_direct);
+  std::vector<float>().swap(cpu_hair_depth);
   for (int k : {kBufAccum, kBufOut}) glNamedBufferData(buf[k], 16, nullptr, GL_DYNAMIC_DRAW);
   FreeTargets();
 }

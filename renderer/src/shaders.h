@@ -203,7 +203,8 @@ void main() {
 // hair in front of world point p along the light, and the body's own shadow.
 inline constexpr const char* kShadowLookup = R"(
 layout(std430, binding = 3) readonly buffer OpacityR { uint opacity_r[]; };
-uniform mat4 u_light_view_proj;
+uniform mat4 u_light_view_proj;       // the opacity map's view
+uniform mat4 u_body_light_view_proj;  // the body's depth map's view (the body's bounds only)
 uniform int u_shadow_size;
 uniform int u_slices;
 uniform int u_shadows;
@@ -218,9 +219,9 @@ float OpacityAt(ivec2 tx, float z) {
   float before = k > 0 ? float(opacity_r[base + k - 1]) : 0.0;
   return mix(before, float(opacity_r[base + k]), s - float(k)) / 1024.0;
 }
-// Point p in the light's window coordinates, [0, 1]^3 inside its view.
-vec3 LightCoords(vec3 p) {
-  vec4 c = u_light_view_proj * vec4(p, 1.0);
+// Point p in a light view's window coordinates, [0, 1]^3 inside it.
+vec3 LightCoords(mat4 view_proj, vec3 p) {
+  vec4 c = view_proj * vec4(p, 1.0);
   return c.xyz / c.w * 0.5 + 0.5;
 }
 bool OutsideLight(vec3 n) {
@@ -228,7 +229,7 @@ bool OutsideLight(vec3 n) {
 }
 // 0 where the body's depth map puts p behind the body (by more than bias), else 1.
 float BodyLit(vec3 p, float bias) {
-  vec3 n = LightCoords(p);
+  vec3 n = LightCoords(u_body_light_view_proj, p);
   if (u_shadows == 0 || OutsideLight(n)) return 1.0;
   int size = textureSize(u_body_light_depth, 0).x;  // finer than the opacity map
   float body = texelFetch(u_body_light_depth, clamp(ivec2(n.xy * float(size)), ivec2(0), ivec2(size - 1)), 0).r;
@@ -236,7 +237,7 @@ float BodyLit(vec3 p, float bias) {
 }
 // Transmittance of the hair in front of p along the light.
 float HairTransmittance(vec3 p) {
-  vec3 n = LightCoords(p);
+  vec3 n = LightCoords(u_light_view_proj, p);
   if (u_shadows == 0 || OutsideLight(n)) return 1.0;
   vec2 st = n.xy * float(u_shadow_size) - 0.5;
   ivec2 t0 = ivec2(floor(st));
@@ -320,17 +321,31 @@ inline constexpr const char* kComposite = R"(
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(std430, binding = 4) readonly buffer AccumR { uint accum[]; };
 layout(std430, binding = 5) writeonly buffer Out { uint out_rgba[]; };
-layout(binding = 2) uniform sampler2D u_body_color;   // linear RGB premultiplied by alpha = body coverage
+layout(binding = 2) uniform sampler2D u_body_color;   // ambient, linear RGB premultiplied by alpha = body coverage
+layout(binding = 3) uniform sampler2D u_body_direct;  // direct light under the body's own shadow, premultiplied
+layout(binding = 0) uniform sampler2D u_body_depth;
 uniform ivec2 u_size;
 uniform vec3 u_background;
 uniform bool u_transparent;  // RenderScene::transparent: alpha the coverage, colour straight
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_light_dir;    // towards the light, unit
+// As BodyUnder (strand_lighting.h): the body's ambient light, and its
+// direct light times the hair's transmittance at the body's point, 2 mm
+// towards the light (so hair lying on the skin still darkens it).
+vec3 BodyUnder(ivec2 p, vec4 ambient) {
+  if (ambient.a <= 0.0) return ambient.rgb;
+  vec3 direct = texelFetch(u_body_direct, p, 0).rgb;
+  float depth = texelFetch(u_body_depth, p, 0).r;
+  vec4 w = u_inv_view_proj * vec4((vec2(p) + 0.5) / vec2(u_size) * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
+  return ambient.rgb + direct * HairTransmittance(w.xyz / w.w + u_light_dir * 0.002);
+}
 void main() {
   ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (p.x >= u_size.x || p.y >= u_size.y) return;
   int idx = p.y * u_size.x + p.x;
   vec4 body = texelFetch(u_body_color, p, 0);
   vec3 bg = u_transparent ? vec3(0.0) : u_background;
-  vec3 under = bg * (1.0 - body.a) + body.rgb;  // premultiplied: the MSAA mean
+  vec3 under = bg * (1.0 - body.a) + BodyUnder(p, body);  // premultiplied: the MSAA mean
   // The pair: low = (word & 0xFFFF) + 2^16 low carries, high =
   // (word >> 16) + 2^16 word wraps - low carries.
   uint word = accum[idx * 5 + 3], carries = accum[idx * 5 + 4];
@@ -366,25 +381,27 @@ void main() {}
 inline constexpr const char* kBodyFragment = R"(
 in vec3 v_pos;
 in vec3 v_normal;
-out vec4 o_color;
+// The light on the body in two parts that do not depend on the hair, so a
+// still body is drawn once (gl_renderer.cc): ambient (alpha: coverage) and
+// direct under the body's own shadow. The composite adds the direct part
+// times the hair's transmittance (BodyUnder).
+layout(location = 0) out vec4 o_ambient;
+layout(location = 1) out vec4 o_direct;
 uniform vec3 u_color;
 uniform vec3 u_light_dir;
 uniform vec3 u_light_color;
 uniform float u_ambient;
 // The body's own shadow is looked up this far out along the normal, m: 1.5
 // texels of the light's depth map, so a surface does not shadow itself in
-// specks where the texels are coarse (shadow acne). The hair's shadow on
-// it is looked up 2 mm out, so hair lying on the skin still darkens it.
+// specks where the texels are coarse (shadow acne).
 uniform float u_normal_offset;
 void main() {
   vec3 n = normalize(v_normal);
   vec3 l = normalize(u_light_dir);
   float lambert = max(0.0, dot(n, l));
-  float shadow = lambert > 0.0 ? BodyLit(v_pos + n * u_normal_offset, 0.003) *
-                                     HairTransmittance(v_pos + n * 0.002)
-                               : 0.0;
-  vec3 c = u_color * (u_ambient * (0.6 + 0.4 * max(0.0, n.y * 0.5 + 0.5)) + lambert * shadow * u_light_color);
-  o_color = vec4(c, 1.0);
+  float lit = lambert > 0.0 ? BodyLit(v_pos + n * u_normal_offset, 0.003) : 0.0;
+  o_ambient = vec4(u_color * u_ambient * (0.6 + 0.4 * max(0.0, n.y * 0.5 + 0.5)), 1.0);
+  o_direct = vec4(u_color * lambert * lit * u_light_color, 1.0);
 }
 )";
 

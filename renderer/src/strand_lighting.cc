@@ -26,7 +26,9 @@ void LightCoords(const Eigen::Matrix4f& light_view_proj, int n, const float* __r
 void StrandLighting::Compute(const StrandShadeInputs& in, const Eigen::Vector3f& light_dir,
                              const StrandGeometry& g, int strand) {
   const int n = g.verts_per_strand;
-  for (auto* v : {&p_[0], &p_[1], &p_[2], &d_[0], &d_[1], &d_[2], &nx_, &ny_, &nz_}) v->resize(n);
+  for (auto* v :
+       {&p_[0], &p_[1], &p_[2], &d_[0], &d_[1], &d_[2], &nx_, &ny_, &nz_, &bx_, &by_, &bz_})
+    v->resize(n);
   const size_t first = static_cast<size_t>(strand) * n;
   const float* p = &g.position[3 * first];
   for (int c = 0; c < 3; ++c) {
@@ -50,9 +52,12 @@ void StrandLighting::Compute(const StrandShadeInputs& in, const Eigen::Vector3f&
       in.light_color.cast<float>(),
       static_cast<float>(in.ambient)};
   radiance_.Compute(in.shading, vin, n);
-  if (in.shadow.enabled)
+  if (in.shadow.enabled) {
     LightCoords(in.shadow.light_view_proj, n - 1, p_[0].data(), p_[1].data(), p_[2].data(),
                 nx_.data(), ny_.data(), nz_.data());
+    LightCoords(in.shadow.body_light_view_proj, n - 1, p_[0].data(), p_[1].data(), p_[2].data(),
+                bx_.data(), by_.data(), bz_.data());
+  }
 }
 
 }  // namespace hairsim

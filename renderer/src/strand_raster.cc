@@ -274,8 +274,9 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   });
 }
 
-void StrandRaster::Composite(const float* body_rgba, const Vec3& background, bool transparent,
-                             int width, int height, uint8_t* out) {
+void StrandRaster::Composite(const BodyLight& body_light, const Vec3& background, bool transparent,
+                             uint8_t* out) {
+  const int width = body_light.width, height = body_light.height;
   static const SrgbEncoder encode;  // a constant table, built once
   const std::vector<const uint32_t*> chunks = FilledScratch();
   const Vec3f bg = transparent ? Vec3f(Vec3f::Zero()) : Vec3f(background.cast<float>());
@@ -287,10 +288,11 @@ void StrandRaster::Composite(const float* body_rgba, const Vec3& background, boo
         uint32_t sum[kSums] = {};
         for (const uint32_t* c : chunks)
           for (int k = 0; k < kSums; ++k) sum[k] += c[p * kSums + k];
-        const float* body = body_rgba + 4 * p;
+        const float* body = body_light.ambient + 4 * p;
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
         float under[3];
-        for (int k = 0; k < 3; ++k) under[k] = bg[k] * (1.0f - body[3]) + body[k];  // premultiplied
+        BodyUnder(body_light, x, y, under);
+        for (int k = 0; k < 3; ++k) under[k] += bg[k] * (1.0f - body[3]);  // premultiplied
         float trans = 1.0f, hair[3] = {0.0f, 0.0f, 0.0f};
         if ((sum[3] | sum[4]) != 0) {  // hair here (few pixels)
           const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);

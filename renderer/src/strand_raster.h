@@ -22,6 +22,7 @@
 namespace hairsim {
 
 class ThreadPool;
+struct BodyLight;
 
 // A view the strands are walked in: the camera or the key light.
 struct StrandView {
@@ -37,7 +38,8 @@ struct StrandView {
 // The opacity shadow map's inputs to hair shading.
 struct StrandShadow {
   bool enabled = false;
-  Eigen::Matrix4f light_view_proj;
+  Eigen::Matrix4f light_view_proj;       // the opacity map's view
+  Eigen::Matrix4f body_light_view_proj;  // the body's depth map's (the body's bounds only)
   int size = 0, slices = 0;
   const uint32_t* opacity = nullptr;  // size^2 * slices, prefix-summed, alpha * 1024
   const float* body_depth = nullptr;  // body_size^2, the body's depth from the light, [0, 1]
@@ -70,13 +72,11 @@ class StrandRaster {
   void Shade(const StrandGeometry& g, const StrandView& camera, const StrandShadeInputs& in);
 
   // Pass 4 after Shade, as kComposite: the hair's sums over the body
-  // (body_rgba per pixel, rows bottom up: linear RGB premultiplied by the
-  // coverage, then the coverage) and the background, into out (sRGB RGBA8,
-  // width * height * 4, rows top down); `transparent`: no background, alpha
+  // (BodyUnder) and the background, into out (sRGB RGBA8, body.width *
+  // body.height * 4, rows top down); `transparent`: no background, alpha
   // the coverage and colour straight (RenderScene::transparent). Saves
   // uploading the sums and a GL pass on llvmpipe.
-  void Composite(const float* body_rgba, const Vec3& background, bool transparent, int width,
-                 int height, uint8_t* out);
+  void Composite(const BodyLight& body, const Vec3& background, bool transparent, uint8_t* out);
 
   // The passes' threads, lent to the renderer's own per-strand loops.
   ThreadPool* pool() { return pool_.get(); }

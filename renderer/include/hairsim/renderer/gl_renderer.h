@@ -47,6 +47,9 @@ struct RenderTimings {
   double upload_ms = 0, shadow_ms = 0, body_ms = 0, hair_ms = 0, composite_ms = 0, readback_ms = 0,
          total_ms = 0;
   int strand_stride = 1;  // the frame drew every strand_stride-th strand (level of detail)
+  // False when the body was not drawn: the camera, frame size, light and
+  // body were those of the renderer's last frame, whose body it kept.
+  bool body_drawn = true;
 };
 
 class GlRenderer {
