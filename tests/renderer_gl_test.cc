@@ -727,6 +727,16 @@ TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
   EXPECT_EQ(with_children(V(8, 1.2f), 4), V(8, 1.0f));
   EXPECT_EQ(with_children(V(8, 0.35f), 1), V(8, 1.0f));
   EXPECT_EQ(with_children(V{1.2f, 1.2f, 1.2f, 0.9f, 1, 1, 1, 1}, 4), (V{1, 1, 1, 1, 0, 0, 0, 0}));
+  // The opacity map's: drawn strands paired within a wisp, each pair's
+  // width on one (the opacity it splats), an odd one out as it is.
+  auto light = [](std::vector<float> drawn, int per_wisp) {
+    std::vector<float> out;
+    LightLevelOfDetail(drawn, per_wisp, &out);
+    return out;
+  };
+  EXPECT_EQ(light(V{2, 0, 2, 0, 2, 0, 2, 0}, 8), (V{4, 0, 0, 0, 4, 0, 0, 0}));
+  EXPECT_EQ(light(V{1, 2, 3, 1, 1, 0}, 3), (V{3, 0, 3, 2, 0, 0}));
+  EXPECT_EQ(light(V{1, 1, 1, 1}, 1), V(4, 1.0f));
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
   BuildStrandGeometry(*model_, s, 3, nullptr, &g);

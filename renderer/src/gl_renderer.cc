@@ -36,6 +36,7 @@ enum Binding {
   kBufOpacity,
   kBufAccum,
   kBufOut,
+  kBufStrandsLight,  // kBufStrands for the opacity map (LightLevelOfDetail), bound in its place
   kBindings
 };
 
@@ -178,7 +179,7 @@ struct GlRenderer::Impl {
   std::vector<uint32_t> cpu_opacity;
   std::vector<float> cpu_light_depth, cpu_body_depth, cpu_body_color, cpu_body_direct;
   std::vector<float> cpu_hair_depth;  // cpu_body_depth, 1 where the body covers part of a pixel
-  std::vector<float> width_px, draw_radius;  // per strand, level of detail
+  std::vector<float> width_px, draw_radius, light_radius;  // per strand, level of detail
 
   ~Impl() {
     GLuint progs[] = {opacity_prog,   prefix_prog,     shade_prog,
@@ -455,13 +456,17 @@ void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
   f->strand_stride =
       StrandLevelOfDetail(g.radius, width_px, g.strands_per_wisp, g.children_per_wisp,
                           f->scene->max_strand_stride, &draw_radius);
-  if (!cpu) {  // colour and drawn radius per strand for the compute shaders
+  LightLevelOfDetail(draw_radius, g.strands_per_wisp, &light_radius);
+  if (!cpu) {  // colour and drawn radius per strand for the compute shaders, each view's
     std::vector<float> per_strand(static_cast<size_t>(f->strands) * 4);
-    for (int s = 0; s < f->strands; ++s) {
-      for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g.color[s * 3 + k];
-      per_strand[s * 4 + 3] = draw_radius[s];
+    for (const auto& [target, radius] :
+         {std::pair{kBufStrands, &draw_radius}, std::pair{kBufStrandsLight, &light_radius}}) {
+      for (int s = 0; s < f->strands; ++s) {
+        for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g.color[s * 3 + k];
+        per_strand[s * 4 + 3] = (*radius)[s];
+      }
+      hairsim::Upload(buf[target], per_strand.size() * 4, per_strand.data());
     }
-    hairsim::Upload(buf[kBufStrands], per_strand.size() * 4, per_strand.data());
   }
 }
 
@@ -498,7 +503,7 @@ StrandView GlRenderer::Impl::CpuView(const FrameViews& f, bool light) const {
                     static_cast<float>(light ? f.ss / (2.0 * f.light_radius) : f.px_per_m_eye),
                     light,
                     static_cast<float>(f.scene->shading.width_scale),
-                    draw_radius.data(),
+                    light ? light_radius.data() : draw_radius.data(),
                     static_cast<float>(f.scene->shading.taper),
                     static_cast<float>(f.scene->shading.tip_width)};
 }
@@ -535,12 +540,14 @@ void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
     cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
     hairsim::Upload(buf[kBufOpacity], cpu_opacity.size() * 4, cpu_opacity.data());
   } else if (scene.shadows && f.segments > 0) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrandsLight]);
     glUseProgram(opacity_prog);
     StrandUniforms(opacity_prog, f, true);
     SetInt(opacity_prog, "u_shadow_size", f.ss);
     SetInt(opacity_prog, "u_slices", f.slices);
     glDispatchCompute(f.groups, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrands]);
     glUseProgram(prefix_prog);
     SetInt(prefix_prog, "u_texels", f.ss * f.ss);
     SetInt(prefix_prog, "u_slices", f.slices);

@@ -159,4 +159,24 @@ int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<floa
   return largest;
 }
 
+void LightLevelOfDetail(const std::vector<float>& draw_radius, int strands_per_wisp,
+                        std::vector<float>* light_radius) {
+  const int n = static_cast<int>(draw_radius.size());
+  const int per_wisp = std::clamp(strands_per_wisp, 1, std::max(n, 1));
+  light_radius->assign(n, 0.0f);
+  for (int w0 = 0; w0 < n; w0 += per_wisp) {
+    int held = -1;  // a drawn strand waiting for its pair
+    for (int s = w0; s < std::min(w0 + per_wisp, n); ++s) {
+      if (!(draw_radius[s] > 0.0f)) continue;
+      if (held < 0) {
+        held = s;
+        (*light_radius)[s] = draw_radius[s];
+      } else {
+        (*light_radius)[held] += draw_radius[s];
+        held = -1;
+      }
+    }
+  }
+}
+
 }  // namespace hairsim

@@ -72,7 +72,10 @@ inline void BodyUnder(const BodyLight& b, int x, int y, float out[3]) {
   const size_t p = static_cast<size_t>(y) * b.width + x;
   const float* ambient = b.ambient + 4 * p;
   for (int c = 0; c < 3; ++c) out[c] = ambient[c];
-  if (!(ambient[3] > 0.0f)) return;
+  const float* direct = b.direct + 4 * p;
+  // Unlit (facing away, or in the body's own shadow): no direct light to
+  // shadow.
+  if (!(direct[0] > 0.0f || direct[1] > 0.0f || direct[2] > 0.0f)) return;
   float t = 1.0f;
   if (b.shadow.enabled) {
     const Eigen::Vector4f w = b.inv_view_proj * Eigen::Vector4f((x + 0.5f) / b.width * 2.0f - 1.0f,
@@ -84,7 +87,6 @@ inline void BodyUnder(const BodyLight& b, int x, int y, float out[3]) {
     t = HairTransmittanceAt(b.shadow, c.x() * inv_w + 0.5f, c.y() * inv_w + 0.5f,
                             c.z() * inv_w + 0.5f);
   }
-  const float* direct = b.direct + 4 * p;
   for (int c = 0; c < 3; ++c) out[c] += direct[c] * t;
 }
 

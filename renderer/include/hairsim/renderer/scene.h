@@ -119,6 +119,15 @@ int StrandLevelOfDetail(const std::vector<float>& radius, const std::vector<floa
                         int strands_per_wisp, int children_per_wisp, int max_stride,
                         std::vector<float>* draw_radius);
 
+// The radius each strand is drawn with into the opacity map, from the
+// camera's draw_radius (StrandLevelOfDetail): of each wisp's drawn strands,
+// one of every two in order, as wide as the pair (the odd one out as it
+// is); the others not at all. A strand splats opacity in proportion to its
+// width (thinner than a texel: its coverage; wider: its area), so the map
+// holds the same opacity from half the segments.
+void LightLevelOfDetail(const std::vector<float>& draw_radius, int strands_per_wisp,
+                        std::vector<float>* light_radius);
+
 // Width in pixels scene's camera draws a strand of `radius` (m) with at
 // view depth `depth` (m): the level of detail's measure.
 float StrandWidthPx(const RenderScene& scene, float radius, float depth);
