@@ -688,6 +688,31 @@ TEST_F(RendererGLTest, AStillBodyIsDrawnOnceAndTheFrameIsTheSame) {
   }
 }
 
+// Two sessions' frames in turn on the pool's two contexts: each goes back
+// to the context that kept its body, so after the first frame of each
+// neither draws its body again.
+TEST_F(RendererGLTest, APoolSendsAFrameToTheContextThatKeepsItsBody) {
+  ASSERT_GE(pool_->size(), 2);
+  StrandGeometry g;
+  const RenderScene a = WetBackScene(&g, 160, 120);
+  RenderScene b = a;
+  b.camera = NamedCamera(NamedView::kLeft, Vec3(0, -0.05, 0), 0.9);
+  // Two more first, so neither context keeps a body of an earlier test.
+  RenderScene c = a, d = a;
+  c.camera = NamedCamera(NamedView::kFront, Vec3(0, -0.05, 0), 0.9);
+  d.camera = NamedCamera(NamedView::kBack, Vec3(0, -0.05, 0), 0.9);
+  Image img;
+  RenderTimings t;
+  ASSERT_TRUE(pool_->Render(c, &img, &t).ok());
+  ASSERT_TRUE(pool_->Render(d, &img, &t).ok());
+  std::vector<bool> drawn;
+  for (const RenderScene* sc : std::vector<const RenderScene*>{&a, &b, &a, &b, &a, &b}) {
+    ASSERT_TRUE(pool_->Render(*sc, &img, &t).ok());
+    drawn.push_back(t.body_drawn);
+  }
+  EXPECT_EQ(drawn, (std::vector<bool>{true, true, false, false, false, false}));
+}
+
 // The strand level of detail (RenderScene::max_strand_stride): groups of k
 // strands all drawn under 1/k of a pixel wide are drawn as one strand k
 // times as wide. The hair must cover as much and keep its tone, and a

@@ -333,6 +333,10 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOpti
 
 GlRenderer::~GlRenderer() = default;
 
+bool GlRenderer::KeepsBodyOf(const RenderScene& scene) const {
+  return impl_->body_cache.Holds(scene);
+}
+
 StrandPath GlRenderer::strand_path() const {
   return impl_->cpu ? StrandPath::kCpu : StrandPath::kCompute;
 }

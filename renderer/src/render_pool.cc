@@ -48,12 +48,13 @@ Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* t
     std::unique_lock<std::mutex> lock(mutex_);
     auto find = [&] {
       if (pixels_in_flight_ + pixels > kPixelsInFlight) return false;
+      // One that keeps the body, else the one longest unused (the others
+      // may keep other sessions' bodies).
       for (auto& s : slots_)
-        if (!s->busy) {
-          slot = s.get();
-          return true;
-        }
-      return false;
+        if (!s->busy && (slot == nullptr || s->last_used < slot->last_used)) slot = s.get();
+      for (auto& s : slots_)
+        if (!s->busy && s->renderer->KeepsBodyOf(scene)) slot = s.get();
+      return slot != nullptr;
     };
     // Waits in slices of kCancelPoll, so a caller that has gone is let go
     // within one.
@@ -67,6 +68,7 @@ Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* t
       freed_.wait_until(lock, std::min(deadline, now + kCancelPoll));
     }
     slot->busy = true;
+    slot->last_used = ++renders_;
     pixels_in_flight_ += pixels;
   }
   Status s = slot->context->MakeCurrent();

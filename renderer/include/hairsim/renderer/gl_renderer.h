@@ -61,6 +61,9 @@ class GlRenderer {
   GlRenderer& operator=(const GlRenderer&) = delete;
 
   Status Render(const RenderScene& scene, Image* out, RenderTimings* timings);
+  // Whether the next Render of `scene` would keep the body of the last
+  // frame (RenderTimings::body_drawn false). Needs no GL context.
+  bool KeepsBodyOf(const RenderScene& scene) const;
   StrandPath strand_path() const;  // kCompute or kCpu, as resolved at Create
 
   struct Impl;

@@ -23,7 +23,9 @@ class RenderPool {
                        const GlRendererOptions& options = {});
   ~RenderPool();
 
-  // Renders on the first free context, waiting up to `wait` for one;
+  // Renders on a free context, one that keeps this scene's body if any
+  // (GlRenderer::KeepsBodyOf: a session's frames go back to the context
+  // that drew its last one), waiting up to `wait` for one;
   // RESOURCE_EXHAUSTED when none frees up in time, CANCELLED as soon as
   // `cancelled` (polled every kCancelPoll while waiting) says the caller
   // has gone. Frames in flight hold at
@@ -47,10 +49,12 @@ class RenderPool {
     std::unique_ptr<EglContext> context;
     std::unique_ptr<GlRenderer> renderer;
     bool busy = false;
+    uint64_t last_used = 0;  // renders_ when it last started a frame
   };
   RenderPool() = default;
   std::vector<std::unique_ptr<Slot>> slots_;
   size_t pixels_in_flight_ = 0;
+  uint64_t renders_ = 0;  // frames started
   std::mutex mutex_;
   std::condition_variable freed_;
   std::string description_;
