@@ -24,6 +24,7 @@ class RenderCache final : public SessionListener {
   struct Buffers {
     std::mutex mu;  // held from building the strands until the frame is encoded
     StrandGeometry strands;
+    std::vector<int> wisp_stride;  // the strands built per wisp (WispStrides)
     Image image;
     MemoryBudget::Reservation memory;  // what keeping them holds of the budget
   };

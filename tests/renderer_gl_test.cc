@@ -82,6 +82,20 @@ class RendererGLTest : public ::testing::Test {
     return static_cast<double>(n) / m.size();
   }
 
+  // Frame b covers as much of the frame as a does with hair (within 5%;
+  // hair: where either changes `bare`, the frame without it) and keeps its
+  // tone (mean luma there within 3 levels).
+  static void ExpectSameCoverageAndTone(const Image& a, const Image& b, const Image& bare) {
+    const std::vector<char> ma = HairMask(a, bare), mb = HairMask(b, bare);
+    EXPECT_NEAR(Fraction(mb) / Fraction(ma), 1.0, 0.05);
+    double la = 0, lb = 0;
+    size_t n = 0;
+    for (size_t p = 0; p < ma.size(); ++p)
+      if (ma[p] || mb[p]) la += Luma(a, p), lb += Luma(b, p), ++n;
+    ASSERT_GT(n, 0u);
+    EXPECT_NEAR(la / n, lb / n, 3.0);  // 8-bit levels
+  }
+
   // How much of the body shows through m's hair at rest seen from `camera`
   // (w x h pixels), per pixel where the body is seen: drawn once with skin
   // and once with a green body, the change against the bare body's change.
@@ -688,6 +702,47 @@ TEST_F(RendererGLTest, AStillBodyIsDrawnOnceAndTheFrameIsTheSame) {
   }
 }
 
+// Geometry built only for the strands the level of detail may draw
+// (WispStrides) draws the frame of the whole geometry from fewer strands.
+// Not byte for byte: a strand not built has no width, so where one would
+// have been the widest of its group, the level of detail may group more
+// (it decides at a pixel's width, where either way draws the same
+// coverage and tone, as StrandLevelOfDetailKeepsCoverageAndTone holds).
+TEST_F(RendererGLTest, GeometryForTheDrawnStrandsOnlyDrawsTheSameFrame) {
+  const HairState s = MakeRestState(*model_);
+  StrandGeometry all, some;
+  BuildStrandGeometry(*model_, s, 3, nullptr, &all);
+  RenderScene whole = SceneFor(s, &all, NamedView::kThreeQuarter, 320, 240);
+  for (const double distance : {0.9, 0.3}) {
+    whole.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0, -0.05, 0), distance);
+    std::vector<int> stride;
+    const float radius = static_cast<float>(model_->material.strand_radius);
+    WispStrides(whole, radius, s.local, model_->nnode, model_->nstrand, &stride);
+    BuildStrandGeometry(*model_, s, 3, nullptr, &some, true, &stride);
+    RenderScene part = whole;
+    part.strands = &some;
+    size_t built = 0;
+    for (float r : some.radius) built += r > 0.0f;
+    RenderTimings ta, tp;
+    Image a, b;
+    ASSERT_TRUE(pool_->Render(whole, &a, &ta).ok());
+    ASSERT_TRUE(pool_->Render(part, &b, &tp).ok());
+    if (distance < 0.5) {  // a close-up draws every strand: the same bytes
+      EXPECT_EQ(built, all.radius.size());
+      EXPECT_EQ(a.rgba, b.rgba);
+      continue;
+    }
+    EXPECT_LE(built, all.radius.size() / 2);  // far: every second strand or fewer
+    EXPECT_GE(ta.strand_stride, 2);
+    const Image bare_far = Render([&] {
+      RenderScene sc = whole;
+      sc.strands = nullptr;
+      return sc;
+    }());
+    ExpectSameCoverageAndTone(a, b, bare_far);
+  }
+}
+
 // Two sessions' frames in turn on the pool's two contexts: each goes back
 // to the context that kept its body, so after the first frame of each
 // neither draws its body again.
@@ -775,14 +830,7 @@ TEST_F(RendererGLTest, StrandLevelOfDetailKeepsCoverageAndTone) {
   ASSERT_TRUE(pool_->Render(every, &all, &t).ok());
   EXPECT_EQ(t.strand_stride, 1);
   bare = Render(SceneFor(s, nullptr, NamedView::kThreeQuarter, 320, 240));
-  const std::vector<char> m_lod = HairMask(lod, bare), m_all = HairMask(all, bare);
-  EXPECT_NEAR(Fraction(m_lod) / Fraction(m_all), 1.0, 0.05);
-  double luma_lod = 0, luma_all = 0;
-  size_t n = 0;
-  for (size_t p = 0; p < m_all.size(); ++p)
-    if (m_all[p] || m_lod[p]) luma_lod += Luma(lod, p), luma_all += Luma(all, p), ++n;
-  ASSERT_GT(n, 0u);
-  EXPECT_NEAR(luma_lod / n, luma_all / n, 3.0);  // 8-bit levels
+  ExpectSameCoverageAndTone(all, lod, bare);
   // Close up the strands are wider than half a pixel: every one is drawn.
   RenderScene near = SceneFor(s, &g, NamedView::kThreeQuarter, 640, 480);
   near.camera = NamedCamera(NamedView::kThreeQuarter, Vec3(0, -0.05, 0), 0.2);

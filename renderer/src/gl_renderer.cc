@@ -101,7 +101,7 @@ FrameViews FrameViewsOf(const RenderScene& scene) {
 }
 
 // Centre and radius (m) of a sphere around the body and the strands
-// (every seventh strand vertex).
+// (every seventh strand vertex, of strands of a radius).
 std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* g) {
   Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
   for (size_t i = 0; i + 2 < body.position.size(); i += 3) {
@@ -110,11 +110,16 @@ std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* 
     hi = hi.cwiseMax(p);
   }
   if (g != nullptr)
-    for (size_t i = 0; i + 2 < g->position.size(); i += 3 * 7) {
-      const Vec3 p(g->position[i], g->position[i + 1], g->position[i + 2]);
-      if (!p.allFinite()) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+    for (int s = 0; s < g->strand_count; ++s) {
+      if (!(g->radius[s] > 0.0f)) continue;  // not built (WispStrides)
+      const size_t first = static_cast<size_t>(s) * g->verts_per_strand;
+      for (int v = 0; v < g->verts_per_strand; v += 7) {
+        const float* q = &g->position[3 * (first + v)];
+        const Vec3 p(q[0], q[1], q[2]);
+        if (!p.allFinite()) continue;
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
     }
   if (!(lo.array() <= hi.array()).all()) lo = hi = Vec3::Zero();
   return {0.5 * (lo + hi), std::max(0.05, 0.5 * (hi - lo).norm() * 1.05)};
@@ -446,6 +451,10 @@ void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
   std::vector<float> nearest(pool ? pool->threads() : 1, 1e30f);  // per chunk
   ParallelFor(pool, f->strands, [&](int s0, int s1, int chunk) {
     for (int s = s0; s < s1; ++s) {
+      if (!(g.radius[s] > 0.0f)) {  // not built, or an empty slot: not drawn
+        width_px[s] = 0.0f;
+        continue;
+      }
       float z_min = 1e30f;
       for (int v = 0; v < vps; ++v) {
         const float* p = &g.position[3 * (static_cast<size_t>(s) * vps + v)];

@@ -102,6 +102,27 @@ float StrandWidthPx(const RenderScene& scene, float radius, float depth) {
   return static_cast<float>(2.0 * radius * scene.shading.width_scale * px_per_m) / depth;
 }
 
+void WispStrides(const RenderScene& scene, float radius, const std::vector<Vec3>& points,
+                 int nodes_per_wisp, int strands_per_wisp, std::vector<int>* stride) {
+  const Camera& cam = scene.camera;
+  const Vec3 fwd = (cam.target - cam.eye).normalized();
+  int largest = 1;  // StrandLevelOfDetail's largest group
+  while (2 * largest <= std::min(scene.max_strand_stride, strands_per_wisp)) largest *= 2;
+  const int wisps = nodes_per_wisp > 0 ? static_cast<int>(points.size()) / nodes_per_wisp : 0;
+  stride->assign(wisps, 1);
+  for (int w = 0; w < wisps; ++w) {
+    double nearest = std::numeric_limits<double>::max();
+    for (int i = 0; i < nodes_per_wisp; ++i)
+      nearest = std::min(nearest, (points[w * nodes_per_wisp + i] - cam.eye).dot(fwd));
+    nearest -= kChildReach;
+    if (!(nearest > cam.near_plane)) continue;  // near or behind the eye: every strand
+    const float width = StrandWidthPx(scene, radius, static_cast<float>(nearest));
+    int k = largest;
+    while (k > 1 && !(static_cast<float>(k) * width <= 1.0f)) k /= 2;
+    (*stride)[w] = k;
+  }
+}
+
 bool MayDrawChildren(const RenderScene& scene, float radius, const std::vector<Vec3>& points) {
   if (scene.max_strand_stride == 1) return true;
   const Camera& cam = scene.camera;

@@ -90,7 +90,8 @@ void ChildSkeleton(const HairModel& m, const std::vector<Vec3>& drawn, int w, co
 }  // namespace
 
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
-                         ThreadPool* pool, StrandGeometry* out, bool children) {
+                         ThreadPool* pool, StrandGeometry* out, bool children,
+                         const std::vector<int>* wisp_stride) {
   subdivisions = std::max(1, subdivisions);
   const int nn = model.nnode;
   const int vps = (nn - 1) * subdivisions + 1;
@@ -152,9 +153,14 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
       }
       const Vec3* L = &drawn[base];
       CrossSectionFrames(state.frame[base], L, nn, cross.data());
+      const int stride = wisp_stride != nullptr ? std::max(1, (*wisp_stride)[w]) : 1;
       for (int k = 0; k < model.nstrand; ++k) {
         const size_t sm = static_cast<size_t>(w) * model.nstrand + k;  // the model's strand
         const size_t sk = static_cast<size_t>(w) * per_wisp + k;
+        if (k % stride != 0) {
+          out->radius[sk] = 0.0f;
+          continue;
+        }
         if (!model.strand_node_offset.empty()) {
           // An imported strand: its own offset at every node, (t, u, v).
           const float* o = &model.strand_node_offset[sm * nn * 3];
@@ -170,8 +176,12 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
         }
         emit(sk, base, model.strand_color[sm]);
       }
-      if (nchild > 0) ChildFade(model, state, w, fade.data());
+      if (nchild > 0 && stride == 1) ChildFade(model, state, w, fade.data());
       for (int k = 0; k < nchild; ++k) {
+        if (stride > 1) {  // children are drawn only where every strand is
+          out->radius[static_cast<size_t>(w) * per_wisp + model.nstrand + k] = 0.0f;
+          continue;
+        }
         const ChildStrand& c = model.child[static_cast<size_t>(w) * model.nchild + k];
         ChildSkeleton(model, drawn, w, fade.data(), c, child.data());
         WanderingStrand(child.data(), cross.data(), radius.data(), frizz.data(), nn, c.offset,

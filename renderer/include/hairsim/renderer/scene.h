@@ -144,6 +144,17 @@ inline constexpr double kChildReach = 0.03;
 // geometry only then (StrandLevelOfDetail still decides wisp by wisp).
 bool MayDrawChildren(const RenderScene& scene, float radius, const std::vector<Vec3>& points);
 
+// Per wisp of hair whose skeleton nodes are `points` (nodes_per_wisp a
+// wisp, m, world), strands of `radius`, strands_per_wisp own strands a
+// wisp: a stride k (a power of two) such that the level of detail draws
+// none of the wisp's strands but every k-th from its first, and no
+// children when k > 1 (StrandLevelOfDetail groups at least k of them:
+// k strands as wide as the wisp's nearest node, less kChildReach, allows,
+// are under a pixel together). A caller builds only those
+// (BuildStrandGeometry's wisp_stride).
+void WispStrides(const RenderScene& scene, float radius, const std::vector<Vec3>& points,
+                 int nodes_per_wisp, int strands_per_wisp, std::vector<int>* stride);
+
 // Checks sizes (1..4096), finite camera and light; the message names the field.
 Status ValidateScene(const RenderScene& scene);
 

@@ -45,7 +45,12 @@ inline constexpr double kChildSpanWet = 0.2;
 // together, so treated hair reads as bundles.
 // children false: the wisps' own strands only (a view that draws no
 // children need not build them: children_per_wisp is then 0).
+// wisp_stride (optional, one per wisp): only wisp w's strands k with k %
+// wisp_stride[w] == 0 are built, and its children only at stride 1; the
+// others get radius 0 and no positions (a view whose level of detail
+// draws no more of them: WispStrides).
 void BuildStrandGeometry(const HairModel& model, const HairState& state, int subdivisions,
-                         ThreadPool* pool, StrandGeometry* out, bool children = true);
+                         ThreadPool* pool, StrandGeometry* out, bool children = true,
+                         const std::vector<int>* wisp_stride = nullptr);
 
 }  // namespace hairsim
