@@ -78,20 +78,17 @@ struct PixelRect {
   int width() const { return x1 - x0 + 1; }
 };
 
-// Strands drawn at most this wide (pixels) are walked as thin lines
-// (WalkThin); wider ones by their distance (Walk).
-inline constexpr float kThinWidthPx = 1.0f;
-
-// The segment walk of kStrandMain for strands wider than a pixel: every
-// pixel centre within reach of the segment a-b (pixels), half-open along
-// the strand so joints are drawn once; the same pixels and coverage, found
-// by spans instead of tests. Lines run along the major axis M (at fixed
-// minor coordinate N). On a line, t and the signed distance to the axis,
-// sd, are linear in M: inside a strand a centre belongs to the segment
-// when t is in [0, 1) and |sd| < reach, two intervals, and along the span
-// t, sd and the depth change by constant steps. Round caps (a strand's end
-// segments) test each centre of the |sd| < reach interval against the
-// exact distance instead.
+// The segment walk of kStrandMain for strands wider than a pixel (hw >
+// 0.5; thinner ones: WalkThin): every pixel centre within reach of the
+// segment a-b (pixels), half-open along the strand so joints are drawn
+// once; the same pixels and coverage, found by spans instead of tests.
+// Lines run along the major axis M (at fixed minor coordinate N). On a
+// line, t and the signed distance to the axis, sd, are linear in M:
+// inside a strand a centre belongs to the segment when t is in [0, 1) and
+// |sd| < reach, two intervals, and along the span t, sd and the depth
+// change by constant steps. Round caps (a strand's end segments) test
+// each centre of the |sd| < reach interval against the exact distance
+// instead.
 // frag(index in clip, t, depth01, coverage); coverage may be 0, and then
 // the fragment must add nothing.
 template <class Frag>
@@ -168,7 +165,7 @@ void Walk(const ViewVertex& a, const ViewVertex& b, bool first, bool last, float
   }
 }
 
-// The walk of a strand drawn at most a pixel wide (kThinWidthPx), as
+// The walk of a strand drawn at most a pixel wide (hw 0.5), as
 // kStrandMain's thin branch: an anti-aliased line, two pixels per step
 // along the major axis M, split by where the line crosses the step (the
 // tent of the minor-axis distance dn, 1 - |dn|). The line covers 1 / cos
