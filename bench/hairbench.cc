@@ -213,11 +213,8 @@ int main(int argc, char** argv) {
     scene.height = height;
     scene.max_strand_stride = max_strand_stride;
     // As the service builds it: only the strands the view may draw.
-    const float radius = static_cast<float>(m.material.strand_radius);
     std::vector<int> wisp_stride;
-    WispStrides(scene, radius, s.local, m.nnode, m.nstrand, &wisp_stride);
-    BuildStrandGeometry(m, s, 4, ws.pool(), &g, MayDrawChildren(scene, radius, s.local),
-                        &wisp_stride);
+    BuildViewStrands(scene, m, s, 4, ws.pool(), &wisp_stride, &g);
     Image img;
     for (int r = 0; r < std::min(frames, 10) + 1; ++r) {
       RenderTimings rt;

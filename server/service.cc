@@ -337,14 +337,9 @@ grpc::Status HairSimulationService::Render(const std::function<bool()>& cancelle
   // Strands and body under the session's lock; drawing and encoding after.
   {
     std::lock_guard<std::mutex> lock(e->mu);
-    // Only the strands the view's level of detail may draw: children only
-    // for a view that may draw them, and of far wisps every k-th strand.
-    const float radius = static_cast<float>(e->model.material.strand_radius);
-    const bool children = MayDrawChildren(rr.scene, radius, e->state.local);
-    WispStrides(rr.scene, radius, e->state.local, e->model.nnode, e->model.nstrand,
-                &buffers->wisp_stride);
-    BuildStrandGeometry(e->model, e->state, kStrandSubdivisions, e->workspace->pool(),
-                        &buffers->strands, children, &buffers->wisp_stride);
+    // Only the strands the view's level of detail may draw.
+    BuildViewStrands(rr.scene, e->model, e->state, kStrandSubdivisions, e->workspace->pool(),
+                     &buffers->wisp_stride, &buffers->strands);
     rr.scene.body = MakeBodyMesh(e->model.body, e->state.head_pose);
     out->set_simulated_time(e->state.time);
   }

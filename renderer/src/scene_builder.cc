@@ -1,6 +1,7 @@
 #include "hairsim/renderer/scene_builder.h"
 
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/geometry.h"
 #include "hairsim/sim/head_mesh.h"
 #include "hairsim/sim/model.h"
 #include "hairsim/sim/state.h"
@@ -90,6 +91,15 @@ RenderScene MakeSessionScene(const HairModel& model, const HairState& state,
   scene.strands = strands;
   scene.body = MakeBodyMesh(model.body, state.head_pose);
   return scene;
+}
+
+void BuildViewStrands(const RenderScene& scene, const HairModel& model, const HairState& state,
+                      int subdivisions, ThreadPool* pool, std::vector<int>* wisp_stride,
+                      StrandGeometry* out) {
+  const float radius = static_cast<float>(model.material.strand_radius);
+  WispStrides(scene, radius, state.local, model.nnode, model.nstrand, wisp_stride);
+  BuildStrandGeometry(model, state, subdivisions, pool, out,
+                      MayDrawChildren(scene, radius, state.local), wisp_stride);
 }
 
 Camera Figure5Camera() {
