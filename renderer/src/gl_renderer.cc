@@ -156,6 +156,14 @@ struct BodyCache {
   }
 };
 
+// The orthographic view of a light shining along -ldir (unit) onto the
+// sphere (centre, radius, m): *view, and view and projection together.
+Mat4f LightViewProj(const Vec3& centre, double radius, const Vec3& ldir, Mat4f* view) {
+  const Vec3 up = std::abs(ldir.y()) > 0.95 ? Vec3::UnitZ() : Vec3::UnitY();
+  *view = LookAt(centre + ldir * (2.0 * radius), centre, up);
+  return Ortho(radius, radius, 3.0 * radius) * *view;
+}
+
 GLenum DrainGlErrors() {
   GLenum first = GL_NO_ERROR;
   for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError())
@@ -413,18 +421,16 @@ void GlRenderer::Impl::Upload(const FrameViews& f) {
 void GlRenderer::Impl::SetupViews(FrameViews* f) {
   const RenderScene& scene = *f->scene;
   f->ldir = scene.light.direction.normalized();
-  const Vec3 lup = std::abs(f->ldir.y()) > 0.95 ? Vec3::UnitZ() : Vec3::UnitY();
   // The opacity map holds the hair and the body; the body's depth map the
   // body alone, so it does not move with the hair (a still body is drawn
   // once: BodyCache).
   const auto [centre, radius] = SceneBounds(scene.body, f->g);
   f->light_radius = radius;
-  f->light_view = LookAt(centre + f->ldir * (2.0 * radius), centre, lup);
-  f->light_vp = Ortho(radius, radius, 3.0 * radius) * f->light_view;
+  f->light_vp = LightViewProj(centre, radius, f->ldir, &f->light_view);
   const auto [body_centre, body_radius] = SceneBounds(scene.body, nullptr);
   f->body_light_radius = body_radius;
-  f->body_light_vp = Ortho(body_radius, body_radius, 3.0 * body_radius) *
-                     LookAt(body_centre + f->ldir * (2.0 * body_radius), body_centre, lup);
+  Mat4f body_view;
+  f->body_light_vp = LightViewProj(body_centre, body_radius, f->ldir, &body_view);
   const Camera& cam = scene.camera;
   f->view = LookAt(cam.eye, cam.target, cam.up);
   f->vp = Perspective(cam.fov_y, static_cast<double>(f->w) / f->h, cam.near_plane, cam.far_plane) *
