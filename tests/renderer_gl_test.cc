@@ -625,29 +625,10 @@ TEST_F(RendererGLTest, FramesAfterALargeOneAreUnchanged) {
   EXPECT_EQ(l1.width, 2600);
 }
 
-// Renders `sc` with its own context and a renderer made with `options`.
-Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
-  std::unique_ptr<EglContext> ctx;
-  Image img;
-  EXPECT_TRUE(EglContext::Create("auto", &ctx).ok());
-  if (!ctx || !ctx->MakeCurrent().ok()) return img;
-  {
-    std::unique_ptr<GlRenderer> r;
-    const Status created = GlRenderer::Create(&r, options);
-    EXPECT_TRUE(created.ok()) << created.message();
-    if (created.ok()) {
-      EXPECT_EQ(r->strand_path(), options.strands);
-      const Status s = r->Render(sc, &img, nullptr);
-      EXPECT_TRUE(s.ok()) << s.message();
-    }
-  }
-  ctx->Release();
-  return img;
-}
-
-// Renders `scenes` in turn with one renderer of its own context (options:
-// the strand path), keeping each frame's timings.
-std::vector<Image> RenderInTurn(const std::vector<RenderScene>& scenes, StrandPath path,
+// Renders `scenes` in turn with one renderer of its own context, made
+// with `options`, keeping each frame's timings.
+std::vector<Image> RenderInTurn(const std::vector<RenderScene>& scenes,
+                                const GlRendererOptions& options,
                                 std::vector<RenderTimings>* timings) {
   std::unique_ptr<EglContext> ctx;
   std::vector<Image> images(scenes.size());
@@ -656,7 +637,11 @@ std::vector<Image> RenderInTurn(const std::vector<RenderScene>& scenes, StrandPa
   if (!ctx || !ctx->MakeCurrent().ok()) return images;
   {
     std::unique_ptr<GlRenderer> r;
-    EXPECT_TRUE(GlRenderer::Create(&r, {path, 2}).ok());
+    const Status created = GlRenderer::Create(&r, options);
+    EXPECT_TRUE(created.ok()) << created.message();
+    if (created.ok()) {
+      EXPECT_EQ(r->strand_path(), options.strands);
+    }
     for (size_t k = 0; r && k < scenes.size(); ++k) {
       const Status s = r->Render(scenes[k], &images[k], &(*timings)[k]);
       EXPECT_TRUE(s.ok()) << s.message();
@@ -664,6 +649,12 @@ std::vector<Image> RenderInTurn(const std::vector<RenderScene>& scenes, StrandPa
   }
   ctx->Release();
   return images;
+}
+
+// Renders `sc` with its own context and a renderer made with `options`.
+Image RenderWith(const RenderScene& sc, const GlRendererOptions& options) {
+  std::vector<RenderTimings> t;
+  return RenderInTurn({sc}, options, &t)[0];
 }
 
 // A renderer keeps the body of its last frame while the camera, frame
@@ -689,15 +680,15 @@ TEST_F(RendererGLTest, AStillBodyIsDrawnOnceAndTheFrameIsTheSame) {
   for (StrandPath path : {StrandPath::kCpu, StrandPath::kCompute}) {
     std::vector<RenderTimings> t;
     const std::vector<Image> run =
-        RenderInTurn({first, moved, turned, moved, lit, posed, posed}, path, &t);
+        RenderInTurn({first, moved, turned, moved, lit, posed, posed}, {path, 2}, &t);
     const std::vector<bool> drawn = {true, false, true, true, true, true, false};
     for (size_t k = 0; k < drawn.size(); ++k) EXPECT_EQ(t[k].body_drawn, drawn[k]) << k;
     std::vector<RenderTimings> fresh_t;
-    const std::vector<Image> fresh = RenderInTurn({moved}, path, &fresh_t);
+    const std::vector<Image> fresh = RenderInTurn({moved}, {path, 2}, &fresh_t);
     EXPECT_EQ(run[1].rgba, fresh[0].rgba);  // the kept body, the hair moved
     EXPECT_EQ(run[3].rgba, fresh[0].rgba);  // after another camera
     EXPECT_NE(run[0].rgba, run[1].rgba);    // the hair did move
-    const std::vector<Image> fresh_posed = RenderInTurn({posed}, path, &fresh_t);
+    const std::vector<Image> fresh_posed = RenderInTurn({posed}, {path, 2}, &fresh_t);
     EXPECT_EQ(run[6].rgba, fresh_posed[0].rgba);
   }
 }
