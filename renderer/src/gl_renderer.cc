@@ -13,6 +13,7 @@
 #include "gl_program.h"
 #include "hair_shading.h"
 #include "hairsim/sim/thread_pool.h"
+#include "lock_if.h"
 #include "shaders.h"
 #include "srgb.h"
 #include "strand_lighting.h"
@@ -185,7 +186,8 @@ struct GlRenderer::Impl {
   // Colour attachments: 0 the body's ambient light, 1 its direct light.
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_direct = 0, msaa_depth = 0;
   GLuint resolve_fbo = 0, resolve_color = 0, resolve_direct = 0, resolve_depth = 0;
-  BodyCache body_cache;  // what the body targets hold
+  BodyCache body_cache;               // what the body targets hold
+  std::mutex* driver_lock = nullptr;  // held for GL calls (GlRendererOptions::software_driver_lock)
   int shadow_size = 0, width = 0, height = 0;
   // The C++ strand passes (StrandPath::kCpu) and what they read back.
   std::unique_ptr<StrandRaster> cpu;
@@ -265,12 +267,13 @@ struct GlRenderer::Impl {
   }
 
   // The passes of Render, in order.
-  void Upload(const FrameViews& f);
   void SetupViews(FrameViews* f);
-  void ShadowPass(const FrameViews& f);
+  void Upload(const FrameViews& f);
   void BodyPass(const FrameViews& f);
+  void DrawBodyFromLight(const FrameViews& f);
   void DrawBody(const FrameViews& f);
   void ReadBackBody(const FrameViews& f);
+  void HairShadowPass(const FrameViews& f);
   void HairPass(const FrameViews& f);
   void Composite(const FrameViews& f, Image* out, RenderTimings* t);
   void ReleaseFrameBuffers();
@@ -286,15 +289,20 @@ struct GlRenderer::Impl {
 
 namespace {
 
-// kAuto: the C++ strand passes on a software rasterizer (llvmpipe,
-// softpipe), the compute shaders elsewhere. Needs a current context.
-StrandPath ResolveStrandPath(StrandPath requested) {
-  if (requested != StrandPath::kAuto) return requested;
+// Whether the current context draws on Mesa's software rasterizers
+// (llvmpipe, softpipe).
+bool SoftwareRasterizer() {
   const char* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const std::string renderer = name != nullptr ? name : "";
-  const bool software = renderer.find("llvmpipe") != std::string::npos ||
-                        renderer.find("softpipe") != std::string::npos;
-  return software ? StrandPath::kCpu : StrandPath::kCompute;
+  return renderer.find("llvmpipe") != std::string::npos ||
+         renderer.find("softpipe") != std::string::npos;
+}
+
+// kAuto: the C++ strand passes on a software rasterizer, the compute
+// shaders elsewhere. Needs a current context.
+StrandPath ResolveStrandPath(StrandPath requested) {
+  if (requested != StrandPath::kAuto) return requested;
+  return SoftwareRasterizer() ? StrandPath::kCpu : StrandPath::kCompute;
 }
 
 }  // namespace
@@ -333,6 +341,7 @@ Status GlRenderer::Create(std::unique_ptr<GlRenderer>* out, const GlRendererOpti
   glCreateBuffers(1, &m.body_nbo);
   glCreateBuffers(1, &m.body_ibo);
   glCreateVertexArrays(1, &m.vao);
+  if (SoftwareRasterizer()) m.driver_lock = options.software_driver_lock;
   const StrandPath path = ResolveStrandPath(options.strands);
   if (path == StrandPath::kCpu) {
     const int threads = options.cpu_threads > 0
@@ -354,27 +363,38 @@ StrandPath GlRenderer::strand_path() const {
   return impl_->cpu ? StrandPath::kCpu : StrandPath::kCompute;
 }
 
+std::mutex* GlRenderer::driver_lock() const {
+  return impl_->driver_lock;
+}
+
 Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* timings) {
   if (Status s = ValidateScene(scene); !s.ok()) return s;
   Impl& m = *impl_;
-  if (Status s = m.EnsureTargets(scene.width, scene.height, BodyShadowSize(scene)); !s.ok())
-    return s;
-  DrainGlErrors();
   RenderTimings t;
   Lap lap;
   FrameViews f = FrameViewsOf(scene);
   f.body_cached = m.body_cache.Holds(scene);
-  m.Upload(f);
-  t.upload_ms = lap();
   m.SetupViews(&f);
-  m.ShadowPass(f);
-  t.shadow_ms = lap();  // with the views and the level of detail
+  const double views_ms = lap();
+  // GL calls from here, under the driver's lock where there is one; the
+  // C++ strand passes make none and run without it.
+  std::unique_lock<std::mutex> gl = LockIf(m.driver_lock);
+  if (Status s = m.EnsureTargets(scene.width, scene.height, BodyShadowSize(scene)); !s.ok())
+    return s;
+  DrainGlErrors();
+  m.Upload(f);
+  t.upload_ms = lap();  // with any wait for the lock
   m.BodyPass(f);
   m.body_cache.Remember(scene);
   t.body_ms = lap();
+  const bool cpu_frame = m.cpu && f.segments > 0;  // hair and composite in C++
+  if (cpu_frame && gl.owns_lock()) gl.unlock();
+  m.HairShadowPass(f);
+  t.shadow_ms = views_ms + lap();  // with the views and the level of detail
   m.HairPass(f);
   t.hair_ms = lap();
   m.Composite(f, out, &t);
+  if (gl.mutex() != nullptr && !gl.owns_lock()) gl.lock();
   if (f.npix > kKeepBuffersPixels) m.ReleaseFrameBuffers();
   t.strand_stride = f.strand_stride;
   t.body_drawn = !f.body_cached;
@@ -389,13 +409,24 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   return Status::Ok();
 }
 
-// Strand arrays (the compute path's; the C++ passes read them directly),
-// the body mesh and the shading block.
+// Strand arrays (the compute path's; the C++ passes read them directly):
+// positions, wetness, and per strand its colour and drawn radius in each
+// view (the level of detail's); the shading block, the body mesh.
 void GlRenderer::Impl::Upload(const FrameViews& f) {
   const StrandGeometry* g = f.g;
+  for (int k = 0; k < kBindings; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, buf[k]);
   if (g != nullptr && f.segments > 0 && !cpu) {
     hairsim::Upload(buf[kBufPositions], g->position.size() * 4, g->position.data());
     hairsim::Upload(buf[kBufWetness], g->wetness.size() * 4, g->wetness.data());
+    std::vector<float> per_strand(static_cast<size_t>(f.strands) * 4);
+    for (const auto& [target, radius] :
+         {std::pair{kBufStrands, &draw_radius}, std::pair{kBufStrandsLight, &light_radius}}) {
+      for (int s = 0; s < f.strands; ++s) {
+        for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g->color[s * 3 + k];
+        per_strand[s * 4 + 3] = (*radius)[s];
+      }
+      hairsim::Upload(buf[target], per_strand.size() * 4, per_strand.data());
+    }
     const ShadingBlock block =
         MakeShadingBlock(f.scene->shading, f.scene->light, f.scene->camera.eye);
     hairsim::Upload(shading_ubo, sizeof block, &block);
@@ -438,7 +469,6 @@ void GlRenderer::Impl::SetupViews(FrameViews* f) {
   f->px_per_m_eye = 0.5 * f->h / std::tan(0.5 * cam.fov_y);
   f->zref = cam.near_plane;
   if (f->segments > 0) StrandLevelOfDetailAndDepth(f);
-  for (int k = 0; k < kBindings; ++k) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, k, buf[k]);
 }
 
 // Reference depth: the nearest hair vertex in front of the camera (the
@@ -476,17 +506,6 @@ void GlRenderer::Impl::StrandLevelOfDetailAndDepth(FrameViews* f) {
       StrandLevelOfDetail(g.radius, width_px, g.strands_per_wisp, g.children_per_wisp,
                           f->scene->max_strand_stride, &draw_radius);
   LightLevelOfDetail(draw_radius, g.strands_per_wisp, &light_radius);
-  if (!cpu) {  // colour and drawn radius per strand for the compute shaders, each view's
-    std::vector<float> per_strand(static_cast<size_t>(f->strands) * 4);
-    for (const auto& [target, radius] :
-         {std::pair{kBufStrands, &draw_radius}, std::pair{kBufStrandsLight, &light_radius}}) {
-      for (int s = 0; s < f->strands; ++s) {
-        for (int k = 0; k < 3; ++k) per_strand[s * 4 + k] = g.color[s * 3 + k];
-        per_strand[s * 4 + 3] = (*radius)[s];
-      }
-      hairsim::Upload(buf[target], per_strand.size() * 4, per_strand.data());
-    }
-  }
 }
 
 // The strand walk's view uniforms: the light's (orthographic, the shadow
@@ -527,69 +546,46 @@ StrandView GlRenderer::Impl::CpuView(const FrameViews& f, bool light) const {
                     static_cast<float>(f.scene->shading.tip_width)};
 }
 
-// Pass 1: the body's depth and the hair's opacity map from the light.
-void GlRenderer::Impl::ShadowPass(const FrameViews& f) {
-  const RenderScene& scene = *f.scene;
-  const BodyMesh& body = scene.body;
-  // The C++ opacity pass uploads the whole map below; otherwise it starts at zero.
-  const bool cpu_pass = scene.shadows && f.segments > 0 && cpu;
-  if (!cpu_pass) ClearUint(buf[kBufOpacity], static_cast<size_t>(f.ss) * f.ss * f.slices, 0u);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufOpacity, buf[kBufOpacity]);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  if (!f.body_cached) {
-    glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
-    glViewport(0, 0, f.bs, f.bs);
-    glClearDepth(1.0);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    if (scene.shadows && !body.index.empty()) {
-      glUseProgram(body_depth_prog);
-      SetMat(body_depth_prog, "u_mvp", f.body_light_vp);
-      glBindVertexArray(vao);
-      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(body.index.size()), GL_UNSIGNED_INT,
-                     nullptr);
-    }
-    if (cpu) {  // the C++ passes' copy, kept with the target
-      cpu_light_depth.resize(static_cast<size_t>(f.bs) * f.bs);
-      glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
-                        static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
-    }
-  }
-  if (cpu_pass) {
-    cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
-    hairsim::Upload(buf[kBufOpacity], cpu_opacity.size() * 4, cpu_opacity.data());
-  } else if (scene.shadows && f.segments > 0) {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrandsLight]);
-    glUseProgram(opacity_prog);
-    StrandUniforms(opacity_prog, f, true);
-    SetInt(opacity_prog, "u_shadow_size", f.ss);
-    SetInt(opacity_prog, "u_slices", f.slices);
-    glDispatchCompute(f.groups, 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrands]);
-    glUseProgram(prefix_prog);
-    SetInt(prefix_prog, "u_texels", f.ss * f.ss);
-    SetInt(prefix_prog, "u_slices", f.slices);
-    glDispatchCompute(static_cast<GLuint>((f.ss * f.ss + 63) / 64), 1, 1);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
-  }
-  glBindTextureUnit(1, light_depth);
-}
-
-// Pass 2: the body from the camera, 4x MSAA, resolved: its ambient and
-// direct light (kBodyFragment) and depth; nothing when the targets hold
-// this frame's body already (BodyCache). Cleared, drawn and resolved only
-// within the body's rectangle on screen (on llvmpipe the MSAA clear and
-// resolve cost by the pixel); the rest of the resolved view is cleared
-// plainly. The C++ passes keep a copy of what the targets hold.
+// Pass 1: the body, its depth from the light and then its light from the
+// camera; nothing when the targets hold this frame's body already
+// (BodyCache). The C++ passes keep a copy of what the targets hold.
 void GlRenderer::Impl::BodyPass(const FrameViews& f) {
-  if (!f.body_cached) DrawBody(f);
+  glBindTextureUnit(1, light_depth);  // read by the body's and the composite's shaders
+  if (!f.body_cached) {
+    DrawBodyFromLight(f);
+    DrawBody(f);
+  }
   glBindTextureUnit(0, resolve_depth);
   glBindTextureUnit(2, resolve_color);
   glBindTextureUnit(3, resolve_direct);
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
 }
 
+void GlRenderer::Impl::DrawBodyFromLight(const FrameViews& f) {
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glBindFramebuffer(GL_FRAMEBUFFER, light_fbo);
+  glViewport(0, 0, f.bs, f.bs);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  if (f.scene->shadows && !f.scene->body.index.empty()) {
+    glUseProgram(body_depth_prog);
+    SetMat(body_depth_prog, "u_mvp", f.body_light_vp);
+    glBindVertexArray(vao);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(f.scene->body.index.size()), GL_UNSIGNED_INT,
+                   nullptr);
+  }
+  if (cpu) {  // the C++ passes' copy, kept with the target
+    cpu_light_depth.resize(static_cast<size_t>(f.bs) * f.bs);
+    glGetTextureImage(light_depth, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                      static_cast<GLsizei>(cpu_light_depth.size() * 4), cpu_light_depth.data());
+  }
+}
+
+// The body from the camera, 4x MSAA, resolved: its ambient and direct
+// light (kBodyFragment) and depth. Cleared, drawn and resolved only within
+// the body's rectangle on screen (on llvmpipe the MSAA clear and resolve
+// cost by the pixel); the rest of the resolved view is cleared plainly.
 void GlRenderer::Impl::DrawBody(const FrameViews& f) {
   const RenderScene& scene = *f.scene;
   const BodyMesh& body = scene.body;
@@ -660,15 +656,40 @@ void GlRenderer::Impl::ReadBackBody(const FrameViews& f) {
     if (cpu_body_color[4 * p + 3] < 1.0f) cpu_hair_depth[p] = 1.0f;
 }
 
+// Pass 2: the hair's opacity map from the light (the C++ passes keep
+// theirs on this side: the body's shaders do not read it).
+void GlRenderer::Impl::HairShadowPass(const FrameViews& f) {
+  const RenderScene& scene = *f.scene;
+  if (cpu && f.segments > 0) {
+    if (scene.shadows) cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
+    return;
+  }
+  ClearUint(buf[kBufOpacity], static_cast<size_t>(f.ss) * f.ss * f.slices, 0u);
+  if (!scene.shadows || f.segments == 0) return;
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrandsLight]);
+  glUseProgram(opacity_prog);
+  StrandUniforms(opacity_prog, f, true);
+  SetInt(opacity_prog, "u_shadow_size", f.ss);
+  SetInt(opacity_prog, "u_slices", f.slices);
+  glDispatchCompute(f.groups, 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufStrands, buf[kBufStrands]);
+  glUseProgram(prefix_prog);
+  SetInt(prefix_prog, "u_texels", f.ss * f.ss);
+  SetInt(prefix_prog, "u_slices", f.slices);
+  glDispatchCompute(static_cast<GLuint>((f.ss * f.ss + 63) / 64), 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
 // Pass 3: every strand fragment shaded and summed per pixel.
 void GlRenderer::Impl::HairPass(const FrameViews& f) {
-  if (!cpu || f.segments == 0) ClearUint(buf[kBufAccum], f.npix * 5, 0u);  // else composited in C++
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufAccum, buf[kBufAccum]);
-  if (f.segments == 0) return;
-  if (cpu) {
+  if (cpu && f.segments > 0) {
     CpuShade(f);  // composited in C++
     return;
   }
+  ClearUint(buf[kBufAccum], f.npix * 5, 0u);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kBufAccum, buf[kBufAccum]);
+  if (f.segments == 0) return;
   glUseProgram(shade_prog);
   StrandUniforms(shade_prog, f, false);
   ShadowUniforms(shade_prog, f);

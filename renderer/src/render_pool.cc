@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "hairsim/renderer/egl_context.h"
+#include "lock_if.h"
 
 namespace hairsim {
 
@@ -10,11 +11,13 @@ Status RenderPool::Create(int contexts, const std::string& platform,
                           std::unique_ptr<RenderPool>* out, const GlRendererOptions& options) {
   if (contexts < 1 || contexts > 64) return InvalidArgument("render contexts: must be in [1, 64]");
   std::unique_ptr<RenderPool> pool(new RenderPool());
+  GlRendererOptions shared = options;
+  shared.software_driver_lock = &pool->driver_lock_;
   for (int i = 0; i < contexts; ++i) {
     auto slot = std::make_unique<Slot>();
     if (Status s = EglContext::Create(platform, &slot->context); !s.ok()) return s;
     if (Status s = slot->context->MakeCurrent(); !s.ok()) return s;
-    Status s = GlRenderer::Create(&slot->renderer, options);
+    Status s = GlRenderer::Create(&slot->renderer, shared);
     slot->context->Release();
     if (!s.ok()) return s;
     pool->description_ = slot->context->description();
@@ -71,9 +74,20 @@ Status RenderPool::Render(const RenderScene& scene, Image* out, RenderTimings* t
     slot->last_used = ++renders_;
     pixels_in_flight_ += pixels;
   }
-  Status s = slot->context->MakeCurrent();
+  // Making a context current or releasing it flushes the one released,
+  // a GL call as any other under the driver's lock (GlRenderer::Render
+  // takes it itself).
+  std::mutex* driver = slot->renderer->driver_lock();
+  Status s;
+  {
+    auto held = LockIf(driver);
+    s = slot->context->MakeCurrent();
+  }
   if (s.ok()) s = slot->renderer->Render(scene, out, timings);
-  slot->context->Release();
+  {
+    auto held = LockIf(driver);
+    slot->context->Release();
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     slot->busy = false;

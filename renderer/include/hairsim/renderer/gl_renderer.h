@@ -3,11 +3,12 @@
 // Hair is drawn by compute-shader strand rasterization (as in Frostbite's
 // strand hair), which is ~4x faster than triangle
 // ribbons on llvmpipe and which is the fast path on GPUs too:
-//   1. opacity shadow map: strands splatted from the key light into K depth
+//   1. body: triangles through the regular pipeline (4x MSAA), its
+//      ambient and its direct light under its own shadow (the body's
+//      depth map from the light), kept while the body and view stay;
+//   2. opacity shadow map: strands splatted from the key light into K depth
 //      slices (bilinear splats a texel apart, integer atomics), then a
 //      prefix sum along each texel;
-//   2. body: triangles through the regular pipeline (4x MSAA), lit and
-//      shadowed by the body's light depth map and the hair opacity map;
 //   3. hair shade: Kajiya-Kay at each segment's ends (one shadow lookup at
 //      its middle), interpolated along it;
 //      per fragment a weight falling off with depth behind the frame's
@@ -16,23 +17,25 @@
 //      a word of two 16-bit sums with carry counts); sub-pixel strands add
 //      their coverage as opacity. The walk visits only pixel centres inside
 //      each segment's coverage band;
-//   4. composite over the body and background, sRGB encode, read back.
+//   4. composite over the body and background (the body's direct light
+//      times the hair's transmittance there), sRGB encode, read back.
 // Integer atomics are associative, so an image does not depend on the order
 // threads run in: the same scene gives the same bytes.
 //
-// On a software rasterizer (llvmpipe) passes 1 and 3 run as C++ instead
+// On a software rasterizer (llvmpipe) passes 2 and 3 run as C++ instead
 // (strand_raster.h: the same walk and sums, per-thread buffers instead of
-// atomics), with the body depth read back for them and their sums uploaded
-// for the composite; the two paths' images differ by rounding only.
+// atomics), with the body's targets read back for them and the composite
+// in C++ too; the two paths' images differ by rounding only.
 #pragma once
 
 #include <memory>
+#include <mutex>
 
 #include "hairsim/renderer/scene.h"
 
 namespace hairsim {
 
-// Which code draws the strand passes (1 and 3). The compute shaders are the
+// Which code draws the strand passes (2 and 3). The compute shaders are the
 // fast path on a GPU; on a software rasterizer (Mesa llvmpipe) the same
 // walk in C++ (strand_raster.h) is faster, since there every atomic of a
 // compute shader runs lane by lane.
@@ -41,6 +44,15 @@ enum class StrandPath { kAuto, kCompute, kCpu };
 struct GlRendererOptions {
   StrandPath strands = StrandPath::kAuto;  // kAuto: kCpu on llvmpipe or softpipe
   int cpu_threads = 0;                     // for kCpu; 0: one per hardware thread
+  // Contexts of one process on a software rasterizer share its driver, and
+  // Mesa's llvmpipe is not safe for two of them calling GL at once: a
+  // read-back on one walks every context's framebuffer and queued scenes
+  // without their locks (llvmpipe_flush_resource, Mesa 22), and crashes
+  // when another context frees them meanwhile. There the renderer holds
+  // this lock for its GL calls and lets it go for its C++ passes, and so
+  // must whoever makes its context current or releases it (driver_lock).
+  // Ignored on other drivers. RenderPool shares one among its contexts.
+  std::mutex* software_driver_lock = nullptr;
 };
 
 struct RenderTimings {
@@ -65,6 +77,9 @@ class GlRenderer {
   // frame (RenderTimings::body_drawn false). Needs no GL context.
   bool KeepsBodyOf(const RenderScene& scene) const;
   StrandPath strand_path() const;  // kCompute or kCpu, as resolved at Create
+  // The lock held for GL calls on this context: the options'
+  // software_driver_lock on a software rasterizer, else null.
+  std::mutex* driver_lock() const;
 
   struct Impl;
 

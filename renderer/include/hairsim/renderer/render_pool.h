@@ -1,6 +1,10 @@
 // A small pool of (EGL context, GL renderer) pairs, so that several sessions
 // can render at once, each on its own context. A render borrows one, makes it
-// current on the calling thread, draws, and gives it back.
+// current on the calling thread, draws, and gives it back. On a software
+// rasterizer the contexts take turns for their GL calls (one lock, see
+// GlRendererOptions::software_driver_lock); their C++ strand passes, most
+// of a frame, still run at once. Two pools in one process would not share
+// that lock: a process has one.
 #pragma once
 
 #include <chrono>
@@ -52,6 +56,7 @@ class RenderPool {
     uint64_t last_used = 0;  // renders_ when it last started a frame
   };
   RenderPool() = default;
+  std::mutex driver_lock_;  // GlRendererOptions::software_driver_lock, for every context
   std::vector<std::unique_ptr<Slot>> slots_;
   size_t pixels_in_flight_ = 0;
   uint64_t renders_ = 0;  // frames started
