@@ -129,6 +129,33 @@ class RendererGLTest : public ::testing::Test {
     return out;
   }
 
+  // Four threads each render `frames` frames through the pool, thread t's
+  // k-th of scenes[(t + k) % size]: none may fail or differ from its scene
+  // drawn alone first.
+  static void ExpectTheSameFramesFromFourThreads(const std::vector<RenderScene>& scenes,
+                                                 int frames) {
+    std::vector<Image> reference;
+    for (const RenderScene& sc : scenes) reference.push_back(Render(sc));
+    std::vector<std::thread> threads;
+    std::vector<int> mismatches(4, 0), failures(4, 0);
+    for (int t = 0; t < 4; ++t)
+      threads.emplace_back([&, t] {
+        for (int k = 0; k < frames; ++k) {
+          const size_t i = static_cast<size_t>(t + k) % scenes.size();
+          Image img;
+          if (!pool_->Render(scenes[i], &img, nullptr).ok())
+            ++failures[t];
+          else if (img.rgba != reference[i].rgba)
+            ++mismatches[t];
+        }
+      });
+    for (auto& th : threads) th.join();
+    for (int t = 0; t < 4; ++t) {
+      EXPECT_EQ(failures[t], 0);
+      EXPECT_EQ(mismatches[t], 0);
+    }
+  }
+
   static std::unique_ptr<RenderPool> pool_;
   static HairModel* model_;
 };
@@ -875,58 +902,20 @@ TEST_F(RendererGLTest, ManyRendersFromSeveralThreadsWithoutErrors) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
   BuildStrandGeometry(*model_, s, 2, nullptr, &g);
-  const RenderScene sc = SceneFor(s, &g, NamedView::kFront, 96, 72);
-  const Image reference = Render(sc);
-  std::vector<std::thread> threads;
-  std::vector<int> mismatches(4, 0), failures(4, 0);
-  for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&, t] {
-      for (int k = 0; k < 8; ++k) {
-        Image img;
-        if (!pool_->Render(sc, &img, nullptr).ok())
-          ++failures[t];
-        else if (img.rgba != reference.rgba)
-          ++mismatches[t];
-      }
-    });
-  for (auto& th : threads) th.join();
-  for (int t = 0; t < 4; ++t) {
-    EXPECT_EQ(failures[t], 0);
-    EXPECT_EQ(mismatches[t], 0);
-  }
+  ExpectTheSameFramesFromFourThreads({SceneFor(s, &g, NamedView::kFront, 96, 72)}, 8);
 }
 
 // Both contexts drawing at once, each at a new size and view on every
 // frame (the targets re-created, the body redrawn, every read-back): the
-// server's load test's pattern, and no frame may fail or differ from the
-// same frame drawn alone.
+// server's load test's pattern.
 TEST_F(RendererGLTest, FramesOfChangingSizesOnBothContextsAtOnce) {
   const HairState s = MakeRestState(*model_);
   StrandGeometry g;
   BuildStrandGeometry(*model_, s, 2, nullptr, &g);
-  const RenderScene scenes[] = {SceneFor(s, &g, NamedView::kFront, 96, 72),
-                                SceneFor(s, &g, NamedView::kLeft, 48, 36),
-                                SceneFor(s, &g, NamedView::kBack, 64, 48)};
-  std::vector<Image> reference;
-  for (const RenderScene& sc : scenes) reference.push_back(Render(sc));
-  std::vector<std::thread> threads;
-  std::vector<int> mismatches(4, 0), failures(4, 0);
-  for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&, t] {
-      for (int k = 0; k < 60; ++k) {
-        const size_t i = static_cast<size_t>(t + k) % 3;
-        Image img;
-        if (!pool_->Render(scenes[i], &img, nullptr).ok())
-          ++failures[t];
-        else if (img.rgba != reference[i].rgba)
-          ++mismatches[t];
-      }
-    });
-  for (auto& th : threads) th.join();
-  for (int t = 0; t < 4; ++t) {
-    EXPECT_EQ(failures[t], 0);
-    EXPECT_EQ(mismatches[t], 0);
-  }
+  ExpectTheSameFramesFromFourThreads(
+      {SceneFor(s, &g, NamedView::kFront, 96, 72), SceneFor(s, &g, NamedView::kLeft, 48, 36),
+       SceneFor(s, &g, NamedView::kBack, 64, 48)},
+      60);
 }
 
 // While a 4096x4096 frame renders, another frame over 2560x1600 must wait

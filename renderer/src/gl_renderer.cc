@@ -266,6 +266,10 @@ struct GlRenderer::Impl {
     return Status::Ok();
   }
 
+  // Whether the frame's hair passes and composite (2-4) run in C++: no GL
+  // call, so Render lets the driver's lock go for them.
+  bool CppHair(const FrameViews& f) const { return cpu && f.segments > 0; }
+
   // The passes of Render, in order.
   void SetupViews(FrameViews* f);
   void Upload(const FrameViews& f);
@@ -387,14 +391,14 @@ Status GlRenderer::Render(const RenderScene& scene, Image* out, RenderTimings* t
   m.BodyPass(f);
   m.body_cache.Remember(scene);
   t.body_ms = lap();
-  const bool cpu_frame = m.cpu && f.segments > 0;  // hair and composite in C++
-  if (cpu_frame && gl.owns_lock()) gl.unlock();
+  const bool let_go = m.CppHair(f) && gl.mutex() != nullptr;
+  if (let_go) gl.unlock();
   m.HairShadowPass(f);
   t.shadow_ms = views_ms + lap();  // with the views and the level of detail
   m.HairPass(f);
   t.hair_ms = lap();
   m.Composite(f, out, &t);
-  if (gl.mutex() != nullptr && !gl.owns_lock()) gl.lock();
+  if (let_go) gl.lock();
   if (f.npix > kKeepBuffersPixels) m.ReleaseFrameBuffers();
   t.strand_stride = f.strand_stride;
   t.body_drawn = !f.body_cached;
@@ -660,7 +664,7 @@ void GlRenderer::Impl::ReadBackBody(const FrameViews& f) {
 // theirs on this side: the body's shaders do not read it).
 void GlRenderer::Impl::HairShadowPass(const FrameViews& f) {
   const RenderScene& scene = *f.scene;
-  if (cpu && f.segments > 0) {
+  if (CppHair(f)) {
     if (scene.shadows) cpu->Opacity(*f.g, CpuView(f, true), scene.shading, f.slices, &cpu_opacity);
     return;
   }
@@ -683,7 +687,7 @@ void GlRenderer::Impl::HairShadowPass(const FrameViews& f) {
 
 // Pass 3: every strand fragment shaded and summed per pixel.
 void GlRenderer::Impl::HairPass(const FrameViews& f) {
-  if (cpu && f.segments > 0) {
+  if (CppHair(f)) {
     CpuShade(f);  // composited in C++
     return;
   }
@@ -726,7 +730,7 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
   out->height = f.h;
   out->rgba.resize(f.npix * 4);
   Lap lap;
-  if (cpu && f.segments > 0) {  // the C++ sums (and the body's colour) are on this side
+  if (CppHair(f)) {  // the C++ sums (and the body's colour) are on this side
     t->readback_ms = 0.0;
     BodyLight body;
     body.ambient = cpu_body_color.data();
