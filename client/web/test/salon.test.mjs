@@ -66,14 +66,25 @@ try {
   const frameNo = () => page.$eval("#frame", (img) => Number(img.dataset.frame ?? -1));
   await until("the first frame", async () => (await frameNo()) >= 0, 60_000);
   const first = await frameNo();
+  // The stream swaps the image's source (and revokes the old one) as each
+  // frame lands, which rejects a decode still under way: read the frame
+  // only once a decode finishes with the source it started on.
   const pixels = () => page.$eval("#frame", async (img) => {
-    await img.decode();
-    const c = document.createElement("canvas");
-    c.width = img.naturalWidth;
-    c.height = img.naturalHeight;
-    const g = c.getContext("2d");
-    g.drawImage(img, 0, 0);
-    return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+    for (let attempt = 0; ; attempt++) {
+      const src = img.src;
+      const decoded = await img.decode().then(() => img.src === src, () => false);
+      if (!decoded) {
+        if (attempt >= 50) throw new Error(`no frame decoded in ${attempt} tries`);
+        await new Promise((r) => setTimeout(r, 20));
+        continue;
+      }
+      const c = document.createElement("canvas");
+      c.width = img.naturalWidth;
+      c.height = img.naturalHeight;
+      const g = c.getContext("2d");
+      g.drawImage(img, 0, 0);
+      return Array.from(g.getImageData(0, 0, c.width, c.height).data);
+    }
   });
   const a = await pixels();
   await until("five more frames", async () => (await frameNo()) >= first + 5);
