@@ -10,6 +10,7 @@
 #include "srgb.h"
 #include "strand_lighting.h"
 #include "strand_walk.h"
+#include "strand_walk8.h"
 
 namespace hairsim {
 namespace {
@@ -52,6 +53,42 @@ struct FragmentTables {
     const int k = static_cast<int>(u);
     return od[k] + (od[k + 1] - od[k]) * (u - static_cast<float>(k));
   }
+#if HAIRSIM_THIN_LANES
+  // static_cast<int32_t>(OpticalDepth(alpha)) for the lanes of `lanes`
+  // (a movemask; the others 0), the same operations lane by lane.
+  __m256i OpticalDepth8(__m256 alpha, int lanes) const {
+    const __m256 top = _mm256_set1_ps(kAlphaTop);
+    const int above = _mm256_movemask_ps(_mm256_cmp_ps(alpha, top, _CMP_GE_OQ)) & lanes;
+    // Table lanes: below the top (and not NaN: !(alpha >= top) holds for it too).
+    const __m256 in_table = _mm256_andnot_ps(_mm256_cmp_ps(alpha, top, _CMP_NLT_UQ),
+                                             _mm256_castsi256_ps(LaneMask(lanes)));
+    const __m256 u = _mm256_mul_ps(alpha, _mm256_set1_ps(kAlphaSteps / kAlphaTop));
+    const __m256i k = _mm256_and_si256(_mm256_cvttps_epi32(u), _mm256_castps_si256(in_table));
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 lo = _mm256_mask_i32gather_ps(zero, od.data(), k, in_table, 4);
+    const __m256 hi = _mm256_mask_i32gather_ps(zero, od.data() + 1, k, in_table, 4);
+    const __m256 v = _mm256_add_ps(
+        lo, _mm256_mul_ps(_mm256_sub_ps(hi, lo), _mm256_sub_ps(u, _mm256_cvtepi32_ps(k))));
+    __m256i out = _mm256_and_si256(_mm256_cvttps_epi32(v), _mm256_castps_si256(in_table));
+    if (above != 0) {  // nearly opaque fragments: the log, lane by lane
+      alignas(32) float a[8];
+      alignas(32) int32_t o[8];
+      _mm256_store_ps(a, alpha);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(o), out);
+      for (unsigned bits = static_cast<unsigned>(above); bits != 0; bits &= bits - 1) {
+        const int i = __builtin_ctz(bits);
+        o[i] = static_cast<int32_t>(OpticalDepth(a[i]));
+      }
+      out = _mm256_load_si256(reinterpret_cast<const __m256i*>(o));
+    }
+    return out;
+  }
+  // All ones in the lanes of a movemask.
+  static __m256i LaneMask(int lanes) {
+    const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    return _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(lanes), bit), bit);
+  }
+#endif
 };
 
 const FragmentTables& Tables() {
@@ -174,6 +211,76 @@ void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int 
   }
 }
 
+#if HAIRSIM_THIN_LANES
+// Eight thin segments' lines and their shading along t (Shade's fragment,
+// lane by lane): opacity alpha0 + dalpha t, depth weight weight0 + dweight
+// t, shadowed radiance io0 + dio t.
+struct ThinShadeLanes {
+  ThinLanes lines;
+  alignas(32) float alpha0[8], dalpha[8], weight0[8], dweight[8], io0[3][8], dio[3][8];
+  void Pad() {
+    lines.Pad();
+    for (int i = lines.count; i < ThinLanes::kLanes; ++i) {
+      alpha0[i] = dalpha[i] = weight0[i] = dweight[i] = 0.0f;
+      for (int c = 0; c < 3; ++c) io0[c][i] = dio[c][i] = 0.0f;
+    }
+  }
+};
+
+// Shade's fragment for the lanes' every step, the same operations in the
+// same order: each pixel gets the same sums.
+void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float* body_depth,
+                    uint32_t* acc) {
+  b->Pad();
+  auto F = [](const float* p) { return _mm256_load_ps(p); };
+  const __m256 alpha0 = F(b->alpha0), dalpha = F(b->dalpha);
+  const __m256 weight0 = F(b->weight0), dweight = F(b->dweight);
+  const __m256 io0[3] = {F(b->io0[0]), F(b->io0[1]), F(b->io0[2])};
+  const __m256 dio[3] = {F(b->dio[0]), F(b->dio[1]), F(b->dio[2])};
+  const __m256 scale = _mm256_set1_ps(1048576.0f), sixteen = _mm256_set1_ps(16.0f);
+  const __m256 half = _mm256_set1_ps(0.5f);
+  WalkThin8(b->lines, [&](const ThinStep& s) {
+    // The body's depth test (a fragment behind the body adds nothing).
+    const __m256 body = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), body_depth, s.index, s.ok, 4);
+    const int keep =
+        _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(s.depth01, body, _CMP_GT_OQ), s.ok));
+    if (keep == 0) return;
+    const __m256 alpha =
+        _mm256_mul_ps(_mm256_add_ps(alpha0, _mm256_mul_ps(dalpha, s.t)), s.coverage);
+    const __m256 w = _mm256_mul_ps(
+        _mm256_mul_ps(alpha, _mm256_add_ps(weight0, _mm256_mul_ps(dweight, s.t))), scale);
+    __m256i sum[4];
+    for (int c = 0; c < 3; ++c)
+      sum[c] =
+          _mm256_cvttps_epi32(_mm256_mul_ps(w, _mm256_add_ps(io0[c], _mm256_mul_ps(dio[c], s.t))));
+    sum[3] = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_div_ps(w, sixteen), half));
+    // Lane i's four sums side by side: rows (i & 3), half (i >> 2).
+    const __m256i rg_lo = _mm256_unpacklo_epi32(sum[0], sum[1]);
+    const __m256i rg_hi = _mm256_unpackhi_epi32(sum[0], sum[1]);
+    const __m256i bw_lo = _mm256_unpacklo_epi32(sum[2], sum[3]);
+    const __m256i bw_hi = _mm256_unpackhi_epi32(sum[2], sum[3]);
+    alignas(32) uint32_t four[4][8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(four[0]), _mm256_unpacklo_epi64(rg_lo, bw_lo));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(four[1]), _mm256_unpackhi_epi64(rg_lo, bw_lo));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(four[2]), _mm256_unpacklo_epi64(rg_hi, bw_hi));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(four[3]), _mm256_unpackhi_epi64(rg_hi, bw_hi));
+    alignas(32) int32_t index[8], od[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(index), s.index);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(od), tables.OpticalDepth8(alpha, keep));
+    for (unsigned bits = static_cast<unsigned>(keep); bits != 0; bits &= bits - 1) {
+      const int i = __builtin_ctz(bits);
+      uint32_t* p = acc + static_cast<size_t>(index[i]) * kSums;
+      const __m128i* q = reinterpret_cast<const __m128i*>(&four[i & 3][4 * (i >> 2)]);
+      _mm_storeu_si128(
+          reinterpret_cast<__m128i*>(p),
+          _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_load_si128(q)));
+      p[4] += static_cast<uint32_t>(od[i]);
+    }
+  });
+  b->lines.count = 0;
+}
+#endif
+
 }  // namespace
 
 void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, const HairShading& sh,
@@ -228,6 +335,9 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const BodyOccluder occluder(in.body_depth, camera.width, camera.height, &body_tiles_);
   const PixelRect view_rect{0, 0, camera.width - 1, camera.height - 1};
   std::vector<StrandLighting> lighting(pool_->threads());
+#if HAIRSIM_THIN_LANES
+  std::vector<ThinShadeLanes> thin(pool_->threads());
+#endif
   ForEachStrandBlock(g.strand_count, npix * kSums, [&](int s0, int s1, int thread, uint32_t* acc) {
     StrandLighting& rad = lighting[thread];
     int radiance_strand = -1;
@@ -266,11 +376,27 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
             p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
           };
           if (hw <= 0.5f) {
-            WalkThin(a, b, cov_scale, view_rect, frag);
+            ThinLine line;
+            if (!SetUpThin(a, b, cov_scale, view_rect, &line)) return;
+#if HAIRSIM_THIN_LANES
+            ThinShadeLanes& lanes = thin[thread];
+            const int lane = lanes.lines.Add(line);
+            lanes.alpha0[lane] = alpha0, lanes.dalpha[lane] = alpha1 - alpha0;
+            lanes.weight0[lane] = weight0, lanes.dweight[lane] = weight1 - weight0;
+            for (int c = 0; c < 3; ++c)
+              lanes.io0[c][lane] = io0[c], lanes.dio[c][lane] = io1[c] - io0[c];
+            if (lanes.lines.count == ThinLanes::kLanes)
+              ShadeThinLanes(&lanes, tables, in.body_depth, acc);
+#else
+            WalkThin(line, frag);
+#endif
           } else {
             Walk(a, b, i == 0, i + 2 == vps, hw, cov_scale, view_rect, frag);
           }
         });
+#if HAIRSIM_THIN_LANES
+    if (thin[thread].lines.count > 0) ShadeThinLanes(&thin[thread], tables, in.body_depth, acc);
+#endif
   });
 }
 

@@ -173,22 +173,28 @@ void Walk(const ViewVertex& a, const ViewVertex& b, bool first, bool last, float
 // cov_scale sec (1 - |dn|), at most 1: the same coverage per length at
 // every angle. Steps whose centre has t in [0, 1) belong to the segment
 // (joints drawn once); no caps (they would reach half a pixel).
-// frag(index in clip, t, depth01, coverage > 0).
-template <class Frag>
-void WalkThin(const ViewVertex& a, const ViewVertex& b, float cov_scale, const PixelRect& clip,
-              Frag&& frag) {
+//
+// ThinLine is its set-up: steps m in [m0, m1] (pixels along M, within the
+// clip), and at step m the minor coordinate aN + dN t - 0.5, clamped to
+// [n_lo, n_hi], at t = clamp((m + 0.5 - aM) inv_dM, 0, 1); fragment
+// indices (m - cM0) strideM + (n - cN0) strideN.
+struct ThinLine {
+  float aM, aN, dN, inv_dM, k, za, dz, n_lo, n_hi;
+  int m0, m1, cM0, cN0, cN1, strideM, strideN;
+};
+
+// The set-up of segment a-b; false when it has no step.
+inline bool SetUpThin(const ViewVertex& a, const ViewVertex& b, float cov_scale,
+                      const PixelRect& clip, ThinLine* l) {
   const float dx = b.x - a.x, dy = b.y - a.y;
   const bool major_x = std::abs(dx) >= std::abs(dy);
   const float aM = major_x ? a.x : a.y, aN = major_x ? a.y : a.x;
   const float dM = major_x ? dx : dy, dN = major_x ? dy : dx;
-  if (std::abs(dM) < 1e-6f) return;
+  if (std::abs(dM) < 1e-6f) return false;
   const int cM0 = major_x ? clip.x0 : clip.y0, cM1 = major_x ? clip.x1 : clip.y1;
   const int cN0 = major_x ? clip.y0 : clip.x0, cN1 = major_x ? clip.y1 : clip.x1;
   const int row = clip.width();
-  const int strideM = major_x ? 1 : row, strideN = major_x ? row : 1;
   const float inv_dM = 1.0f / dM, slope = dN * inv_dM;
-  const float k = cov_scale * std::sqrt(1.0f + slope * slope);
-  const float dz = b.ndc_z - a.ndc_z;
   // Steps m with t = (m + 0.5 - aM) / dM in [0, 1).
   auto floor_of = [](float x) { return static_cast<int>(x + 16384.0f) - 16384; };
   // (Clamped first: no int overflow; steps outside the clip are dropped.)
@@ -198,22 +204,43 @@ void WalkThin(const ViewVertex& a, const ViewVertex& b, float cov_scale, const P
   int m0 = floor_of(lo), m1 = floor_of(hi);
   m0 += dM > 0.0f ? static_cast<float>(m0) < lo : 1;    // dM > 0: ceil(lo); else floor(lo) + 1
   if (dM > 0.0f && static_cast<float>(m1) == hi) --m1;  // dM > 0: t < 1 excludes hi itself
-  m0 = std::max(m0, cM0), m1 = std::min(m1, cM1);
-  const float c_n_lo = static_cast<float>(cN0) - 2.0f, c_n_hi = static_cast<float>(cN1) + 2.0f;
-  for (int m = m0; m <= m1; ++m) {
+  *l = ThinLine{aM,
+                aN,
+                dN,
+                inv_dM,
+                cov_scale * std::sqrt(1.0f + slope * slope),
+                a.ndc_z,
+                b.ndc_z - a.ndc_z,
+                static_cast<float>(cN0) - 2.0f,
+                static_cast<float>(cN1) + 2.0f,
+                std::max(m0, cM0),
+                std::min(m1, cM1),
+                cM0,
+                cN0,
+                cN1,
+                major_x ? 1 : row,
+                major_x ? row : 1};
+  return l->m0 <= l->m1;
+}
+
+// frag(index in clip, t, depth01, coverage > 0) for every fragment of l.
+template <class Frag>
+void WalkThin(const ThinLine& l, Frag&& frag) {
+  for (int m = l.m0; m <= l.m1; ++m) {
     // (The steps' range is exact; t only interpolates.)
-    const float t = std::clamp((static_cast<float>(m) + 0.5f - aM) * inv_dM, 0.0f, 1.0f);
+    const float t = std::clamp((static_cast<float>(m) + 0.5f - l.aM) * l.inv_dM, 0.0f, 1.0f);
     // Exact floor (the minor coordinate clamped first: no int overflow).
-    const float v = std::clamp(aN + dN * t - 0.5f, c_n_lo, c_n_hi);
+    const float v = std::clamp(l.aN + l.dN * t - 0.5f, l.n_lo, l.n_hi);
     int n = static_cast<int>(v);
     n -= static_cast<float>(n) > v;
     const float f = v - static_cast<float>(n);
-    const float d01 = (a.ndc_z + dz * t) * 0.5f + 0.5f;
-    const size_t at = static_cast<size_t>(m - cM0) * strideM;
-    if (n >= cN0 && n <= cN1 && f < 1.0f)
-      frag(at + static_cast<size_t>(n - cN0) * strideN, t, d01, std::min(1.0f, k * (1.0f - f)));
-    if (n + 1 >= cN0 && n + 1 <= cN1 && f > 0.0f)
-      frag(at + static_cast<size_t>(n + 1 - cN0) * strideN, t, d01, std::min(1.0f, k * f));
+    const float d01 = (l.za + l.dz * t) * 0.5f + 0.5f;
+    const size_t at = static_cast<size_t>(m - l.cM0) * l.strideM;
+    if (n >= l.cN0 && n <= l.cN1 && f < 1.0f)
+      frag(at + static_cast<size_t>(n - l.cN0) * l.strideN, t, d01,
+           std::min(1.0f, l.k * (1.0f - f)));
+    if (n + 1 >= l.cN0 && n + 1 <= l.cN1 && f > 0.0f)
+      frag(at + static_cast<size_t>(n + 1 - l.cN0) * l.strideN, t, d01, std::min(1.0f, l.k * f));
   }
 }
 
