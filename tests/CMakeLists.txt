@@ -21,7 +21,7 @@ hairsim_test(encode_test LABEL unit LIBS hairsim_image SOURCES encode_test.cc)
 hairsim_test(srgb_test LABEL unit LIBS hairsim::renderer_internals SOURCES srgb_test.cc)
 hairsim_test(downsample_test LABEL unit LIBS hairsim::renderer SOURCES downsample_test.cc)
 hairsim_test(camera_test LABEL unit LIBS hairsim::renderer_internals SOURCES camera_test.cc)
-hairsim_test(strand_walk_test LABEL unit LIBS hairsim::renderer_internals SOURCES strand_walk_test.cc)
+hairsim_test(strand_lanes_test LABEL unit LIBS hairsim::renderer_internals SOURCES strand_lanes_test.cc)
 hairsim_test(hair_shading_test LABEL gl LIBS hairsim::renderer_internals hairsim::sim_internals
   SOURCES hair_shading_test.cc)
 hairsim_test(renderer_gl_test LABEL gl LIBS hairsim::renderer SOURCES renderer_gl_test.cc)

@@ -13,6 +13,10 @@
 
 namespace hairsim {
 
+// Depth the body's shadow map may be off by before a point on a strand
+// counts as behind the body (window depth units, as kShadowLookup's).
+inline constexpr float kBodyShadowBias = 0.004f;
+
 // kShadowLookup's BodyLit(): 0 where the body's depth map puts the point
 // behind the body by more than bias, else 1. (nx, ny, nz): the point in the
 // body's light view's window coordinates, [0, 1]^3 inside it.
@@ -52,6 +56,18 @@ inline float HairTransmittanceAt(const StrandShadow& sh, float nx, float ny, flo
   const float top = o00 + (o10 - o00) * fx, bottom = o01 + (o11 - o01) * fx;
   return std::exp(-(top + (bottom - top) * fy) / 1024.0f);  // kappa = 1
 }
+
+// The shadow kHairShade puts on a strand at a point: the body's (its
+// depth map at (bx, by, bz)) times the hair's transmittance (the opacity
+// map at (nx, ny, nz)).
+inline float SegmentShadow(const StrandShadow& sh, float nx, float ny, float nz, float bx, float by,
+                           float bz) {
+  return BodyLitAt(sh, bx, by, bz, kBodyShadowBias) * HairTransmittanceAt(sh, nx, ny, nz);
+}
+
+// SegmentShadow at the first n points of the arrays, out[k] for point k.
+void SegmentShadows(const StrandShadow& sh, int n, const float* nx, const float* ny,
+                    const float* nz, const float* bx, const float* by, const float* bz, float* out);
 
 // The body's light under the hair, per pixel of the camera's view (rows
 // bottom up): kComposite's BodyUnder.
@@ -98,12 +114,9 @@ class StrandLighting {
  public:
   void Compute(const StrandShadeInputs& in, const Eigen::Vector3f& light_dir,
                const StrandGeometry& g, int strand);
-  // Transmittance at the middle of segment k.
-  float Shadow(const StrandShadow& sh, int k) const {
-    return sh.enabled ? BodyLitAt(sh, bx_[k], by_[k], bz_[k], 0.004f) *
-                            HairTransmittanceAt(sh, nx_[k], ny_[k], nz_[k])
-                      : 1.0f;
-  }
+  // Transmittance at the middle of segment k (SegmentShadow's, found for
+  // every segment by Compute).
+  float Shadow(int k) const { return shadow_[k]; }
   // Radiance at vertex k under the shadow of one of its segments.
   Eigen::Vector3f Shadowed(int k, float shadow) const { return radiance_.Shadowed(k, shadow); }
 
@@ -112,6 +125,7 @@ class StrandLighting {
   std::vector<float> p_[3], d_[3];   // positions, unnormalised tangents
   std::vector<float> nx_, ny_, nz_;  // segment middles in the opacity map's view
   std::vector<float> bx_, by_, bz_;  // and in the body's depth map's view
+  std::vector<float> shadow_;        // per segment: SegmentShadow, 1 without shadows
 };
 
 }  // namespace hairsim

@@ -353,7 +353,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
             rad.Compute(in, L, g, s);
           }
           // One shadow lookup per segment, at its middle (as kHairShade).
-          const float shadow = rad.Shadow(in.shadow, i);
+          const float shadow = rad.Shadow(i);
           const Vec3f io0 = rad.Shadowed(i, shadow), io1 = rad.Shadowed(i + 1, shadow);
           // Along the segment the opacity and the depth weight are
           // interpolated between their values at the ends (kHairShade does

@@ -1,7 +1,10 @@
-// The thin strand walk eight lines at a time (strand_walk8.h) gives every
-// fragment of the one-line walk (strand_walk.h), bit for bit: the same
-// indices, t, depth and coverage, for lines at every angle and length,
-// crossing the view's edges, and lanes left empty. No GL. Label: unit.
+// The renderer's AVX2 lanes give the bits of the one-at-a-time code they
+// stand for: the thin strand walk eight lines at a time (strand_walk8.h)
+// every fragment of the one-line walk (strand_walk.h), the same indices,
+// t, depth and coverage, for lines at every angle and length, crossing
+// the view's edges, and lanes left empty; the shadow at a strand's
+// segments eight at a time (SegmentShadows) SegmentShadow's, inside and
+// outside both shadow maps. No GL. Label: unit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +14,7 @@
 #include <tuple>
 #include <vector>
 
+#include "renderer/src/strand_lighting.h"
 #include "renderer/src/strand_walk.h"
 #include "renderer/src/strand_walk8.h"
 
@@ -26,6 +30,7 @@ uint32_t Bits(float f) {
   return u;
 }
 
+#if HAIRSIM_THIN_LANES
 // Random thin segments over a 64 x 48 view: most within it, some reaching
 // past its edges, some a fraction of a pixel long.
 std::vector<ThinLine> RandomLines(int count, const PixelRect& clip, uint32_t seed) {
@@ -43,7 +48,6 @@ std::vector<ThinLine> RandomLines(int count, const PixelRect& clip, uint32_t see
   return lines;
 }
 
-#if HAIRSIM_THIN_LANES
 std::vector<Fragment> OneAtATime(const std::vector<ThinLine>& lines) {
   std::vector<Fragment> out;
   for (const ThinLine& l : lines)
@@ -80,7 +84,7 @@ std::vector<Fragment> EightAtATime(const std::vector<ThinLine>& lines) {
   return out;
 }
 
-TEST(StrandWalkTest, EightLinesAtATimeGiveTheFragmentsOfOneAtATime) {
+TEST(StrandLanesTest, EightLinesAtATimeGiveTheFragmentsOfOneAtATime) {
   const PixelRect clip{0, 0, 63, 47};
   for (uint32_t seed : {1u, 2u, 3u}) {
     // 1003 lines: the last group holds three.
@@ -94,10 +98,46 @@ TEST(StrandWalkTest, EightLinesAtATimeGiveTheFragmentsOfOneAtATime) {
   }
 }
 #else
-TEST(StrandWalkTest, EightLinesAtATimeGiveTheFragmentsOfOneAtATime) {
+TEST(StrandLanesTest, EightLinesAtATimeGiveTheFragmentsOfOneAtATime) {
   GTEST_SKIP() << "built without AVX2: the renderer walks one line at a time";
 }
 #endif
+
+TEST(StrandLanesTest, SegmentShadowsEightAtATimeGiveSegmentShadowsBits) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<uint32_t> word(0, 1024);  // alpha * 1024 a slice
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f), wide(-0.3f, 1.3f);
+  StrandShadow sh;
+  sh.enabled = true;
+  sh.size = 16, sh.slices = 4, sh.body_size = 8;
+  std::vector<uint32_t> opacity(16 * 16 * 4);
+  for (size_t t = 0; t < opacity.size(); t += 4)  // a prefix sum along each texel's slices
+    for (uint32_t k = 0, sum = 0; k < 4; ++k) opacity[t + k] = sum += word(rng);
+  std::vector<float> body(8 * 8);
+  for (float& d : body) d = unit(rng);
+  sh.opacity = opacity.data();
+  sh.body_depth = body.data();
+  const int n = 1003;  // 125 groups of eight and a tail of three
+  std::vector<float> p[6];
+  for (auto& v : p)
+    for (int i = 0; i < n; ++i) v.push_back(wide(rng));
+  // Points off both maps, on their edges, and not a number.
+  p[0][3] = p[3][3] = -1e30f, p[0][5] = p[3][5] = 1.0f, p[1][9] = p[4][9] = 0.0f;
+  p[0][11] = p[4][11] = std::nanf("");
+  std::vector<float> out(n);
+  SegmentShadows(sh, n, p[0].data(), p[1].data(), p[2].data(), p[3].data(), p[4].data(),
+                 p[5].data(), out.data());
+  int shadowed = 0, unlit = 0;
+  for (int i = 0; i < n; ++i) {
+    const float want = SegmentShadow(sh, p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]);
+    ASSERT_EQ(Bits(want), Bits(out[i])) << "point " << i << ": " << want << " against " << out[i];
+    shadowed += want > 0.0f && want < 1.0f;
+    unlit += want == 0.0f;
+  }
+  // Both maps took part: partial transmittance and the body's shadow.
+  EXPECT_GT(shadowed, 100);
+  EXPECT_GT(unlit, 50);
+}
 
 }  // namespace
 }  // namespace hairsim
