@@ -4,7 +4,8 @@
 // t, depth and coverage, for lines at every angle and length, crossing
 // the view's edges, and lanes left empty; the shadow at a strand's
 // segments eight at a time (SegmentShadows) SegmentShadow's, inside and
-// outside both shadow maps. No GL. Label: unit.
+// outside both shadow maps; and the shading pass with lanes the same sums
+// per pixel as without. No GL. Label: unit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,7 +15,10 @@
 #include <tuple>
 #include <vector>
 
+#include "hairsim/sim/geometry.h"
+#include "renderer/src/camera_math.h"
 #include "renderer/src/strand_lighting.h"
+#include "renderer/src/strand_raster.h"
 #include "renderer/src/strand_walk.h"
 #include "renderer/src/strand_walk8.h"
 
@@ -137,6 +141,71 @@ TEST(StrandLanesTest, SegmentShadowsEightAtATimeGiveSegmentShadowsBits) {
   // Both maps took part: partial transmittance and the body's shadow.
   EXPECT_GT(shadowed, 100);
   EXPECT_GT(unlit, 50);
+}
+
+// Wavy strands about the origin, seen from 1 m: most drawn under a pixel
+// wide (the thin walk, in lanes or not), every eighth wider (the span
+// walk), some wet, some crossing the view's edge; a disc of body at the
+// hair's depth hides part of them.
+TEST(StrandLanesTest, ShadingWithLanesGivesTheSumsOfShadingWithout) {
+#if !HAIRSIM_THIN_LANES
+  GTEST_SKIP() << "built without AVX2: the renderer walks one line at a time";
+#endif
+  constexpr int kW = 96, kH = 72, kStrands = 96, kVerts = 21;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  StrandGeometry g;
+  g.strand_count = kStrands;
+  g.verts_per_strand = kVerts;
+  std::vector<float> radius;
+  for (int s = 0; s < kStrands; ++s) {
+    const float x0 = 0.3f * u(rng), y0 = 0.25f * u(rng), z0 = 0.1f * u(rng);
+    const float dx = 0.02f * u(rng), dy = -0.015f, phase = 3.0f * u(rng), wet = u(rng) > 0.3f;
+    for (int v = 0; v < kVerts; ++v) {
+      const float t = static_cast<float>(v);
+      g.position.insert(g.position.end(), {x0 + dx * t + 0.01f * std::sin(phase + 0.7f * t),
+                                           y0 + dy * t, z0 + 0.004f * t});
+      g.wetness.push_back(wet ? t / kVerts : 0.0f);
+    }
+    g.color.insert(g.color.end(), {0.3f, 0.2f, 0.1f});
+    radius.push_back(s % 8 == 0 ? 0.01f : 0.0012f);  // ~1.7 px and ~0.2 px wide
+  }
+  g.radius = radius;
+  const Vec3 eye(0.0, 0.0, 1.0);
+  StrandView view;
+  view.view = LookAt(eye, Vec3::Zero(), Vec3(0, 1, 0));
+  view.view_proj = Perspective(0.8, static_cast<double>(kW) / kH, 0.1, 10.0) * view.view;
+  view.width = kW, view.height = kH;
+  view.px_per_m = static_cast<float>(0.5 * kH / std::tan(0.4));
+  view.radius = radius.data();
+  const std::vector<float> no_body(kW * kH, 1.0f);
+  std::vector<float> body = no_body;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if ((x - 40) * (x - 40) + (y - 30) * (y - 30) < 300) body[y * kW + x] = 0.9085f;
+  StrandShadeInputs in;
+  in.eye = eye;
+  in.light_dir = Vec3(0.3, 0.8, 0.5);
+  in.light_color = Vec3(1, 1, 1);
+  in.ambient = 0.3;
+  in.zref = 0.85;
+  auto sums = [&](bool lanes, const std::vector<float>& depth) {
+    StrandRaster raster(2, lanes);
+    in.body_depth = depth.data();
+    raster.Shade(g, view, in);
+    return raster.Sums();
+  };
+  const std::vector<uint32_t> with = sums(true, body), without = sums(false, body);
+  const std::vector<uint32_t> open = sums(true, no_body);
+  ASSERT_EQ(with.size(), static_cast<size_t>(kW * kH * 5));
+  size_t hair = 0, hidden = 0;
+  for (size_t p = 0; p < with.size() / 5; ++p) {
+    hair += with[5 * p + 4] != 0;
+    hidden += with[5 * p + 4] < open[5 * p + 4];  // optical depth the body took away
+  }
+  EXPECT_GT(hair, static_cast<size_t>(kW * kH / 5));  // hair over a fifth of the view
+  EXPECT_GT(hidden, 50u);                             // and the body hides some of it
+  EXPECT_TRUE(with == without);
 }
 
 }  // namespace

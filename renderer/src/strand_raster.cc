@@ -133,7 +133,8 @@ class BodyOccluder {
 
 }  // namespace
 
-StrandRaster::StrandRaster(int threads) : pool_(std::make_unique<ThreadPool>(threads)) {}
+StrandRaster::StrandRaster(int threads, bool lanes)
+    : pool_(std::make_unique<ThreadPool>(threads)), lanes_(lanes) {}
 StrandRaster::~StrandRaster() = default;
 
 template <typename Fn>
@@ -146,6 +147,16 @@ void StrandRaster::ForEachStrandBlock(int strands, size_t words, Fn&& fn) {
     if (sums.empty()) sums.assign(words, 0u);
     fn(s0, s1, thread, sums.data());
   });
+}
+
+std::vector<uint32_t> StrandRaster::Sums() const {
+  std::vector<uint32_t> sums;
+  for (const auto& chunk : scratch_) {
+    if (chunk.empty()) continue;  // a thread that took no block
+    sums.resize(chunk.size());
+    for (size_t w = 0; w < chunk.size(); ++w) sums[w] += chunk[w];
+  }
+  return sums;
 }
 
 std::vector<const uint32_t*> StrandRaster::FilledScratch() const {
@@ -379,6 +390,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
             ThinLine line;
             if (!SetUpThin(a, b, cov_scale, view_rect, &line)) return;
 #if HAIRSIM_THIN_LANES
+            if (!lanes_) return WalkThin(line, frag);
             ThinShadeLanes& lanes = thin[thread];
             const int lane = lanes.lines.Add(line);
             lanes.alpha0[lane] = alpha0, lanes.dalpha[lane] = alpha1 - alpha0;

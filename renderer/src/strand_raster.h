@@ -58,7 +58,10 @@ struct StrandShadeInputs {
 
 class StrandRaster {
  public:
-  explicit StrandRaster(int threads);
+  // lanes: thin segments walked eight at a time where the build has AVX2
+  // (strand_walk8.h); false: one at a time, the code the lanes must match
+  // bit for bit (strand_lanes_test).
+  explicit StrandRaster(int threads, bool lanes = true);
   ~StrandRaster();
 
   // Pass 1a + 1b: strands splatted into `slices` depth layers of the light's
@@ -78,6 +81,10 @@ class StrandRaster {
   // uploading the sums and a GL pass on llvmpipe.
   void Composite(const BodyLight& body, const Vec3& background, bool transparent, uint8_t* out);
 
+  // The last Shade's sums per pixel (kSums words each: r, g, b, weight,
+  // optical depth), added over the threads' buffers: what Composite reads.
+  std::vector<uint32_t> Sums() const;
+
   // The passes' threads, lent to the renderer's own per-strand loops.
   ThreadPool* pool() { return pool_.get(); }
 
@@ -96,6 +103,7 @@ class StrandRaster {
   // The sum buffers of the threads that took strands (the others are empty).
   std::vector<const uint32_t*> FilledScratch() const;
   std::unique_ptr<ThreadPool> pool_;
+  [[maybe_unused]] bool lanes_;                 // read only where the build has the lanes
   std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread
   std::vector<float> body_tiles_;               // farthest body depth per 8x8 tile (Shade)
 };
