@@ -2,9 +2,7 @@
 
 #include "float_math.h"
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
+#include "strand_walk8.h"  // Clamp8 where the build has AVX2
 
 namespace hairsim {
 namespace {
@@ -25,7 +23,7 @@ void LightCoords(const Eigen::Matrix4f& light_view_proj, int n, const float* __r
   }
 }
 
-#if defined(__AVX2__)
+#if HAIRSIM_THIN_LANES
 // SegmentShadow at eight points as AVX2 lanes, the same operations in the
 // same order lane by lane (the exp, a library call, per lane): the same
 // bits. Opacity words are read as int32: they stay far below 2^31 (an
@@ -44,10 +42,8 @@ void SegmentShadows8(const StrandShadow& sh, const float* nx, const float* ny, c
   const __m256 x = _mm256_loadu_ps(nx), y = _mm256_loadu_ps(ny), z = _mm256_loadu_ps(nz);
   const __m256 in_map = inside(x, y);
   const float fs = static_cast<float>(sh.size), fslices = static_cast<float>(sh.slices);
-  // std::clamp(v, lo, hi) as min(hi, max(lo, v)) (see strand_walk8.h).
-  const __m256 sl = _mm256_min_ps(
-      _mm256_set1_ps(fslices - 1.0f),
-      _mm256_max_ps(zero, _mm256_sub_ps(_mm256_mul_ps(z, _mm256_set1_ps(fslices)), half)));
+  const __m256 sl = Clamp8(_mm256_sub_ps(_mm256_mul_ps(z, _mm256_set1_ps(fslices)), half), zero,
+                           _mm256_set1_ps(fslices - 1.0f));
   const __m256i k = _mm256_cvttps_epi32(sl);
   const __m256 fk = _mm256_sub_ps(sl, fl(k));
   const __m256 stx = _mm256_sub_ps(_mm256_mul_ps(x, _mm256_set1_ps(fs)), half);
@@ -111,7 +107,7 @@ void SegmentShadows(const StrandShadow& sh, int n, const float* nx, const float*
                     const float* nz, const float* bx, const float* by, const float* bz,
                     float* out) {
   int k = 0;
-#if defined(__AVX2__)
+#if HAIRSIM_THIN_LANES
   for (; k + 8 <= n; k += 8)
     SegmentShadows8(sh, nx + k, ny + k, nz + k, bx + k, by + k, bz + k, out + k);
 #endif

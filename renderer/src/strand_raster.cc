@@ -54,14 +54,14 @@ struct FragmentTables {
     return od[k] + (od[k + 1] - od[k]) * (u - static_cast<float>(k));
   }
 #if HAIRSIM_THIN_LANES
-  // static_cast<int32_t>(OpticalDepth(alpha)) for the lanes of `lanes`
-  // (a movemask; the others 0), the same operations lane by lane.
-  __m256i OpticalDepth8(__m256 alpha, int lanes) const {
+  // static_cast<int32_t>(OpticalDepth(alpha)) in the lanes set in `lanes`
+  // (all ones; the others 0), the same operations lane by lane.
+  __m256i OpticalDepth8(__m256 alpha, __m256 lanes) const {
     const __m256 top = _mm256_set1_ps(kAlphaTop);
-    const int above = _mm256_movemask_ps(_mm256_cmp_ps(alpha, top, _CMP_GE_OQ)) & lanes;
+    const int above =
+        _mm256_movemask_ps(_mm256_and_ps(_mm256_cmp_ps(alpha, top, _CMP_GE_OQ), lanes));
     // Table lanes: below the top (and not NaN: !(alpha >= top) holds for it too).
-    const __m256 in_table = _mm256_andnot_ps(_mm256_cmp_ps(alpha, top, _CMP_NLT_UQ),
-                                             _mm256_castsi256_ps(LaneMask(lanes)));
+    const __m256 in_table = _mm256_andnot_ps(_mm256_cmp_ps(alpha, top, _CMP_NLT_UQ), lanes);
     const __m256 u = _mm256_mul_ps(alpha, _mm256_set1_ps(kAlphaSteps / kAlphaTop));
     const __m256i k = _mm256_and_si256(_mm256_cvttps_epi32(u), _mm256_castps_si256(in_table));
     const __m256 zero = _mm256_setzero_ps();
@@ -82,11 +82,6 @@ struct FragmentTables {
       out = _mm256_load_si256(reinterpret_cast<const __m256i*>(o));
     }
     return out;
-  }
-  // All ones in the lanes of a movemask.
-  static __m256i LaneMask(int lanes) {
-    const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-    return _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(lanes), bit), bit);
   }
 #endif
 };
@@ -253,8 +248,8 @@ void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float
   WalkThin8(b->lines, [&](const ThinStep& s) {
     // The body's depth test (a fragment behind the body adds nothing).
     const __m256 body = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), body_depth, s.index, s.ok, 4);
-    const int keep =
-        _mm256_movemask_ps(_mm256_andnot_ps(_mm256_cmp_ps(s.depth01, body, _CMP_GT_OQ), s.ok));
+    const __m256 kept = _mm256_andnot_ps(_mm256_cmp_ps(s.depth01, body, _CMP_GT_OQ), s.ok);
+    const int keep = _mm256_movemask_ps(kept);
     if (keep == 0) return;
     const __m256 alpha =
         _mm256_mul_ps(_mm256_add_ps(alpha0, _mm256_mul_ps(dalpha, s.t)), s.coverage);
@@ -277,7 +272,7 @@ void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float
     _mm256_store_si256(reinterpret_cast<__m256i*>(four[3]), _mm256_unpackhi_epi64(rg_hi, bw_hi));
     alignas(32) int32_t index[8], od[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(index), s.index);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(od), tables.OpticalDepth8(alpha, keep));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(od), tables.OpticalDepth8(alpha, kept));
     for (unsigned bits = static_cast<unsigned>(keep); bits != 0; bits &= bits - 1) {
       const int i = __builtin_ctz(bits);
       uint32_t* p = acc + static_cast<size_t>(index[i]) * kSums;

@@ -18,6 +18,13 @@
 
 namespace hairsim {
 
+// std::clamp(x, lo, hi) lane by lane, the same result: std::clamp is
+// x < lo ? lo : (hi < x ? hi : x), and _mm256_max_ps(a, b) is a > b ? a :
+// b, _mm256_min_ps(a, b) a < b ? a : b.
+inline __m256 Clamp8(__m256 x, __m256 lo, __m256 hi) {
+  return _mm256_min_ps(hi, _mm256_max_ps(lo, x));
+}
+
 // Up to eight ThinLines as lanes; lanes past `count` take no step.
 struct ThinLanes {
   static constexpr int kLanes = 8;
@@ -67,11 +74,6 @@ void WalkThin8(const ThinLanes& l, Frag&& frag) {
   const __m256i strideM = I(l.strideM), strideN = I(l.strideN);
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), half = _mm256_set1_ps(0.5f);
   const __m256i ione = _mm256_set1_epi32(1);
-  // std::clamp(x, lo, hi) is x < lo ? lo : (hi < x ? hi : x): max(lo, x)
-  // then min(hi, .), as _mm256_max_ps(a, b) is a > b ? a : b.
-  auto clamp = [](__m256 x, __m256 lo, __m256 hi) {
-    return _mm256_min_ps(hi, _mm256_max_ps(lo, x));
-  };
   auto as_float = [](__m256i m) { return _mm256_castsi256_ps(m); };
   ThinStep s;
   for (int j = 0; j < most; ++j) {
@@ -79,10 +81,10 @@ void WalkThin8(const ThinLanes& l, Frag&& frag) {
     const __m256i m = _mm256_add_epi32(m0, jv);
     const __m256i active = _mm256_cmpgt_epi32(steps, jv);
     s.t =
-        clamp(_mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(m), half), aM), inv_dM),
-              zero, one);
+        Clamp8(_mm256_mul_ps(_mm256_sub_ps(_mm256_add_ps(_mm256_cvtepi32_ps(m), half), aM), inv_dM),
+               zero, one);
     const __m256 v =
-        clamp(_mm256_sub_ps(_mm256_add_ps(aN, _mm256_mul_ps(dN, s.t)), half), n_lo, n_hi);
+        Clamp8(_mm256_sub_ps(_mm256_add_ps(aN, _mm256_mul_ps(dN, s.t)), half), n_lo, n_hi);
     __m256i n = _mm256_cvttps_epi32(v);
     n = _mm256_add_epi32(n,
                          _mm256_castps_si256(_mm256_cmp_ps(_mm256_cvtepi32_ps(n), v, _CMP_GT_OQ)));
