@@ -193,7 +193,8 @@ struct GlRenderer::Impl {
   std::unique_ptr<StrandRaster> cpu;
   std::vector<uint32_t> cpu_opacity;
   std::vector<float> cpu_light_depth, cpu_body_depth, cpu_body_color, cpu_body_direct;
-  std::vector<float> cpu_hair_depth;  // cpu_body_depth, 1 where the body covers part of a pixel
+  std::vector<float> cpu_hair_depth;   // cpu_body_depth, 1 where the body covers part of a pixel
+  std::vector<uint8_t> cpu_body_runs;  // BodyRuns of cpu_body_color and cpu_body_direct
   std::vector<float> width_px, draw_radius, light_radius;  // per strand, level of detail
 
   ~Impl() {
@@ -655,6 +656,7 @@ void GlRenderer::Impl::ReadBackBody(const FrameViews& f) {
     glGetTextureImage(tex, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(copy->size() * 4),
                       copy->data());
   }
+  cpu_body_runs = BodyRuns(cpu_body_color.data(), cpu_body_direct.data(), f.npix);
   cpu_hair_depth = cpu_body_depth;
   for (size_t p = 0; p < f.npix; ++p)
     if (cpu_body_color[4 * p + 3] < 1.0f) cpu_hair_depth[p] = 1.0f;
@@ -735,6 +737,7 @@ void GlRenderer::Impl::Composite(const FrameViews& f, Image* out, RenderTimings*
     BodyLight body;
     body.ambient = cpu_body_color.data();
     body.direct = cpu_body_direct.data();
+    body.runs = cpu_body_runs.data();
     body.depth = cpu_body_depth.data();
     body.inv_view_proj = f.vp.inverse();
     body.light_dir = f.ldir.cast<float>();
@@ -770,6 +773,7 @@ void GlRenderer::Impl::ReleaseFrameBuffers() {
   std::vector<float>().swap(cpu_body_depth);
   std::vector<float>().swap(cpu_body_color);
   std::vector<float>().swap(cpu_body_direct);
+  std::vector<uint8_t>().swap(cpu_body_runs);
   std::vector<float>().swap(cpu_hair_depth);
   for (int k : {kBufAccum, kBufOut}) glNamedBufferData(buf[k], 16, nullptr, GL_DYNAMIC_DRAW);
   FreeTargets();

@@ -155,4 +155,16 @@ void StrandLighting::Compute(const StrandShadeInputs& in, const Eigen::Vector3f&
   }
 }
 
+std::vector<uint8_t> BodyRuns(const float* ambient, const float* direct, size_t npix) {
+  std::vector<uint8_t> runs(PixelRuns(npix), 0);
+  for (size_t p = 0; p < npix; ++p) {
+    const float* a = ambient + 4 * p;
+    const float* d = direct + 4 * p;
+    const bool light = a[0] != 0.0f || a[1] != 0.0f || a[2] != 0.0f || a[3] != 0.0f ||
+                       d[0] != 0.0f || d[1] != 0.0f || d[2] != 0.0f;
+    runs[p >> kPixelRunShift] |= light ? 1 : 0;
+  }
+  return runs;
+}
+
 }  // namespace hairsim

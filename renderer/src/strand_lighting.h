@@ -79,7 +79,15 @@ struct BodyLight {
   Eigen::Vector3f light_dir;       // towards the light, unit
   int width = 0, height = 0;
   StrandShadow shadow;
+  // Per run of kPixelRun pixels: nonzero where a pixel has body light
+  // (BodyRuns); null: every run may have.
+  const uint8_t* runs = nullptr;
 };
+
+// BodyLight::runs for npix pixels of ambient and direct light: a run is
+// marked where any of its pixels has a nonzero ambient (or coverage) or
+// direct word, so BodyUnder is 0 at every pixel of an unmarked run.
+std::vector<uint8_t> BodyRuns(const float* ambient, const float* direct, size_t npix);
 
 // Ambient plus direct light times the hair's transmittance at the body's
 // point, 2 mm towards the light (hair lying on the skin still darkens it),

@@ -133,32 +133,43 @@ StrandRaster::StrandRaster(int threads, bool lanes)
 StrandRaster::~StrandRaster() = default;
 
 template <typename Fn>
-void StrandRaster::ForEachStrandBlock(int strands, size_t words, Fn&& fn) {
-  scratch_.resize(pool_->threads());
-  for (auto& s : scratch_) s.clear();  // a thread that takes no block adds nothing
+void StrandRaster::ForEachStrandBlock(std::vector<SumBuffer>* sums, int strands, size_t words,
+                                      size_t runs, Fn&& fn) {
+  sums->resize(pool_->threads());
+  for (SumBuffer& b : *sums) b.filled = false;  // a thread that takes no block adds nothing
   // Blocks of 64 strands: ~150 for figure 5.
   ParallelForBlocks(pool_.get(), strands, 64, [&](int s0, int s1, int thread) {
-    std::vector<uint32_t>& sums = scratch_[thread];
-    if (sums.empty()) sums.assign(words, 0u);
-    fn(s0, s1, thread, sums.data());
+    SumBuffer& b = (*sums)[thread];
+    if (!b.filled) {
+      if (b.words.size() != words || b.runs.size() != runs) {
+        b.words.assign(words, 0u);
+        b.runs.assign(runs, 0);
+      } else if (!b.clean) {
+        std::fill(b.words.begin(), b.words.end(), 0u);
+        std::fill(b.runs.begin(), b.runs.end(), 0);
+      }
+      b.filled = true;
+      b.clean = false;
+    }
+    fn(s0, s1, thread, &b);
   });
+}
+
+std::vector<StrandRaster::SumBuffer*> StrandRaster::Filled(std::vector<SumBuffer>* sums) {
+  std::vector<SumBuffer*> filled;
+  for (SumBuffer& b : *sums)
+    if (b.filled) filled.push_back(&b);
+  return filled;
 }
 
 std::vector<uint32_t> StrandRaster::Sums() const {
   std::vector<uint32_t> sums;
-  for (const auto& chunk : scratch_) {
-    if (chunk.empty()) continue;  // a thread that took no block
-    sums.resize(chunk.size());
-    for (size_t w = 0; w < chunk.size(); ++w) sums[w] += chunk[w];
+  for (const SumBuffer& b : shade_sums_) {
+    if (!b.filled) continue;  // a thread that took no block
+    sums.resize(b.words.size());
+    for (size_t w = 0; w < b.words.size(); ++w) sums[w] += b.words[w];
   }
   return sums;
-}
-
-std::vector<const uint32_t*> StrandRaster::FilledScratch() const {
-  std::vector<const uint32_t*> filled;
-  for (const auto& s : scratch_)
-    if (!s.empty()) filled.push_back(s.data());
-  return filled;
 }
 
 namespace {
@@ -236,7 +247,7 @@ struct ThinShadeLanes {
 // Shade's fragment for the lanes' every step, the same operations in the
 // same order: each pixel gets the same sums.
 void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float* body_depth,
-                    uint32_t* acc) {
+                    uint32_t* acc, uint8_t* runs) {
   b->Pad();
   auto F = [](const float* p) { return _mm256_load_ps(p); };
   const __m256 alpha0 = F(b->alpha0), dalpha = F(b->dalpha);
@@ -281,6 +292,7 @@ void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float
           reinterpret_cast<__m128i*>(p),
           _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_load_si128(q)));
       p[4] += static_cast<uint32_t>(od[i]);
+      runs[index[i] >> kPixelRunShift] = 1;
     }
   });
   b->lines.count = 0;
@@ -299,19 +311,25 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
                              texels,
                              static_cast<float>(sh.alpha_dry),
                              static_cast<float>(sh.alpha_wet)};
-  ForEachStrandBlock(g.strand_count, words, [&](int s0, int s1, int, uint32_t* o) {
-    ForEachSegment(g, light, s0, s1,
-                   [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw,
-                       float cov_scale) { SplatSegment(g, target, s, i, a, b, hw, cov_scale, o); });
-  });
+  ForEachStrandBlock(
+      &opacity_sums_, g.strand_count, words, 0, [&](int s0, int s1, int, SumBuffer* sums) {
+        uint32_t* o = sums->words.data();
+        ForEachSegment(
+            g, light, s0, s1,
+            [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+              SplatSegment(g, target, s, i, a, b, hw, cov_scale, o);
+            });
+      });
   // Sum the chunks and run the prefix along each texel's slices, from the
   // chunks' slice-major layout (the four texels of a splat share one or two
   // cache lines) into the shaders' texel-major one. A block of 16 texels at
   // a time: each slice of a block is one cache line of every chunk, read in
   // order (texel by texel, the reads strode 256 KB from slice to slice).
+  // Each word is cleared as it is read (SumBuffer).
   out->resize(words);
   constexpr int kBlock = 16;
-  const std::vector<const uint32_t*> chunks = FilledScratch();
+  std::vector<uint32_t*> chunks;
+  for (SumBuffer* b : Filled(&opacity_sums_)) chunks.push_back(b->words.data());
   const int blocks = static_cast<int>((texels + kBlock - 1) / kBlock);
   ParallelFor(pool_.get(), blocks, [&](int b0, int b1, int) {
     for (int blk = b0; blk < b1; ++blk) {
@@ -320,12 +338,16 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
       uint32_t sum[kBlock] = {};
       for (int k = 0; k < slices; ++k) {
         const size_t row = static_cast<size_t>(k) * texels + t0;
-        for (const uint32_t* c : chunks)
-          for (int j = 0; j < nt; ++j) sum[j] += c[row + j];
+        for (uint32_t* c : chunks)
+          for (int j = 0; j < nt; ++j) {
+            sum[j] += c[row + j];
+            c[row + j] = 0;
+          }
         for (int j = 0; j < nt; ++j) (*out)[(t0 + j) * slices + k] = sum[j];
       }
     }
   });
+  for (SumBuffer* b : Filled(&opacity_sums_)) b->clean = true;
 }
 
 void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
@@ -344,103 +366,145 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
 #if HAIRSIM_THIN_LANES
   std::vector<ThinShadeLanes> thin(pool_->threads());
 #endif
-  ForEachStrandBlock(g.strand_count, npix * kSums, [&](int s0, int s1, int thread, uint32_t* acc) {
-    StrandLighting& rad = lighting[thread];
-    int radiance_strand = -1;
-    ForEachSegment(
-        g, camera, s0, s1,
-        [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
-          if (occluder.Hides(a, b, hw + 0.5f)) return;
-          const size_t base = static_cast<size_t>(s) * vps;
-          // Radiance at all the strand's vertices once one of its segments
-          // is drawn.
-          if (radiance_strand != s) {
-            radiance_strand = s;
-            rad.Compute(in, L, g, s);
-          }
-          // One shadow lookup per segment, at its middle (as kHairShade).
-          const float shadow = rad.Shadow(i);
-          const Vec3f io0 = rad.Shadowed(i, shadow), io1 = rad.Shadowed(i + 1, shadow);
-          // Along the segment the opacity and the depth weight are
-          // interpolated between their values at the ends (kHairShade does
-          // the same).
-          const float alpha0 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i];
-          const float alpha1 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i + 1];
-          const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
-          const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
-          auto frag = [&](size_t idx, float t, float depth01, float cov) {
-            if (depth01 > in.body_depth[idx]) return;
-            const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
-            const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
-            // Each sum below 2^23 per fragment: int32 conversions (one
-            // instruction each, unlike float to uint32 without AVX-512).
-            const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
-                                  w * (io0.y() + (io1.y() - io0.y()) * t),
-                                  w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
-            uint32_t* p = acc + idx * kSums;
-            for (int k = 0; k < 4; ++k) p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
-            p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
-          };
-          if (hw <= 0.5f) {
-            ThinLine line;
-            if (!SetUpThin(a, b, cov_scale, view_rect, &line)) return;
+  ForEachStrandBlock(
+      &shade_sums_, g.strand_count, npix * kSums, PixelRuns(npix),
+      [&](int s0, int s1, int thread, SumBuffer* sums) {
+        uint32_t* acc = sums->words.data();
+        uint8_t* runs = sums->runs.data();
+        StrandLighting& rad = lighting[thread];
+        int radiance_strand = -1;
+        ForEachSegment(
+            g, camera, s0, s1,
+            [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+              if (occluder.Hides(a, b, hw + 0.5f)) return;
+              const size_t base = static_cast<size_t>(s) * vps;
+              // Radiance at all the strand's vertices once one of its segments
+              // is drawn.
+              if (radiance_strand != s) {
+                radiance_strand = s;
+                rad.Compute(in, L, g, s);
+              }
+              // One shadow lookup per segment, at its middle (as kHairShade).
+              const float shadow = rad.Shadow(i);
+              const Vec3f io0 = rad.Shadowed(i, shadow), io1 = rad.Shadowed(i + 1, shadow);
+              // Along the segment the opacity and the depth weight are
+              // interpolated between their values at the ends (kHairShade does
+              // the same).
+              const float alpha0 = opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i];
+              const float alpha1 =
+                  opacity_dry + (opacity_wet - opacity_dry) * g.wetness[base + i + 1];
+              const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
+              const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
+              auto frag = [&](size_t idx, float t, float depth01, float cov) {
+                if (depth01 > in.body_depth[idx]) return;
+                const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
+                const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
+                // Each sum below 2^23 per fragment: int32 conversions (one
+                // instruction each, unlike float to uint32 without AVX-512).
+                const float sum[4] = {w * (io0.x() + (io1.x() - io0.x()) * t),
+                                      w * (io0.y() + (io1.y() - io0.y()) * t),
+                                      w * (io0.z() + (io1.z() - io0.z()) * t), w / 16.0f + 0.5f};
+                uint32_t* p = acc + idx * kSums;
+                for (int k = 0; k < 4; ++k)
+                  p[k] += static_cast<uint32_t>(static_cast<int32_t>(sum[k]));
+                p[4] += static_cast<uint32_t>(static_cast<int32_t>(tables.OpticalDepth(alpha)));
+                runs[idx >> kPixelRunShift] = 1;
+              };
+              if (hw <= 0.5f) {
+                ThinLine line;
+                if (!SetUpThin(a, b, cov_scale, view_rect, &line)) return;
 #if HAIRSIM_THIN_LANES
-            if (!lanes_) return WalkThin(line, frag);
-            ThinShadeLanes& lanes = thin[thread];
-            const int lane = lanes.lines.Add(line);
-            lanes.alpha0[lane] = alpha0, lanes.dalpha[lane] = alpha1 - alpha0;
-            lanes.weight0[lane] = weight0, lanes.dweight[lane] = weight1 - weight0;
-            for (int c = 0; c < 3; ++c)
-              lanes.io0[c][lane] = io0[c], lanes.dio[c][lane] = io1[c] - io0[c];
-            if (lanes.lines.count == ThinLanes::kLanes)
-              ShadeThinLanes(&lanes, tables, in.body_depth, acc);
+                if (!lanes_) return WalkThin(line, frag);
+                ThinShadeLanes& lanes = thin[thread];
+                const int lane = lanes.lines.Add(line);
+                lanes.alpha0[lane] = alpha0, lanes.dalpha[lane] = alpha1 - alpha0;
+                lanes.weight0[lane] = weight0, lanes.dweight[lane] = weight1 - weight0;
+                for (int c = 0; c < 3; ++c)
+                  lanes.io0[c][lane] = io0[c], lanes.dio[c][lane] = io1[c] - io0[c];
+                if (lanes.lines.count == ThinLanes::kLanes)
+                  ShadeThinLanes(&lanes, tables, in.body_depth, acc, runs);
 #else
-            WalkThin(line, frag);
+                WalkThin(line, frag);
 #endif
-          } else {
-            Walk(a, b, i == 0, i + 2 == vps, hw, cov_scale, view_rect, frag);
-          }
-        });
+              } else {
+                Walk(a, b, i == 0, i + 2 == vps, hw, cov_scale, view_rect, frag);
+              }
+            });
 #if HAIRSIM_THIN_LANES
-    if (thin[thread].lines.count > 0) ShadeThinLanes(&thin[thread], tables, in.body_depth, acc);
+        if (thin[thread].lines.count > 0)
+          ShadeThinLanes(&thin[thread], tables, in.body_depth, acc, runs);
 #endif
-  });
+      });
 }
+
+namespace {
+
+// kComposite's pixel: the hair's sums (kSums words) over `under` (the body's
+// light, premultiplied by `coverage`) and the background, into o (sRGB RGBA8).
+void CompositePixel(const uint32_t sum[kSums], const float body_under[3], float coverage,
+                    const Vec3f& bg, bool transparent, const SrgbEncoder& encode, uint8_t o[4]) {
+  float under[3];
+  for (int k = 0; k < 3; ++k) under[k] = body_under[k] + bg[k] * (1.0f - coverage);
+  float trans = 1.0f, hair[3] = {0.0f, 0.0f, 0.0f};
+  if ((sum[3] | sum[4]) != 0) {  // hair here
+    const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
+    trans = std::exp(-od / 4096.0f);
+    for (int k = 0; k < 3; ++k) hair[k] = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
+  }
+  // Opaque: alpha 1. Transparent: the coverage, colour unpremultiplied.
+  const float alpha = transparent ? 1.0f - (1.0f - coverage) * trans : 1.0f;
+  o[3] = transparent ? static_cast<uint8_t>(std::clamp(alpha, 0.0f, 1.0f) * 255.0f + 0.5f)
+                     : uint8_t{255};
+  const float unpremultiply = alpha > 0.0f ? 1.0f / alpha : 0.0f;
+  for (int k = 0; k < 3; ++k)
+    o[k] = encode((hair[k] * (1.0f - trans) + under[k] * trans) * unpremultiply);
+}
+
+}  // namespace
 
 void StrandRaster::Composite(const BodyLight& body_light, const Vec3& background, bool transparent,
                              uint8_t* out) {
   const int width = body_light.width, height = body_light.height;
   static const SrgbEncoder encode;  // a constant table, built once
-  const std::vector<const uint32_t*> chunks = FilledScratch();
   const Vec3f bg = transparent ? Vec3f(Vec3f::Zero()) : Vec3f(background.cast<float>());
+  // Runs with neither hair nor body light are the background's pixel.
+  const std::vector<SumBuffer*> filled = Filled(&shade_sums_);
+  const size_t npix = static_cast<size_t>(width) * height, nruns = PixelRuns(npix);
+  hair_runs_.assign(nruns, 0);
+  for (const SumBuffer* b : filled)
+    for (size_t r = 0; r < nruns; ++r) hair_runs_[r] |= b->runs[r];
+  const uint32_t no_sums[kSums] = {};
+  const float no_light[3] = {0.0f, 0.0f, 0.0f};
+  uint8_t bare[4];
+  CompositePixel(no_sums, no_light, 0.0f, bg, transparent, encode, bare);
   // Rows in blocks of 16 (hair pixels cost more than bare ones).
   ParallelForBlocks(pool_.get(), height, 16, [&](int y0, int y1, int) {
     for (int y = y0; y < y1; ++y)
       for (int x = 0; x < width; ++x) {
         const size_t p = static_cast<size_t>(y) * width + x;
-        uint32_t sum[kSums] = {};
-        for (const uint32_t* c : chunks)
-          for (int k = 0; k < kSums; ++k) sum[k] += c[p * kSums + k];
-        const float* body = body_light.ambient + 4 * p;
+        const size_t run = p >> kPixelRunShift;
         uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
+        const bool hair = hair_runs_[run] != 0;
+        if (!hair && body_light.runs != nullptr && body_light.runs[run] == 0) {
+          std::memcpy(o, bare, 4);
+          continue;
+        }
+        // Read and cleared (SumBuffer): only runs a fragment was added to.
+        uint32_t sum[kSums] = {};
+        if (hair)
+          for (SumBuffer* b : filled) {
+            uint32_t* c = b->words.data() + p * kSums;
+            for (int k = 0; k < kSums; ++k) sum[k] += c[k], c[k] = 0;
+          }
         float under[3];
         BodyUnder(body_light, x, y, under);
-        for (int k = 0; k < 3; ++k) under[k] += bg[k] * (1.0f - body[3]);  // premultiplied
-        float trans = 1.0f, hair[3] = {0.0f, 0.0f, 0.0f};
-        if ((sum[3] | sum[4]) != 0) {  // hair here (few pixels)
-          const float w = 16.0f * static_cast<float>(sum[3]), od = static_cast<float>(sum[4]);
-          trans = std::exp(-od / 4096.0f);
-          for (int k = 0; k < 3; ++k) hair[k] = w > 0.0f ? static_cast<float>(sum[k]) / w : 0.0f;
-        }
-        // Opaque: alpha 1. Transparent: the coverage, colour unpremultiplied.
-        const float alpha = transparent ? 1.0f - (1.0f - body[3]) * trans : 1.0f;
-        o[3] = transparent ? static_cast<uint8_t>(std::clamp(alpha, 0.0f, 1.0f) * 255.0f + 0.5f)
-                           : uint8_t{255};
-        const float unpremultiply = alpha > 0.0f ? 1.0f / alpha : 0.0f;
-        for (int k = 0; k < 3; ++k)
-          o[k] = encode((hair[k] * (1.0f - trans) + under[k] * trans) * unpremultiply);
+        CompositePixel(sum, under, body_light.ambient[4 * p + 3], bg, transparent, encode, o);
       }
   });
+  for (SumBuffer* b : filled) {
+    std::fill(b->runs.begin(), b->runs.end(), 0);
+    b->clean = true;
+  }
 }
 
 }  // namespace hairsim

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -23,6 +24,17 @@ namespace hairsim {
 
 class ThreadPool;
 struct BodyLight;
+
+// Pixels are tracked in runs of kPixelRun along the linear pixel index
+// (row by row, across row ends): where hair was added (Shade) and where the
+// body has light (BodyLight::runs), so Composite touches the sums and the
+// body's light only there. 16: one run is 1.25 KB of sums, and a 640-pixel
+// row is 40 runs.
+inline constexpr int kPixelRunShift = 4;
+inline constexpr int kPixelRun = 1 << kPixelRunShift;
+inline size_t PixelRuns(size_t pixels) {
+  return (pixels + kPixelRun - 1) >> kPixelRunShift;
+}
 
 // A view the strands are walked in: the camera or the key light.
 struct StrandView {
@@ -89,23 +101,42 @@ class StrandRaster {
   ThreadPool* pool() { return pool_.get(); }
 
   // Gives the threads' sum buffers back to the system (after a large frame).
-  void ReleaseScratch() { std::vector<std::vector<uint32_t>>().swap(scratch_); }
+  void ReleaseScratch() {
+    std::vector<SumBuffer>().swap(opacity_sums_);
+    std::vector<SumBuffer>().swap(shade_sums_);
+  }
 
  private:
-  // Calls fn(s0, s1, thread, sums) for blocks of strands, each thread taking
-  // the next free block and adding into its own buffer `sums` (`words` words,
-  // zeroed before the thread's first block). Which thread takes which block
-  // varies from run to run; the sums do not (integer additions), so neither
-  // does the frame. Blocks, not contiguous halves: one side of the head
-  // often holds most of the drawn hair.
+  // One thread's sums for a pass. Kept zero between frames: the reader
+  // (Opacity's prefix, Composite) clears what it reads, so a pass zeroes a
+  // buffer whole only where it was not read since it was last filled
+  // (`clean` false), e.g. after Sums() or a frame that stopped.
+  struct SumBuffer {
+    std::vector<uint32_t> words;
+    // Shade's only: per run of kPixelRun pixels (linear index), nonzero
+    // where a fragment was added, so Composite reads and clears only those.
+    std::vector<uint8_t> runs;
+    bool filled = false;  // took a block in the last pass
+    bool clean = true;    // every word and run is zero
+  };
+  // Calls fn(s0, s1, thread, buffer) for blocks of strands, each thread
+  // taking the next free block and adding into its own buffer of `sums`
+  // (`words` words and `runs` run marks, zero before the thread's first
+  // block). Which thread takes which block varies from run to run; the sums
+  // do not (integer additions), so neither does the frame. Blocks, not
+  // contiguous halves: one side of the head often holds most of the drawn
+  // hair.
   template <typename Fn>
-  void ForEachStrandBlock(int strands, size_t words, Fn&& fn);
-  // The sum buffers of the threads that took strands (the others are empty).
-  std::vector<const uint32_t*> FilledScratch() const;
+  void ForEachStrandBlock(std::vector<SumBuffer>* sums, int strands, size_t words, size_t runs,
+                          Fn&& fn);
+  // The buffers of `sums` that took strands in the last pass.
+  static std::vector<SumBuffer*> Filled(std::vector<SumBuffer>* sums);
   std::unique_ptr<ThreadPool> pool_;
-  [[maybe_unused]] bool lanes_;                 // read only where the build has the lanes
-  std::vector<std::vector<uint32_t>> scratch_;  // one sum buffer per thread
-  std::vector<float> body_tiles_;               // farthest body depth per 8x8 tile (Shade)
+  [[maybe_unused]] bool lanes_;          // read only where the build has the lanes
+  std::vector<SumBuffer> opacity_sums_;  // one per thread, Opacity's
+  std::vector<SumBuffer> shade_sums_;    // one per thread, Shade's (Composite reads them)
+  std::vector<uint8_t> hair_runs_;       // Composite's: the runs any thread marked
+  std::vector<float> body_tiles_;        // farthest body depth per 8x8 tile (Shade)
 };
 
 }  // namespace hairsim
