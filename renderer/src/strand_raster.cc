@@ -107,21 +107,32 @@ class BodyOccluder {
       }
     tile_max_ = tiles->data();
   }
+  // Conservative: the tiles tested may be more than those the segment's
+  // pixels lie in (a tile more at a range's ends), never fewer.
   bool Hides(const ViewVertex& a, const ViewVertex& b, float reach) const {
     // Depth is linear along the segment: its nearest point is an end.
     const float nearest = std::min(a.ndc_z, b.ndc_z) * 0.5f + 0.5f;
-    int x0, x1, y0, y1;
-    PixelRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, tiles_x_ * kTile, &x0, &x1);
-    PixelRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, tiles_y_ * kTile, &y0, &y1);
-    if (x0 > x1 || y0 > y1) return false;
-    for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
-      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx)
+    int tx0, tx1, ty0, ty1;
+    TileRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, tiles_x_, &tx0, &tx1);
+    TileRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, tiles_y_, &ty0, &ty1);
+    for (int ty = ty0; ty <= ty1; ++ty)
+      for (int tx = tx0; tx <= tx1; ++tx)
         if (!(nearest > tile_max_[ty * tiles_x_ + tx])) return false;
     return true;
   }
 
  private:
   static constexpr int kTile = 8;
+  // Tiles [t0, t1] of `tiles` holding the pixel centres in [lo, hi]
+  // (pixel x's centre is x + 0.5), clamped to the view: one more than
+  // needed where lo - 0.5 truncates up to a tile edge (negative values).
+  static void TileRange(float lo, float hi, int tiles, int* t0, int* t1) {
+    const float top = static_cast<float>(tiles * kTile);  // clamped first: no int overflow
+    lo = std::clamp(lo - 0.5f, 0.0f, top - 1.0f);
+    hi = std::clamp(hi - 0.5f, 0.0f, top - 1.0f);
+    *t0 = static_cast<int>(lo) / kTile;
+    *t1 = static_cast<int>(hi) / kTile;
+  }
   int tiles_x_, tiles_y_;
   const float* tile_max_ = nullptr;
 };
