@@ -102,26 +102,39 @@ FrameViews FrameViewsOf(const RenderScene& scene) {
 }
 
 // Centre and radius (m) of a sphere around the body and the strands
-// (every seventh strand vertex, of strands of a radius).
-std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* g) {
+// (every seventh strand vertex, of strands of a radius), the strands in
+// chunks on `pool` (min and max: the same box for any chunking).
+std::pair<Vec3, double> SceneBounds(const BodyMesh& body, const StrandGeometry* g,
+                                    ThreadPool* pool) {
   Vec3 lo = Vec3::Constant(1e30), hi = Vec3::Constant(-1e30);
   for (size_t i = 0; i + 2 < body.position.size(); i += 3) {
     const Vec3 p(body.position[i], body.position[i + 1], body.position[i + 2]);
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  if (g != nullptr)
-    for (int s = 0; s < g->strand_count; ++s) {
-      if (!(g->radius[s] > 0.0f)) continue;  // not built (WispStrides)
-      const size_t first = static_cast<size_t>(s) * g->verts_per_strand;
-      for (int v = 0; v < g->verts_per_strand; v += 7) {
-        const float* q = &g->position[3 * (first + v)];
-        const Vec3 p(q[0], q[1], q[2]);
-        if (!p.allFinite()) continue;
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
+  if (g != nullptr) {
+    const int chunks = pool ? pool->threads() : 1;
+    std::vector<Eigen::Vector3f> clo(chunks, Eigen::Vector3f::Constant(1e30f));
+    std::vector<Eigen::Vector3f> chi(chunks, Eigen::Vector3f::Constant(-1e30f));
+    ParallelFor(pool, g->strand_count, [&](int s0, int s1, int chunk) {
+      Eigen::Vector3f l = clo[chunk], h = chi[chunk];
+      for (int s = s0; s < s1; ++s) {
+        if (!(g->radius[s] > 0.0f)) continue;  // not built (WispStrides)
+        const size_t first = static_cast<size_t>(s) * g->verts_per_strand;
+        for (int v = 0; v < g->verts_per_strand; v += 7) {
+          const Eigen::Vector3f p(&g->position[3 * (first + v)]);
+          if (!p.allFinite()) continue;
+          l = l.cwiseMin(p);
+          h = h.cwiseMax(p);
+        }
       }
+      clo[chunk] = l, chi[chunk] = h;
+    });
+    for (int c = 0; c < chunks; ++c) {
+      lo = lo.cwiseMin(clo[c].cast<double>());
+      hi = hi.cwiseMax(chi[c].cast<double>());
     }
+  }
   if (!(lo.array() <= hi.array()).all()) lo = hi = Vec3::Zero();
   return {0.5 * (lo + hi), std::max(0.05, 0.5 * (hi - lo).norm() * 1.05)};
 }
@@ -460,10 +473,10 @@ void GlRenderer::Impl::SetupViews(FrameViews* f) {
   // The opacity map holds the hair and the body; the body's depth map the
   // body alone, so it does not move with the hair (a still body is drawn
   // once: BodyCache).
-  const auto [centre, radius] = SceneBounds(scene.body, f->g);
+  const auto [centre, radius] = SceneBounds(scene.body, f->g, cpu ? cpu->pool() : nullptr);
   f->light_radius = radius;
   f->light_vp = LightViewProj(centre, radius, f->ldir, &f->light_view);
-  const auto [body_centre, body_radius] = SceneBounds(scene.body, nullptr);
+  const auto [body_centre, body_radius] = SceneBounds(scene.body, nullptr, nullptr);
   f->body_light_radius = body_radius;
   Mat4f body_view;
   f->body_light_vp = LightViewProj(body_centre, body_radius, f->ldir, &body_view);

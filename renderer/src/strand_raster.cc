@@ -97,15 +97,20 @@ const FragmentTables& Tables() {
 // by the fragment's own depth test (a fifth of figure 5's fragments).
 class BodyOccluder {
  public:
-  BodyOccluder(const float* depth, int width, int height, std::vector<float>* tiles)
+  // Rows of tiles in chunks on `pool`.
+  BodyOccluder(const float* depth, int width, int height, ThreadPool* pool,
+               std::vector<float>* tiles)
       : tiles_x_((width + kTile - 1) / kTile), tiles_y_((height + kTile - 1) / kTile) {
     tiles->assign(static_cast<size_t>(tiles_x_) * tiles_y_, 0.0f);
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) {
-        float& m = (*tiles)[(y / kTile) * tiles_x_ + x / kTile];
-        m = std::max(m, depth[static_cast<size_t>(y) * width + x]);
-      }
-    tile_max_ = tiles->data();
+    float* tile_max = tiles->data();
+    ParallelFor(pool, tiles_y_, [&](int ty0, int ty1, int) {
+      for (int y = ty0 * kTile; y < std::min(height, ty1 * kTile); ++y)
+        for (int x = 0; x < width; ++x) {
+          float& m = tile_max[(y / kTile) * tiles_x_ + x / kTile];
+          m = std::max(m, depth[static_cast<size_t>(y) * width + x]);
+        }
+    });
+    tile_max_ = tile_max;
   }
   // Conservative: the tiles tested may be more than those the segment's
   // pixels lie in (a tile more at a range's ends), never fewer.
@@ -371,7 +376,8 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const Vec3f L = in.light_dir.normalized().cast<float>();
   const FragmentTables& tables = Tables();
   const int vps = g.verts_per_strand;
-  const BodyOccluder occluder(in.body_depth, camera.width, camera.height, &body_tiles_);
+  const BodyOccluder occluder(in.body_depth, camera.width, camera.height, pool_.get(),
+                              &body_tiles_);
   const PixelRect view_rect{0, 0, camera.width - 1, camera.height - 1};
   std::vector<StrandLighting> lighting(pool_->threads());
 #if HAIRSIM_THIN_LANES
