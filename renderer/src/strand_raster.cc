@@ -129,8 +129,9 @@ class BodyOccluder {
  private:
   static constexpr int kTile = 8;
   // Tiles [t0, t1] of `tiles` holding the pixel centres in [lo, hi]
-  // (pixel x's centre is x + 0.5), clamped to the view: one more than
-  // needed where lo - 0.5 truncates up to a tile edge (negative values).
+  // (pixel x's centre is x + 0.5), clamped to the view. The first pixel is
+  // ceil(lo - 0.5); its truncation may lie one pixel lower, across a tile
+  // edge, so t0 may be one tile too low (never too high).
   static void TileRange(float lo, float hi, int tiles, int* t0, int* t1) {
     const float top = static_cast<float>(tiles * kTile);  // clamped first: no int overflow
     lo = std::clamp(lo - 0.5f, 0.0f, top - 1.0f);
@@ -344,8 +345,9 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
   // Each word is cleared as it is read (SumBuffer).
   out->resize(words);
   constexpr int kBlock = 16;
+  const std::vector<SumBuffer*> filled = Filled(&opacity_sums_);
   std::vector<uint32_t*> chunks;
-  for (SumBuffer* b : Filled(&opacity_sums_)) chunks.push_back(b->words.data());
+  for (SumBuffer* b : filled) chunks.push_back(b->words.data());
   const int blocks = static_cast<int>((texels + kBlock - 1) / kBlock);
   ParallelFor(pool_.get(), blocks, [&](int b0, int b1, int) {
     for (int blk = b0; blk < b1; ++blk) {
@@ -363,7 +365,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
       }
     }
   });
-  for (SumBuffer* b : Filled(&opacity_sums_)) b->clean = true;
+  for (SumBuffer* b : filled) b->clean = true;
 }
 
 void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
