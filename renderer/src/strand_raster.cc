@@ -91,39 +91,71 @@ const FragmentTables& Tables() {
   return t;
 }
 
-// Segments the body hides whole are skipped before any work: the farthest
-// body depth of every 8x8-pixel tile, and a segment whose nearest end is
-// behind it on every tile of its band would have every fragment rejected
-// by the fragment's own depth test (a fifth of figure 5's fragments).
+// What the body's depth says of a segment before any of its fragments is
+// walked, from the nearest and farthest body depth of every 8x8-pixel tile
+// of its band: hidden (behind the body on every tile: each fragment would
+// fail its depth test; skipped), clear (in front of it on every tile: each
+// would pass; walked without the test and its gather), or neither (each
+// fragment tested). Figure 5: 22%, 58% and 20% of the segments.
+enum class BodyCover { kHidden, kClear, kTest };
+
 class BodyOccluder {
  public:
-  // Rows of tiles in chunks on `pool`.
+  // Rows of tiles in chunks on `pool`; `tiles` holds (nearest, farthest)
+  // per tile.
   BodyOccluder(const float* depth, int width, int height, ThreadPool* pool,
                std::vector<float>* tiles)
       : tiles_x_((width + kTile - 1) / kTile), tiles_y_((height + kTile - 1) / kTile) {
-    tiles->assign(static_cast<size_t>(tiles_x_) * tiles_y_, 0.0f);
-    float* tile_max = tiles->data();
+    const size_t n = static_cast<size_t>(tiles_x_) * tiles_y_;
+    tiles->resize(2 * n);
+    float* range = tiles->data();
     ParallelFor(pool, tiles_y_, [&](int ty0, int ty1, int) {
-      for (int y = ty0 * kTile; y < std::min(height, ty1 * kTile); ++y)
-        for (int x = 0; x < width; ++x) {
-          float& m = tile_max[(y / kTile) * tiles_x_ + x / kTile];
-          m = std::max(m, depth[static_cast<size_t>(y) * width + x]);
+      for (int ty = ty0; ty < ty1; ++ty)
+        for (int tx = 0; tx < tiles_x_; ++tx) {
+          float lo = 1.0f, hi = 0.0f;
+          for (int y = ty * kTile; y < std::min(height, (ty + 1) * kTile); ++y) {
+            const float* row = depth + static_cast<size_t>(y) * width;
+            for (int x = tx * kTile; x < std::min(width, (tx + 1) * kTile); ++x)
+              lo = std::min(lo, row[x]), hi = std::max(hi, row[x]);
+          }
+          range[2 * (ty * tiles_x_ + tx)] = lo, range[2 * (ty * tiles_x_ + tx) + 1] = hi;
         }
     });
-    tile_max_ = tile_max;
+    range_ = range;
   }
   // Conservative: the tiles tested may be more than those the segment's
-  // pixels lie in (a tile more at a range's ends), never fewer.
-  bool Hides(const ViewVertex& a, const ViewVertex& b, float reach) const {
-    // Depth is linear along the segment: its nearest point is an end.
+  // pixels lie in (a tile more at a range's ends), never fewer. Depth is
+  // linear along the segment, so its fragments lie between the ends'
+  // depths; kClearMargin covers the rounding of a fragment's interpolated
+  // depth past the farther end's.
+  BodyCover Cover(const ViewVertex& a, const ViewVertex& b, float reach) const {
+    constexpr float kClearMargin = 1e-6f;  // window depth; ~16 ulps at 1
     const float nearest = std::min(a.ndc_z, b.ndc_z) * 0.5f + 0.5f;
+    const float farthest = std::max(a.ndc_z, b.ndc_z) * 0.5f + 0.5f + kClearMargin;
     int tx0, tx1, ty0, ty1;
     TileRange(std::min(a.x, b.x) - reach, std::max(a.x, b.x) + reach, tiles_x_, &tx0, &tx1);
     TileRange(std::min(a.y, b.y) - reach, std::max(a.y, b.y) + reach, tiles_y_, &ty0, &ty1);
-    for (int ty = ty0; ty <= ty1; ++ty)
-      for (int tx = tx0; tx <= tx1; ++tx)
-        if (!(nearest > tile_max_[ty * tiles_x_ + tx])) return false;
-    return true;
+    if (tx1 - tx0 <= 1 && ty1 - ty0 <= 1) {
+      // At most 2x2 tiles (most segments): all four read, no branch.
+      const float* r00 = &range_[2 * (ty0 * tiles_x_ + tx0)];
+      const float* r01 = &range_[2 * (ty0 * tiles_x_ + tx1)];
+      const float* r10 = &range_[2 * (ty1 * tiles_x_ + tx0)];
+      const float* r11 = &range_[2 * (ty1 * tiles_x_ + tx1)];
+      const float lo = std::min(std::min(r00[0], r01[0]), std::min(r10[0], r11[0]));
+      const float hi = std::max(std::max(r00[1], r01[1]), std::max(r10[1], r11[1]));
+      return farthest < lo  ? BodyCover::kClear
+             : nearest > hi ? BodyCover::kHidden
+                            : BodyCover::kTest;
+    }
+    auto every_tile = [&](auto&& holds) {
+      for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx)
+          if (!holds(&range_[2 * (ty * tiles_x_ + tx)])) return false;
+      return true;
+    };
+    if (every_tile([&](const float* r) { return farthest < r[0]; })) return BodyCover::kClear;
+    return every_tile([&](const float* r) { return nearest > r[1]; }) ? BodyCover::kHidden
+                                                                      : BodyCover::kTest;
   }
 
  private:
@@ -140,7 +172,7 @@ class BodyOccluder {
     *t1 = static_cast<int>(hi) / kTile;
   }
   int tiles_x_, tiles_y_;
-  const float* tile_max_ = nullptr;
+  const float* range_ = nullptr;
 };
 
 }  // namespace
@@ -263,6 +295,7 @@ struct ThinShadeLanes {
 
 // Shade's fragment for the lanes' every step, the same operations in the
 // same order: each pixel gets the same sums.
+// body_depth null: every fragment is in front of the body (BodyCover::kClear).
 void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float* body_depth,
                     uint32_t* acc, uint8_t* runs) {
   b->Pad();
@@ -275,8 +308,12 @@ void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float
   const __m256 half = _mm256_set1_ps(0.5f);
   WalkThin8(b->lines, [&](const ThinStep& s) {
     // The body's depth test (a fragment behind the body adds nothing).
-    const __m256 body = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), body_depth, s.index, s.ok, 4);
-    const __m256 kept = _mm256_andnot_ps(_mm256_cmp_ps(s.depth01, body, _CMP_GT_OQ), s.ok);
+    __m256 kept = s.ok;
+    if (body_depth != nullptr) {
+      const __m256 body =
+          _mm256_mask_i32gather_ps(_mm256_setzero_ps(), body_depth, s.index, s.ok, 4);
+      kept = _mm256_andnot_ps(_mm256_cmp_ps(s.depth01, body, _CMP_GT_OQ), s.ok);
+    }
     const int keep = _mm256_movemask_ps(kept);
     if (keep == 0) return;
     const __m256 alpha =
@@ -383,7 +420,9 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
   const PixelRect view_rect{0, 0, camera.width - 1, camera.height - 1};
   std::vector<StrandLighting> lighting(pool_->threads());
 #if HAIRSIM_THIN_LANES
-  std::vector<ThinShadeLanes> thin(pool_->threads());
+  // Per thread: the segments whose fragments take the body's depth test,
+  // and those clear of the body.
+  std::vector<ThinShadeLanes> thin(2 * pool_->threads());
 #endif
   ForEachStrandBlock(
       &shade_sums_, g.strand_count, npix * kSums, PixelRuns(npix),
@@ -395,7 +434,11 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
         ForEachSegment(
             g, camera, s0, s1,
             [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
-              if (occluder.Hides(a, b, hw + 0.5f)) return;
+              const BodyCover cover = occluder.Cover(a, b, hw + 0.5f);
+              if (cover == BodyCover::kHidden) return;
+              // (A wide walk's depth steps along a span may round past the
+              // ends' depths: always tested.)
+              const bool test = cover == BodyCover::kTest || hw > 0.5f;
               const size_t base = static_cast<size_t>(s) * vps;
               // Radiance at all the strand's vertices once one of its segments
               // is drawn.
@@ -415,7 +458,7 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
               const float weight0 = tables.Weight(std::max(0.0f, a.zview - zref) * inv_layer);
               const float weight1 = tables.Weight(std::max(0.0f, b.zview - zref) * inv_layer);
               auto frag = [&](size_t idx, float t, float depth01, float cov) {
-                if (depth01 > in.body_depth[idx]) return;
+                if (test && depth01 > in.body_depth[idx]) return;
                 const float alpha = (alpha0 + (alpha1 - alpha0) * t) * cov;
                 const float w = alpha * (weight0 + (weight1 - weight0) * t) * 1048576.0f;
                 // Each sum below 2^23 per fragment: int32 conversions (one
@@ -434,14 +477,14 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
                 if (!SetUpThin(a, b, cov_scale, view_rect, &line)) return;
 #if HAIRSIM_THIN_LANES
                 if (!lanes_) return WalkThin(line, frag);
-                ThinShadeLanes& lanes = thin[thread];
+                ThinShadeLanes& lanes = thin[2 * thread + (test ? 0 : 1)];
                 const int lane = lanes.lines.Add(line);
                 lanes.alpha0[lane] = alpha0, lanes.dalpha[lane] = alpha1 - alpha0;
                 lanes.weight0[lane] = weight0, lanes.dweight[lane] = weight1 - weight0;
                 for (int c = 0; c < 3; ++c)
                   lanes.io0[c][lane] = io0[c], lanes.dio[c][lane] = io1[c] - io0[c];
                 if (lanes.lines.count == ThinLanes::kLanes)
-                  ShadeThinLanes(&lanes, tables, in.body_depth, acc, runs);
+                  ShadeThinLanes(&lanes, tables, test ? in.body_depth : nullptr, acc, runs);
 #else
                 WalkThin(line, frag);
 #endif
@@ -450,8 +493,10 @@ void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,
               }
             });
 #if HAIRSIM_THIN_LANES
-        if (thin[thread].lines.count > 0)
-          ShadeThinLanes(&thin[thread], tables, in.body_depth, acc, runs);
+        for (int k = 0; k < 2; ++k)
+          if (thin[2 * thread + k].lines.count > 0)
+            ShadeThinLanes(&thin[2 * thread + k], tables, k == 0 ? in.body_depth : nullptr, acc,
+                           runs);
 #endif
       });
 }
