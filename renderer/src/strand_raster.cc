@@ -347,6 +347,10 @@ void ShadeThinLanes(ThinShadeLanes* b, const FragmentTables& tables, const float
           _mm_add_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), _mm_load_si128(q)));
       p[4] += static_cast<uint32_t>(od[i]);
       runs[index[i] >> kPixelRunShift] = 1;
+      // The pixel two steps on: a line down the view reaches a new cache
+      // line every step, and eight lanes' strides are too many streams for
+      // the hardware's prefetcher.
+      _mm_prefetch(reinterpret_cast<const char*>(p + 2 * kSums * b->lines.strideM[i]), _MM_HINT_T0);
     }
   });
   b->lines.count = 0;
