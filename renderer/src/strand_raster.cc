@@ -233,10 +233,11 @@ struct OpacityTarget {
 // kOpacity's SplatSegment: samples at most a pixel apart along segment i
 // of strand s, each splatting its share of the segment's opacity (alpha *
 // width * length, what the walk's coverage adds up to) bilinearly into
-// the slice at its depth of o (slice-major, alpha * 1024).
+// the slice at its depth of o (slice-major, alpha * 1024), and marking in
+// `runs` the run of kPixelRun texels (index within a slice) of each texel.
 void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int i,
-                  const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale,
-                  uint32_t* o) {
+                  const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale, uint32_t* o,
+                  uint8_t* runs) {
   const float alpha_dry = map.alpha_dry, alpha_wet = map.alpha_wet;
   const int slices = map.slices;
   const size_t texels = map.texels;
@@ -265,13 +266,19 @@ void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int 
     const ptrdiff_t at = static_cast<ptrdiff_t>(k) * static_cast<ptrdiff_t>(texels) +
                          static_cast<ptrdiff_t>(iy) * map.width + ix;
     const ptrdiff_t offset[4] = {at, at + 1, at + map.width, at + map.width + 1};
+    const ptrdiff_t texel = static_cast<ptrdiff_t>(iy) * map.width + ix;  // in the slice
     if (ix >= 0 && iy >= 0 && ix + 1 < map.width && iy + 1 < map.height) {
       for (int c = 0; c < 4; ++c) o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
+      runs[texel >> kPixelRunShift] = 1, runs[(texel + 1) >> kPixelRunShift] = 1;
+      runs[(texel + map.width) >> kPixelRunShift] = 1;
+      runs[(texel + map.width + 1) >> kPixelRunShift] = 1;
     } else {
       for (int c = 0; c < 4; ++c) {
         const int x = ix + (c & 1), y = iy + (c >> 1);
-        if (x >= 0 && y >= 0 && x < map.width && y < map.height)
+        if (x >= 0 && y >= 0 && x < map.width && y < map.height) {
           o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
+          runs[(static_cast<ptrdiff_t>(y) * map.width + x) >> kPixelRunShift] = 1;
+        }
       }
     }
   }
@@ -369,23 +376,25 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
                              texels,
                              static_cast<float>(sh.alpha_dry),
                              static_cast<float>(sh.alpha_wet)};
-  ForEachStrandBlock(
-      &opacity_sums_, g.strand_count, words, 0, [&](int s0, int s1, int, SumBuffer* sums) {
-        uint32_t* o = sums->words.data();
-        ForEachSegment(
-            g, light, s0, s1,
-            [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
-              SplatSegment(g, target, s, i, a, b, hw, cov_scale, o);
-            });
-      });
+  ForEachStrandBlock(&opacity_sums_, g.strand_count, words, PixelRuns(texels),
+                     [&](int s0, int s1, int, SumBuffer* sums) {
+                       uint32_t* o = sums->words.data();
+                       uint8_t* runs = sums->runs.data();
+                       ForEachSegment(g, light, s0, s1,
+                                      [&](int s, int i, const ViewVertex& a, const ViewVertex& b,
+                                          float hw, float cov_scale) {
+                                        SplatSegment(g, target, s, i, a, b, hw, cov_scale, o, runs);
+                                      });
+                     });
   // Sum the chunks and run the prefix along each texel's slices, from the
   // chunks' slice-major layout (the four texels of a splat share one or two
   // cache lines) into the shaders' texel-major one. A block of 16 texels at
   // a time: each slice of a block is one cache line of every chunk, read in
   // order (texel by texel, the reads strode 256 KB from slice to slice).
-  // Each word is cleared as it is read (SumBuffer).
+  // Each word is cleared as it is read (SumBuffer); a block no splat
+  // marked is zero in every chunk and is not read.
   out->resize(words);
-  constexpr int kBlock = 16;
+  constexpr int kBlock = kPixelRun;
   const std::vector<SumBuffer*> filled = Filled(&opacity_sums_);
   std::vector<uint32_t*> chunks;
   for (SumBuffer* b : filled) chunks.push_back(b->words.data());
@@ -394,6 +403,12 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
     for (int blk = b0; blk < b1; ++blk) {
       const size_t t0 = static_cast<size_t>(blk) * kBlock;
       const int nt = static_cast<int>(std::min<size_t>(kBlock, texels - t0));
+      bool marked = false;
+      for (const SumBuffer* b : filled) marked |= b->runs[blk] != 0;
+      if (!marked) {
+        std::fill_n(out->begin() + t0 * slices, static_cast<size_t>(nt) * slices, 0u);
+        continue;
+      }
       uint32_t sum[kBlock] = {};
       for (int k = 0; k < slices; ++k) {
         const size_t row = static_cast<size_t>(k) * texels + t0;
@@ -406,7 +421,10 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
       }
     }
   });
-  for (SumBuffer* b : filled) b->clean = true;
+  for (SumBuffer* b : filled) {
+    std::fill(b->runs.begin(), b->runs.end(), 0);
+    b->clean = true;
+  }
 }
 
 void StrandRaster::Shade(const StrandGeometry& g, const StrandView& camera,

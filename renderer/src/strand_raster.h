@@ -113,8 +113,9 @@ class StrandRaster {
   // (`clean` false), e.g. after Sums() or a frame that stopped.
   struct SumBuffer {
     std::vector<uint32_t> words;
-    // Shade's only: per run of kPixelRun pixels (linear index), nonzero
-    // where a fragment was added, so Composite reads and clears only those.
+    // Per run of kPixelRun pixels (Shade, linear index) or texels
+    // (Opacity, index within a slice), nonzero where a fragment or splat
+    // was added, so the reader reads and clears only those.
     std::vector<uint8_t> runs;
     bool filled = false;  // took a block in the last pass
     bool clean = true;    // every word and run is zero
