@@ -563,29 +563,38 @@ void StrandRaster::Composite(const BodyLight& body_light, const Vec3& background
   const float no_light[3] = {0.0f, 0.0f, 0.0f};
   uint8_t bare[4];
   CompositePixel(no_sums, no_light, 0.0f, bg, transparent, encode, bare);
-  // Rows in blocks of 16 (hair pixels cost more than bare ones).
+  // Rows in blocks of 16 (hair pixels cost more than bare ones), each row
+  // in the pieces its runs cut it into.
   ParallelForBlocks(pool_.get(), height, 16, [&](int y0, int y1, int) {
-    for (int y = y0; y < y1; ++y)
-      for (int x = 0; x < width; ++x) {
-        const size_t p = static_cast<size_t>(y) * width + x;
-        const size_t run = p >> kPixelRunShift;
-        uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width + x);
+    for (int y = y0; y < y1; ++y) {
+      const size_t row = static_cast<size_t>(y) * width;
+      uint8_t* o = out + 4 * (static_cast<size_t>(height - 1 - y) * width);
+      for (int x0 = 0; x0 < width;) {
+        const size_t p0 = row + x0, run = p0 >> kPixelRunShift;
+        const int x1 =
+            static_cast<int>(std::min<size_t>(width, ((run + 1) << kPixelRunShift) - row));
         const bool hair = hair_runs_[run] != 0;
         if (!hair && body_light.runs != nullptr && body_light.runs[run] == 0) {
-          std::memcpy(o, bare, 4);
+          for (int x = x0; x < x1; ++x) std::memcpy(o + 4 * x, bare, 4);
+          x0 = x1;
           continue;
         }
         // Read and cleared (SumBuffer): only runs a fragment was added to.
-        uint32_t sum[kSums] = {};
+        uint32_t sum[kPixelRun * kSums] = {};
         if (hair)
           for (SumBuffer* b : filled) {
-            uint32_t* c = b->words.data() + p * kSums;
-            for (int k = 0; k < kSums; ++k) sum[k] += c[k], c[k] = 0;
+            uint32_t* c = b->words.data() + p0 * kSums;
+            for (int k = 0; k < (x1 - x0) * kSums; ++k) sum[k] += c[k], c[k] = 0;
           }
-        float under[3];
-        BodyUnder(body_light, x, y, under);
-        CompositePixel(sum, under, body_light.ambient[4 * p + 3], bg, transparent, encode, o);
+        for (int x = x0; x < x1; ++x) {
+          float under[3];
+          BodyUnder(body_light, x, y, under);
+          CompositePixel(&sum[(x - x0) * kSums], under, body_light.ambient[4 * (row + x) + 3], bg,
+                         transparent, encode, o + 4 * x);
+        }
+        x0 = x1;
       }
+    }
   });
   for (SumBuffer* b : filled) {
     std::fill(b->runs.begin(), b->runs.end(), 0);
