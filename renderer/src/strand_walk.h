@@ -264,6 +264,8 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
                     Segment&& seg) {
   const int vps = g.verts_per_strand;
   StrandInView vv;
+  std::vector<float> taper(std::max(vps - 1, 0));  // the same for every strand
+  for (int i = 0; i + 1 < vps; ++i) taper[i] = TipTaper(view, i, vps - 1);
   for (int s = s0; s < s1; ++s) {
     const float radius = view.radius[s];
     if (!(radius > 0.0f)) continue;  // left out by the level of detail
@@ -274,7 +276,7 @@ void ForEachSegment(const StrandGeometry& g, const StrandView& view, int s0, int
       if (!a.ok || !b.ok) continue;
       if (a.ndc_z < -1.0f && b.ndc_z < -1.0f) continue;
       const float zmid = std::max(0.5f * (a.zview + b.zview), 1e-3f);
-      const float width_px = 2.0f * radius * TipTaper(view, i, vps - 1) * view.width_scale *
+      const float width_px = 2.0f * radius * taper[i] * view.width_scale *
                              (view.ortho ? view.px_per_m : view.px_per_m / zmid);
       const float hw = std::max(0.5f, 0.5f * width_px), cov_scale = std::min(1.0f, width_px);
       // Off the view: no pixel centre within reach (and no splat texel).
