@@ -4,8 +4,9 @@
 // t, depth and coverage, for lines at every angle and length, crossing
 // the view's edges, and lanes left empty; the shadow at a strand's
 // segments eight at a time (SegmentShadows) SegmentShadow's, inside and
-// outside both shadow maps; and the shading pass with lanes the same sums
-// per pixel as without. No GL. Label: unit.
+// outside both shadow maps; the shading pass with lanes the same sums
+// per pixel as without, and the opacity map the same words. No GL. Label:
+// unit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -147,30 +148,36 @@ TEST(StrandLanesTest, SegmentShadowsEightAtATimeGiveSegmentShadowsBits) {
 // wide (the thin walk, in lanes or not), every eighth wider (the span
 // walk), some wet, some crossing the view's edge; a disc of body at the
 // hair's depth hides part of them.
+// Wavy strands hanging across a view around the origin, a third of them
+// wet towards their tips; one in eight ~8x as wide as the others.
+StrandGeometry WavyStrands(int strands, int verts, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  StrandGeometry g;
+  g.strand_count = strands;
+  g.verts_per_strand = verts;
+  for (int s = 0; s < strands; ++s) {
+    const float x0 = 0.3f * u(rng), y0 = 0.25f * u(rng), z0 = 0.1f * u(rng);
+    const float dx = 0.02f * u(rng), dy = -0.015f, phase = 3.0f * u(rng), wet = u(rng) > 0.3f;
+    for (int v = 0; v < verts; ++v) {
+      const float t = static_cast<float>(v);
+      g.position.insert(g.position.end(), {x0 + dx * t + 0.01f * std::sin(phase + 0.7f * t),
+                                           y0 + dy * t, z0 + 0.004f * t});
+      g.wetness.push_back(wet ? t / verts : 0.0f);
+    }
+    g.color.insert(g.color.end(), {0.3f, 0.2f, 0.1f});
+    g.radius.push_back(s % 8 == 0 ? 0.01f : 0.0012f);
+  }
+  return g;
+}
+
 TEST(StrandLanesTest, ShadingWithLanesGivesTheSumsOfShadingWithout) {
 #if !HAIRSIM_THIN_LANES
   GTEST_SKIP() << "built without AVX2: the renderer walks one line at a time";
 #endif
-  constexpr int kW = 96, kH = 72, kStrands = 96, kVerts = 21;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  StrandGeometry g;
-  g.strand_count = kStrands;
-  g.verts_per_strand = kVerts;
-  std::vector<float> radius;
-  for (int s = 0; s < kStrands; ++s) {
-    const float x0 = 0.3f * u(rng), y0 = 0.25f * u(rng), z0 = 0.1f * u(rng);
-    const float dx = 0.02f * u(rng), dy = -0.015f, phase = 3.0f * u(rng), wet = u(rng) > 0.3f;
-    for (int v = 0; v < kVerts; ++v) {
-      const float t = static_cast<float>(v);
-      g.position.insert(g.position.end(), {x0 + dx * t + 0.01f * std::sin(phase + 0.7f * t),
-                                           y0 + dy * t, z0 + 0.004f * t});
-      g.wetness.push_back(wet ? t / kVerts : 0.0f);
-    }
-    g.color.insert(g.color.end(), {0.3f, 0.2f, 0.1f});
-    radius.push_back(s % 8 == 0 ? 0.01f : 0.0012f);  // ~1.7 px and ~0.2 px wide
-  }
-  g.radius = radius;
+  constexpr int kW = 96, kH = 72;
+  const StrandGeometry g = WavyStrands(96, 21, 11);  // ~1.7 px and ~0.2 px wide
+  const std::vector<float>& radius = g.radius;
   const Vec3 eye(0.0, 0.0, 1.0);
   StrandView view;
   view.view = LookAt(eye, Vec3::Zero(), Vec3(0, 1, 0));
@@ -205,6 +212,44 @@ TEST(StrandLanesTest, ShadingWithLanesGivesTheSumsOfShadingWithout) {
   }
   EXPECT_GT(hair, static_cast<size_t>(kW * kH / 5));  // hair over a fifth of the view
   EXPECT_GT(hidden, 50u);                             // and the body hides some of it
+  EXPECT_TRUE(with == without);
+}
+
+// The opacity map splatted eight segments at a time (SplatLanes) holds
+// the words of the one-segment splat, with strands reaching past the map's
+// edges and segments of one to several samples.
+TEST(StrandLanesTest, OpacityWithLanesGivesTheMapOfOpacityWithout) {
+#if !HAIRSIM_THIN_LANES
+  GTEST_SKIP() << "built without AVX2: the renderer splats one segment at a time";
+#endif
+  constexpr int kSize = 32, kSlices = 8;
+  const StrandGeometry g = WavyStrands(96, 21, 5);
+  StrandView light;
+  light.view = LookAt(Vec3(0.2, 1.0, 0.6), Vec3::Zero(), Vec3(0, 0, 1));
+  light.view_proj = Ortho(0.3, 0.1, 3.0) * light.view;  // the strands overhang it
+  light.width = light.height = kSize;
+  light.px_per_m = kSize / 0.6f;
+  light.ortho = true;
+  light.radius = g.radius.data();
+  HairShading sh;
+  sh.alpha_dry = 0.3, sh.alpha_wet = 0.6;
+  auto map = [&](bool lanes) {
+    StrandRaster raster(2, lanes);
+    std::vector<uint32_t> out;
+    raster.Opacity(g, light, sh, kSlices, &out);
+    return out;
+  };
+  const std::vector<uint32_t> with = map(true), without = map(false);
+  ASSERT_EQ(with.size(), static_cast<size_t>(kSize * kSize * kSlices));
+  size_t reached = 0, edge = 0;
+  for (int t = 0; t < kSize * kSize; ++t) {
+    const bool hair = with[static_cast<size_t>(t) * kSlices + kSlices - 1] != 0;  // prefix: last
+    reached += hair;
+    edge +=
+        hair && (t % kSize == 0 || t % kSize == kSize - 1 || t < kSize || t >= kSize * (kSize - 1));
+  }
+  EXPECT_GT(reached, static_cast<size_t>(kSize * kSize / 5));
+  EXPECT_GT(edge, 10u);  // strands reach the map's edges
   EXPECT_TRUE(with == without);
 }
 

@@ -230,31 +230,64 @@ struct OpacityTarget {
   float alpha_dry, alpha_wet;
 };
 
+// Adds a splat's four values v (texels (ix, iy), (ix + 1, iy), (ix, iy +
+// 1), (ix + 1, iy + 1) of slice k; ix or iy may be -1) to those in the map
+// and marks in `runs` the run of kPixelRun texels (index within a slice)
+// of each.
+void AddSplat(const OpacityTarget& map, int k, int ix, int iy, const uint32_t v[4], uint32_t* o,
+              uint8_t* runs) {
+  const ptrdiff_t texel = static_cast<ptrdiff_t>(iy) * map.width + ix;  // in the slice
+  const ptrdiff_t at = static_cast<ptrdiff_t>(k) * static_cast<ptrdiff_t>(map.texels) + texel;
+  const ptrdiff_t offset[4] = {0, 1, map.width, map.width + 1};
+  if (ix >= 0 && iy >= 0 && ix + 1 < map.width && iy + 1 < map.height) {
+    for (int c = 0; c < 4; ++c) {
+      o[at + offset[c]] += v[c];
+      runs[(texel + offset[c]) >> kPixelRunShift] = 1;
+    }
+    return;
+  }
+  for (int c = 0; c < 4; ++c) {
+    const int x = ix + (c & 1), y = iy + (c >> 1);
+    if (x >= 0 && y >= 0 && x < map.width && y < map.height) {
+      o[at + offset[c]] += v[c];
+      runs[(texel + offset[c]) >> kPixelRunShift] = 1;
+    }
+  }
+}
+
+// A segment's splat set-up (pixels of the map): n samples, 1 / n, and each
+// sample's opacity mass, alpha * width * length / n (what the walk's
+// coverage adds up to) but for alpha, * 1024.
+struct SplatSetUp {
+  int n;
+  float inv_n, mass;
+};
+inline SplatSetUp SetUpSplat(float dx, float dy, float hw, float cov_scale) {
+  const float len = std::min(std::sqrt(dx * dx + dy * dy), static_cast<float>(kMaxSplats));
+  int n = static_cast<int>(len);
+  n = std::max(1, n + (static_cast<float>(n) < len));  // ceil (not a library call)
+  const float inv_n = 1.0f / static_cast<float>(n);
+  return {n, inv_n, 2.0f * hw * cov_scale * std::max(len, 1e-3f) * inv_n * 1024.0f};
+}
+
 // kOpacity's SplatSegment: samples at most a pixel apart along segment i
-// of strand s, each splatting its share of the segment's opacity (alpha *
-// width * length, what the walk's coverage adds up to) bilinearly into
-// the slice at its depth of o (slice-major, alpha * 1024), and marking in
-// `runs` the run of kPixelRun texels (index within a slice) of each texel.
+// of strand s, each splatting its share of the segment's opacity bilinearly
+// into the slice at its depth of o (slice-major, alpha * 1024), AddSplat.
 void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int i,
                   const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale, uint32_t* o,
                   uint8_t* runs) {
   const float alpha_dry = map.alpha_dry, alpha_wet = map.alpha_wet;
   const int slices = map.slices;
-  const size_t texels = map.texels;
   const float fslices = static_cast<float>(slices);
   const float fw = static_cast<float>(map.width), fh = static_cast<float>(map.height);
   const size_t v0 = static_cast<size_t>(s) * g.verts_per_strand + i;
   const float w0 = g.wetness[v0], w1 = g.wetness[v0 + 1];
   const float dx = b.x - a.x, dy = b.y - a.y;
-  const float len = std::min(std::sqrt(dx * dx + dy * dy), static_cast<float>(kMaxSplats));
-  int n = static_cast<int>(len);
-  n = std::max(1, n + (static_cast<float>(n) < len));  // ceil (not a library call)
-  const float inv_n = 1.0f / static_cast<float>(n);
-  const float mass = 2.0f * hw * cov_scale * std::max(len, 1e-3f) * inv_n * 1024.0f;
-  for (int j = 0; j < n; ++j) {
-    const float t = (static_cast<float>(j) + 0.5f) * inv_n;
+  const SplatSetUp u = SetUpSplat(dx, dy, hw, cov_scale);
+  for (int j = 0; j < u.n; ++j) {
+    const float t = (static_cast<float>(j) + 0.5f) * u.inv_n;
     const float f = w0 + (w1 - w0) * t;
-    const float m = (alpha_dry + (alpha_wet - alpha_dry) * f) * mass;
+    const float m = (alpha_dry + (alpha_wet - alpha_dry) * f) * u.mass;
     const float depth01 = (a.ndc_z + (b.ndc_z - a.ndc_z) * t) * 0.5f + 0.5f;
     const int k = std::clamp(static_cast<int>(depth01 * fslices), 0, slices - 1);
     const float px = a.x + dx * t - 0.5f, py = a.y + dy * t - 0.5f;
@@ -262,27 +295,101 @@ void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int 
     const int ix = static_cast<int>(px + 1.0f) - 1, iy = static_cast<int>(py + 1.0f) - 1;
     const float fx = px - static_cast<float>(ix), fy = py - static_cast<float>(iy);
     const float weight[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-    // Index of the (ix, iy) texel in slice k; ix or iy may be -1.
-    const ptrdiff_t at = static_cast<ptrdiff_t>(k) * static_cast<ptrdiff_t>(texels) +
-                         static_cast<ptrdiff_t>(iy) * map.width + ix;
-    const ptrdiff_t offset[4] = {at, at + 1, at + map.width, at + map.width + 1};
-    const ptrdiff_t texel = static_cast<ptrdiff_t>(iy) * map.width + ix;  // in the slice
-    if (ix >= 0 && iy >= 0 && ix + 1 < map.width && iy + 1 < map.height) {
-      for (int c = 0; c < 4; ++c) o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
-      runs[texel >> kPixelRunShift] = 1, runs[(texel + 1) >> kPixelRunShift] = 1;
-      runs[(texel + map.width) >> kPixelRunShift] = 1;
-      runs[(texel + map.width + 1) >> kPixelRunShift] = 1;
-    } else {
-      for (int c = 0; c < 4; ++c) {
-        const int x = ix + (c & 1), y = iy + (c >> 1);
-        if (x >= 0 && y >= 0 && x < map.width && y < map.height) {
-          o[offset[c]] += static_cast<uint32_t>(m * weight[c] + 0.5f);
-          runs[(static_cast<ptrdiff_t>(y) * map.width + x) >> kPixelRunShift] = 1;
-        }
-      }
-    }
+    uint32_t v[4];
+    for (int c = 0; c < 4; ++c) v[c] = static_cast<uint32_t>(m * weight[c] + 0.5f);
+    AddSplat(map, k, ix, iy, v, o, runs);
   }
 }
+
+#if HAIRSIM_THIN_LANES
+// Eight segments' splats (SplatSegment) as AVX2 lanes, sample j of each at
+// once: the same operations in the same order lane by lane, so each texel
+// gets the same sums. A segment goes to the lanes only while every value
+// it adds stays below 2^31 (one instruction per conversion; SplatSegment
+// otherwise) and the map's words are fewer than 2^31.
+struct SplatLanes {
+  static constexpr int kLanes = 8;
+  alignas(32) float ax[kLanes], ay[kLanes], az[kLanes], dx[kLanes], dy[kLanes], dz[kLanes];
+  alignas(32) float w0[kLanes], dw[kLanes], inv_n[kLanes], mass[kLanes];
+  alignas(32) int32_t n[kLanes];
+  int count = 0;
+  // Whether the segment goes to the lanes (its largest value; see above).
+  static bool Takes(const OpacityTarget& map, const SplatSetUp& u) {
+    const float most = std::max({map.alpha_dry, map.alpha_wet, 1.0f}) * u.mass;
+    return most < 1073741824.0f && map.texels * map.slices < (size_t{1} << 31);
+  }
+  void Add(const ViewVertex& a, const ViewVertex& b, float w0_, float w1_, const SplatSetUp& u) {
+    const int i = count++;
+    ax[i] = a.x, ay[i] = a.y, az[i] = a.ndc_z;
+    dx[i] = b.x - a.x, dy[i] = b.y - a.y, dz[i] = b.ndc_z - a.ndc_z;
+    w0[i] = w0_, dw[i] = w1_ - w0_, inv_n[i] = u.inv_n, mass[i] = u.mass, n[i] = u.n;
+  }
+};
+
+void SplatLanes8(SplatLanes* l, const OpacityTarget& map, uint32_t* o, uint8_t* runs) {
+  for (int i = l->count; i < SplatLanes::kLanes; ++i) {  // the unused lanes take no sample
+    l->ax[i] = l->ay[i] = l->az[i] = l->dx[i] = l->dy[i] = l->dz[i] = 0.0f;
+    l->w0[i] = l->dw[i] = l->inv_n[i] = l->mass[i] = 0.0f;
+    l->n[i] = 0;
+  }
+  auto F = [](const float* p) { return _mm256_load_ps(p); };
+  auto S = [](float v) { return _mm256_set1_ps(v); };
+  const __m256 ax = F(l->ax), ay = F(l->ay), az = F(l->az), dx = F(l->dx), dy = F(l->dy);
+  const __m256 dz = F(l->dz), w0 = F(l->w0), dw = F(l->dw), inv_n = F(l->inv_n);
+  const __m256 mass = F(l->mass);
+  const __m256i n = _mm256_load_si256(reinterpret_cast<const __m256i*>(l->n));
+  const __m256 alpha_dry = S(map.alpha_dry), dalpha = S(map.alpha_wet - map.alpha_dry);
+  const __m256 half = S(0.5f), one = S(1.0f), minus_one = S(-1.0f);
+  const __m256 fw = S(static_cast<float>(map.width)), fh = S(static_cast<float>(map.height));
+  const __m256i ione = _mm256_set1_epi32(1);
+  int most = 0;
+  for (int i = 0; i < SplatLanes::kLanes; ++i) most = std::max(most, l->n[i]);
+  for (int j = 0; j < most; ++j) {
+    const __m256 t = _mm256_mul_ps(_mm256_add_ps(S(static_cast<float>(j)), half), inv_n);
+    const __m256 f = _mm256_add_ps(w0, _mm256_mul_ps(dw, t));
+    const __m256 m = _mm256_mul_ps(_mm256_add_ps(alpha_dry, _mm256_mul_ps(dalpha, f)), mass);
+    const __m256 depth01 =
+        _mm256_add_ps(_mm256_mul_ps(_mm256_add_ps(az, _mm256_mul_ps(dz, t)), half), half);
+    const __m256i k = _mm256_min_epi32(
+        _mm256_max_epi32(
+            _mm256_cvttps_epi32(_mm256_mul_ps(depth01, S(static_cast<float>(map.slices)))),
+            _mm256_setzero_si256()),
+        _mm256_set1_epi32(map.slices - 1));
+    const __m256 px = _mm256_sub_ps(_mm256_add_ps(ax, _mm256_mul_ps(dx, t)), half);
+    const __m256 py = _mm256_sub_ps(_mm256_add_ps(ay, _mm256_mul_ps(dy, t)), half);
+    const __m256 inside = _mm256_and_ps(
+        _mm256_and_ps(_mm256_cmp_ps(px, minus_one, _CMP_GT_OQ),
+                      _mm256_cmp_ps(py, minus_one, _CMP_GT_OQ)),
+        _mm256_and_ps(_mm256_cmp_ps(px, fw, _CMP_LT_OQ), _mm256_cmp_ps(py, fh, _CMP_LT_OQ)));
+    const int take =
+        _mm256_movemask_ps(_mm256_and_ps(
+            inside, _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, _mm256_set1_epi32(j))))) &
+        ((1 << l->count) - 1);
+    if (take == 0) continue;
+    const __m256i ix = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(px, one)), ione);
+    const __m256i iy = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(py, one)), ione);
+    const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
+    const __m256 fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
+    const __m256 gx = _mm256_sub_ps(one, fx), gy = _mm256_sub_ps(one, fy);
+    const __m256 weight[4] = {_mm256_mul_ps(gx, gy), _mm256_mul_ps(fx, gy), _mm256_mul_ps(gx, fy),
+                              _mm256_mul_ps(fx, fy)};
+    alignas(32) uint32_t v[4][8];
+    for (int c = 0; c < 4; ++c)
+      _mm256_store_si256(reinterpret_cast<__m256i*>(v[c]),
+                         _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(m, weight[c]), half)));
+    alignas(32) int32_t kk[8], xx[8], yy[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(kk), k);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(xx), ix);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(yy), iy);
+    for (unsigned bits = static_cast<unsigned>(take); bits != 0; bits &= bits - 1) {
+      const int i = __builtin_ctz(bits);
+      const uint32_t vi[4] = {v[0][i], v[1][i], v[2][i], v[3][i]};
+      AddSplat(map, kk[i], xx[i], yy[i], vi, o, runs);
+    }
+  }
+  l->count = 0;
+}
+#endif
 
 #if HAIRSIM_THIN_LANES
 // Eight thin segments' lines and their shading along t (Shade's fragment,
@@ -376,16 +483,33 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
                              texels,
                              static_cast<float>(sh.alpha_dry),
                              static_cast<float>(sh.alpha_wet)};
-  ForEachStrandBlock(&opacity_sums_, g.strand_count, words, PixelRuns(texels),
-                     [&](int s0, int s1, int, SumBuffer* sums) {
-                       uint32_t* o = sums->words.data();
-                       uint8_t* runs = sums->runs.data();
-                       ForEachSegment(g, light, s0, s1,
-                                      [&](int s, int i, const ViewVertex& a, const ViewVertex& b,
-                                          float hw, float cov_scale) {
-                                        SplatSegment(g, target, s, i, a, b, hw, cov_scale, o, runs);
-                                      });
-                     });
+#if HAIRSIM_THIN_LANES
+  std::vector<SplatLanes> lanes(pool_->threads());
+#endif
+  ForEachStrandBlock(
+      &opacity_sums_, g.strand_count, words, PixelRuns(texels),
+      [&](int s0, int s1, int thread, SumBuffer* sums) {
+        uint32_t* o = sums->words.data();
+        uint8_t* runs = sums->runs.data();
+        ForEachSegment(
+            g, light, s0, s1,
+            [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
+#if HAIRSIM_THIN_LANES
+              const SplatSetUp u = SetUpSplat(b.x - a.x, b.y - a.y, hw, cov_scale);
+              if (lanes_ && SplatLanes::Takes(target, u)) {
+                const size_t v0 = static_cast<size_t>(s) * g.verts_per_strand + i;
+                SplatLanes& l = lanes[thread];
+                l.Add(a, b, g.wetness[v0], g.wetness[v0 + 1], u);
+                if (l.count == SplatLanes::kLanes) SplatLanes8(&l, target, o, runs);
+                return;
+              }
+#endif
+              SplatSegment(g, target, s, i, a, b, hw, cov_scale, o, runs);
+            });
+#if HAIRSIM_THIN_LANES
+        if (lanes[thread].count > 0) SplatLanes8(&lanes[thread], target, o, runs);
+#endif
+      });
   // Sum the chunks and run the prefix along each texel's slices, from the
   // chunks' slice-major layout (the four texels of a splat share one or two
   // cache lines) into the shaders' texel-major one. A block of 16 texels at
