@@ -488,7 +488,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
 #endif
   ForEachStrandBlock(
       &opacity_sums_, g.strand_count, words, PixelRuns(texels),
-      [&](int s0, int s1, int thread, SumBuffer* sums) {
+      [&](int s0, int s1, [[maybe_unused]] int thread, SumBuffer* sums) {
         uint32_t* o = sums->words.data();
         uint8_t* runs = sums->runs.data();
         ForEachSegment(
