@@ -306,17 +306,19 @@ void SplatSegment(const StrandGeometry& g, const OpacityTarget& map, int s, int 
 // once: the same operations in the same order lane by lane, so each texel
 // gets the same sums. A segment goes to the lanes only while every value
 // it adds stays below 2^31 (one instruction per conversion; SplatSegment
-// otherwise) and the map's words are fewer than 2^31.
+// otherwise): its mass below MassBound.
 struct SplatLanes {
   static constexpr int kLanes = 8;
   alignas(32) float ax[kLanes], ay[kLanes], az[kLanes], dx[kLanes], dy[kLanes], dz[kLanes];
   alignas(32) float w0[kLanes], dw[kLanes], inv_n[kLanes], mass[kLanes];
   alignas(32) int32_t n[kLanes];
   int count = 0;
-  // Whether the segment goes to the lanes (its largest value; see above).
-  static bool Takes(const OpacityTarget& map, const SplatSetUp& u) {
-    const float most = std::max({map.alpha_dry, map.alpha_wet, 1.0f}) * u.mass;
-    return most < 1073741824.0f && map.texels * map.slices < (size_t{1} << 31);
+  // The mass below which a segment's values stay below 2^30 (its opacity
+  // at most 1 or the map's larger alpha); 0, no segment, where the map's
+  // words reach 2^31 (int32 indices).
+  static float MassBound(const OpacityTarget& map) {
+    if (map.texels * map.slices >= (size_t{1} << 31)) return 0.0f;
+    return 1073741824.0f / std::max({map.alpha_dry, map.alpha_wet, 1.0f});
   }
   void Add(const ViewVertex& a, const ViewVertex& b, float w0_, float w1_, const SplatSetUp& u) {
     const int i = count++;
@@ -361,10 +363,9 @@ void SplatLanes8(SplatLanes* l, const OpacityTarget& map, uint32_t* o, uint8_t* 
         _mm256_and_ps(_mm256_cmp_ps(px, minus_one, _CMP_GT_OQ),
                       _mm256_cmp_ps(py, minus_one, _CMP_GT_OQ)),
         _mm256_and_ps(_mm256_cmp_ps(px, fw, _CMP_LT_OQ), _mm256_cmp_ps(py, fh, _CMP_LT_OQ)));
-    const int take =
-        _mm256_movemask_ps(_mm256_and_ps(
-            inside, _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, _mm256_set1_epi32(j))))) &
-        ((1 << l->count) - 1);
+    // (Padded lanes have n = 0: they take no sample.)
+    const int take = _mm256_movemask_ps(
+        _mm256_and_ps(inside, _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, _mm256_set1_epi32(j)))));
     if (take == 0) continue;
     const __m256i ix = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(px, one)), ione);
     const __m256i iy = _mm256_sub_epi32(_mm256_cvttps_epi32(_mm256_add_ps(py, one)), ione);
@@ -485,6 +486,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
                              static_cast<float>(sh.alpha_wet)};
 #if HAIRSIM_THIN_LANES
   std::vector<SplatLanes> lanes(pool_->threads());
+  const float lane_mass = lanes_ ? SplatLanes::MassBound(target) : 0.0f;
 #endif
   ForEachStrandBlock(
       &opacity_sums_, g.strand_count, words, PixelRuns(texels),
@@ -496,7 +498,7 @@ void StrandRaster::Opacity(const StrandGeometry& g, const StrandView& light, con
             [&](int s, int i, const ViewVertex& a, const ViewVertex& b, float hw, float cov_scale) {
 #if HAIRSIM_THIN_LANES
               const SplatSetUp u = SetUpSplat(b.x - a.x, b.y - a.y, hw, cov_scale);
-              if (lanes_ && SplatLanes::Takes(target, u)) {
+              if (u.mass < lane_mass) {
                 const size_t v0 = static_cast<size_t>(s) * g.verts_per_strand + i;
                 SplatLanes& l = lanes[thread];
                 l.Add(a, b, g.wetness[v0], g.wetness[v0 + 1], u);

@@ -137,7 +137,7 @@ class StrandRaster {
   std::vector<SumBuffer> opacity_sums_;  // one per thread, Opacity's
   std::vector<SumBuffer> shade_sums_;    // one per thread, Shade's (Composite reads them)
   std::vector<uint8_t> hair_runs_;       // Composite's: the runs any thread marked
-  std::vector<float> body_tiles_;        // farthest body depth per 8x8 tile (Shade)
+  std::vector<float> body_tiles_;        // nearest, farthest body depth per 8x8 tile (Shade)
 };
 
 }  // namespace hairsim
