@@ -268,11 +268,36 @@ pb::HairFileFormat HairFormat(const std::string& given, const std::string& file,
   Die(flag + " hair, data or ply (or a file ending in one), not '" + name + "'");
 }
 
-// --up y|z: whether create's hair file and head mesh are +Z up.
-bool ZUp(const Args& a) {
-  const std::string up = a.Get("--up", "y");
-  if (up != "y" && up != "z") Die("create: --up y or z, not '" + up + "'");
-  return up == "z";
+// --up auto|x|y|z|-x|-y|-z: the up axis of create's hair file (and its
+// head mesh); auto (the default) leaves it to the server to guess.
+pb::UpAxis UpAxisFlag(const Args& a) {
+  const std::string up = a.Get("--up", "auto");
+  static const std::pair<const char*, pb::UpAxis> kNames[] = {
+      {"auto", pb::UP_AXIS_UNSPECIFIED}, {"x", pb::UP_AXIS_X},       {"y", pb::UP_AXIS_Y},
+      {"z", pb::UP_AXIS_Z},              {"-x", pb::UP_AXIS_NEG_X}, {"-y", pb::UP_AXIS_NEG_Y},
+      {"-z", pb::UP_AXIS_NEG_Z},         {"+x", pb::UP_AXIS_X},     {"+y", pb::UP_AXIS_Y},
+      {"+z", pb::UP_AXIS_Z}};
+  for (const auto& [name, axis] : kNames)
+    if (up == name) return axis;
+  Die("create: --up auto, x, y, z, -x, -y or -z, not '" + up + "'");
+}
+
+// What the server made of a hair file, one line for a person.
+std::string DescribeImport(const pb::ImportReport& r) {
+  static const char* kUp[] = {"?", "+x", "+y", "+z", "-x", "-y", "-z"};
+  const int up = r.up() >= 0 && r.up() <= 6 ? r.up() : 0;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "imported %d of %d strands as %d wisps: %g m per unit%s, %s up%s, %d quarter "
+                "turns, offset (%.3f, %.3f, %.3f) m; left out %d (reader) %d (zero length) %d "
+                "(outliers); fibre radius: %s; head %s",
+                r.strands_kept(), r.strands_in_file(), r.wisps(), r.scale(),
+                r.scale_guessed() ? " (guessed)" : "", kUp[up], r.up_guessed() ? " (guessed)" : "",
+                r.quarter_turns(), r.offset().x(), r.offset().y(), r.offset().z(),
+                r.dropped_by_reader(), r.dropped_zero_length(), r.dropped_outliers(),
+                r.fibre_radius_from().c_str(),
+                r.head_fitted() ? "fitted to the roots" : "as given or placed under the roots");
+  return line;
 }
 
 pb::Session Create(Client& c, const Args& a) {
@@ -283,7 +308,7 @@ pb::Session Create(Client& c, const Args& a) {
     f->set_format(HairFormat(a.Get("--file-format"), file, "create: --file-format"));
     f->set_data(ReadFile(file));
     if (a.Has("--scale")) f->set_scale(Num(a.Get("--scale"), "--scale"));
-    f->set_z_up(ZUp(a));
+    f->set_up(UpAxisFlag(a));
   } else {
     req.mutable_groom()->set_preset(a.Get("--preset", "figure5"));
   }
@@ -299,8 +324,11 @@ pb::Session Create(Client& c, const Args& a) {
       Die("create: --mesh-format obj or ply (or a --head-mesh file ending in one), not '" + format +
           "'");
     m->set_data(ReadFile(file));
-    if (a.Has("--scale")) m->set_scale(Num(a.Get("--scale"), "--scale"));
-    m->set_z_up(ZUp(a));
+    // With a hair file the mesh shares its scale and up axis.
+    if (!a.Has("--groom-file")) {
+      if (a.Has("--scale")) m->set_scale(Num(a.Get("--scale"), "--scale"));
+      m->set_up(UpAxisFlag(a) == pb::UP_AXIS_UNSPECIFIED ? pb::UP_AXIS_Y : UpAxisFlag(a));
+    }
   }
   if (a.Has("--wisps")) req.mutable_groom()->set_wisp_count(Int(a.Get("--wisps"), "--wisps"));
   if (a.Has("--strands"))
@@ -398,6 +426,7 @@ std::string Arg(const Args& a, size_t i, const char* what) {
 
 int CreateCommand(Client& c, const Args& a) {
   const pb::Session s = Create(c, a);
+  if (s.has_imported() && !c.json()) std::fprintf(stderr, "%s\n", DescribeImport(s.imported()).c_str());
   c.Print(s, s.name());
   return 0;
 }
@@ -942,7 +971,7 @@ const Command kCommands[] = {
     {"create",
      "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
      "           [--interaction pairwise|volumetric]\n"
-     "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up y|z]\n"
+     "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up auto|x|y|z|-x|-y|-z]\n"
      "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N\n"
      "         either with [--head-mesh M.obj|M.ply [--mesh-format obj|ply]]: a mesh head\n"
      "           (in the hair's units and up axis), and [--children N]: interpolated\n"

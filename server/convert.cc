@@ -74,7 +74,69 @@ std::string PresetFromProto(const pb::Groom& in) {
 
 namespace {
 
-// Groom.file: the file's strands as wisps (groom_import.h).
+// A file's up axis: `up` when set, else +Z for z_up, else `unset`.
+Status UpFromProto(pb::UpAxis up, bool z_up, UpAxis unset, const std::string& field,
+                   UpAxis* out) {
+  switch (up) {
+    case pb::UP_AXIS_UNSPECIFIED:
+      *out = z_up ? UpAxis::kZ : unset;
+      return Status::Ok();
+    case pb::UP_AXIS_X:
+      *out = UpAxis::kX;
+      return Status::Ok();
+    case pb::UP_AXIS_Y:
+      *out = UpAxis::kY;
+      return Status::Ok();
+    case pb::UP_AXIS_Z:
+      *out = UpAxis::kZ;
+      return Status::Ok();
+    case pb::UP_AXIS_NEG_X:
+      *out = UpAxis::kNegX;
+      return Status::Ok();
+    case pb::UP_AXIS_NEG_Y:
+      *out = UpAxis::kNegY;
+      return Status::Ok();
+    case pb::UP_AXIS_NEG_Z:
+      *out = UpAxis::kNegZ;
+      return Status::Ok();
+    default:
+      return InvalidArgument(field + ": unknown up axis " + std::to_string(static_cast<int>(up)));
+  }
+}
+
+Status MeshFormatFromProto(const pb::HeadMesh& in, size_t max_bytes, MeshFormat* out) {
+  if (in.format() != pb::MESH_FORMAT_OBJ && in.format() != pb::MESH_FORMAT_PLY)
+    return InvalidArgument("groom.head_mesh.format: required (MESH_FORMAT_OBJ or _PLY)");
+  if (in.data().size() > max_bytes)
+    return {StatusCode::kResourceExhausted,
+            "groom.head_mesh.data: " + std::to_string(in.data().size()) + " bytes, more than the " +
+                std::to_string(max_bytes >> 20) + " MiB it may take"};
+  if (!(in.scale() >= 0.0 && in.scale() <= 1000.0))
+    return InvalidArgument("groom.head_mesh.scale: must be in [0, 1000] m per unit");
+  *out = in.format() == pb::MESH_FORMAT_OBJ ? MeshFormat::kObj : MeshFormat::kPly;
+  return Status::Ok();
+}
+
+// Groom.head_mesh with no hair file: the mesh where its file puts it.
+Status HeadMeshFromProto(const pb::HeadMesh& in, size_t max_bytes,
+                         std::shared_ptr<const HeadMesh>* out) {
+  MeshFormat format;
+  if (Status s = MeshFormatFromProto(in, max_bytes, &format); !s.ok()) return s;
+  FileFrame frame;
+  frame.scale = in.scale();
+  if (Status s = UpFromProto(in.up(), in.z_up(), UpAxis::kY, "groom.head_mesh.up", &frame.up);
+      !s.ok())
+    return s;
+  auto mesh = std::make_shared<HeadMesh>();
+  if (Status s = ReadHeadMesh(format, in.data(), frame, mesh.get()); !s.ok())
+    return InvalidArgument("groom.head_mesh.data: " + s.message());
+  *out = std::move(mesh);
+  return Status::Ok();
+}
+
+// Groom.file (and its head_mesh): the file's strands as wisps
+// (groom_import.h), on the capture's own head when it comes with one,
+// placed in the hair's frame (PlaceHeadMesh).
 Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, GroomDef* out) {
   const pb::GroomFile& f = in.file();
   HairFileFormat format;
@@ -85,39 +147,50 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
             "groom.file.data: " + std::to_string(f.data().size()) + " bytes, more than the " +
                 std::to_string(max_bytes >> 20) + " MiB a request may carry (UploadGroom takes " +
                 std::to_string(kMaxUploadBytes >> 20) + " MiB)"};
+  if (!(f.scale() >= 0.0 && f.scale() <= 1000.0))
+    return InvalidArgument("groom.file.scale: must be in [0, 1000] m per unit");
   ImportOptions o;
   o.scale = f.scale();
-  o.up = f.z_up() ? UpAxis::kZ : UpAxis::kY;
+  if (Status s = UpFromProto(f.up(), f.z_up(), UpAxis::kAuto, "groom.file.up", &o.up); !s.ok())
+    return s;
   if (in.has_strands_per_wisp()) o.strands_per_wisp = in.strands_per_wisp();
   if (in.has_nodes_per_skeleton()) o.nodes_per_skeleton = in.nodes_per_skeleton();
   StrandSet strands;
   if (Status s = ReadHairFile(format, f.data(), &strands); !s.ok())
     return InvalidArgument("groom.file.data: " + s.message());
+  if (strands.StrandCount() == 0)
+    return InvalidArgument("groom.file.data: holds no strand of two or more finite points (" +
+                           std::to_string(strands.dropped) + " dropped)");
+  FileFrame frame;
+  BodyDef head;
+  std::shared_ptr<HeadMesh> mesh;
+  if (in.has_head_mesh()) {
+    const pb::HeadMesh& m = in.head_mesh();
+    MeshFormat mesh_format;
+    if (Status s = MeshFormatFromProto(m, kMaxGroomFileBytes, &mesh_format); !s.ok()) return s;
+    const FileFrame hair = GuessHairFrame(strands, o.scale, o.up);
+    FileFrame mesh_frame = hair;
+    if (m.scale() > 0.0) mesh_frame.scale = m.scale();
+    if (Status s = UpFromProto(m.up(), m.z_up(), hair.up, "groom.head_mesh.up", &mesh_frame.up);
+        !s.ok())
+      return s;
+    mesh = std::make_shared<HeadMesh>();
+    if (Status s = PlaceHeadMesh(mesh_format, m.data(), &mesh_frame, mesh.get()); !s.ok())
+      return InvalidArgument("groom.head_mesh.data: " + s.message());
+    frame = hair;
+    frame.turns = mesh_frame.turns;
+    frame.offset = mesh_frame.offset;
+    head = BodyForHeadMesh(mesh);
+    o.frame = &frame;
+    o.head = &head;
+  }
   auto imported = std::make_shared<ImportedGroom>();
   if (Status s = WispsFromStrands(strands, o, imported.get()); !s.ok())
     return InvalidArgument("groom.file: " + s.message());
   *out = ImportedGroomDef(std::move(imported), seed);
+  out->head_mesh = std::move(mesh);
   if (in.has_children_per_wisp()) out->children_per_wisp = in.children_per_wisp();
   return ValidateGroomDef(*out);
-}
-
-// Groom.head_mesh: the mesh and its field (head_mesh.h).
-Status HeadMeshFromProto(const pb::HeadMesh& in, size_t max_bytes,
-                         std::shared_ptr<const HeadMesh>* out) {
-  if (in.format() != pb::MESH_FORMAT_OBJ && in.format() != pb::MESH_FORMAT_PLY)
-    return InvalidArgument("groom.head_mesh.format: required (MESH_FORMAT_OBJ or _PLY)");
-  if (in.data().size() > max_bytes)
-    return {StatusCode::kResourceExhausted,
-            "groom.head_mesh.data: " + std::to_string(in.data().size()) + " bytes, more than the " +
-                std::to_string(max_bytes >> 20) + " MiB it may take"};
-  auto mesh = std::make_shared<HeadMesh>();
-  if (Status s =
-          ReadHeadMesh(in.format() == pb::MESH_FORMAT_OBJ ? MeshFormat::kObj : MeshFormat::kPly,
-                       in.data(), in.scale(), in.z_up() ? UpAxis::kZ : UpAxis::kY, mesh.get());
-      !s.ok())
-    return InvalidArgument("groom.head_mesh.data: " + s.message());
-  *out = std::move(mesh);
-  return Status::Ok();
 }
 
 // The groom without its head.
@@ -144,7 +217,7 @@ Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
 
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes) {
   if (Status s = GroomShapeFromProto(in, seed, out, max_file_bytes); !s.ok()) return s;
-  if (in.has_head_mesh())
+  if (in.has_head_mesh() && !in.has_file())
     if (Status s = HeadMeshFromProto(in.head_mesh(), kMaxGroomFileBytes, &out->head_mesh); !s.ok())
       return s;
   return Status::Ok();
@@ -247,6 +320,36 @@ void EnvironmentToProto(const Environment& e, pb::Environment* out) {
   d->set_temperature(e.dryer.temperature);
 }
 
+namespace {
+
+pb::UpAxis UpToProto(UpAxis up) {
+  static constexpr pb::UpAxis kUp[] = {pb::UP_AXIS_UNSPECIFIED, pb::UP_AXIS_X,     pb::UP_AXIS_Y,
+                                       pb::UP_AXIS_Z,           pb::UP_AXIS_NEG_X, pb::UP_AXIS_NEG_Y,
+                                       pb::UP_AXIS_NEG_Z};
+  return kUp[static_cast<int>(up)];
+}
+
+void ImportReportToProto(const ImportedGroom& g, pb::ImportReport* out) {
+  const ImportReport& r = g.report;
+  out->set_scale(r.frame.scale);
+  out->set_scale_guessed(r.scale_guessed);
+  out->set_up(UpToProto(r.frame.up));
+  out->set_up_guessed(r.up_guessed);
+  out->set_quarter_turns(r.frame.turns);
+  V(r.frame.offset, out->mutable_offset());
+  out->set_strands_in_file(r.strands_in_file);
+  out->set_strands_kept(g.strands);
+  out->set_dropped_by_reader(r.dropped_by_reader);
+  out->set_dropped_zero_length(r.dropped_zero_length);
+  out->set_dropped_outliers(r.dropped_outliers);
+  out->set_fibre_radius(r.fibre_radius);
+  out->set_fibre_radius_from(r.fibre_radius_from);
+  out->set_head_fitted(r.head_fitted);
+  out->set_wisps(g.nwisp);
+}
+
+}  // namespace
+
 void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* out) {
   const SessionSummary sum = e.summary();
   out->set_name(e.Name());
@@ -263,6 +366,9 @@ void SessionToProto(const SessionEntry& e, const std::string& pod, pb::Session* 
   EnvironmentToProto(sum.env, out->mutable_environment());
   out->set_pod(pod);
   out->set_hair_interaction(HairInteractionToProto(e.model.material.hair_interaction));
+  if (const ImportedGroom* g = e.model.groom.imported.get();
+      g != nullptr && g->report.strands_in_file > 0)
+    ImportReportToProto(*g, out->mutable_imported());
 }
 
 uint64_t CreateRequestFingerprint(const pb::CreateSessionRequest& in) {

@@ -195,7 +195,11 @@ Status SessionManager::Build(const GroomDef& groom, const std::string& preset,
   const BodyDef body = groom.head_mesh != nullptr  ? BodyForHeadMesh(groom.head_mesh)
                        : groom.imported != nullptr ? groom.imported->body
                                                    : BodyDef{};
-  if (Status s = BuildModel(groom, material, body, &e->model); !s.ok()) return s;
+  // A file's hair has its own fibres (ImportReport::fibre_radius).
+  MaterialDef m = material;
+  if (groom.imported != nullptr && groom.imported->report.fibre_radius > 0.0)
+    m.strand_radius = groom.imported->report.fibre_radius;
+  if (Status s = BuildModel(groom, m, body, &e->model); !s.ok()) return s;
   e->state = MakeRestState(e->model);
   e->state.env = env;
   e->preset = preset;

@@ -10,7 +10,9 @@ add_library(hairsim_sim
   src/groom.cc
   src/groom_import.cc
   src/hair_collision.cc
+  src/file_frame.cc
   src/hair_file.cc
+  src/ply_strands.cc
   src/ply.cc
   src/head_mesh.cc
   src/hair_grid.cc

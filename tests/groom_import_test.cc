@@ -46,6 +46,11 @@ StrandSet GridOfWisps(int rows, int cols, int per, int nnode) {
   return out;
 }
 
+// A file's point where the import put it (ImportReport::frame).
+Vec3 Mapped(const ImportedGroom& g, const float* p) {
+  return g.report.frame.Apply(Vec3(p[0], p[1], p[2]));
+}
+
 GroomDef ImportedGroomDef(const ImportedGroom& g) {
   return ImportedGroomDef(std::make_shared<ImportedGroom>(g), 1);
 }
@@ -101,7 +106,8 @@ TEST(GroomImport, StrandsGroupIntoTheWispsTheyCameFrom) {
       Vec3 mean = Vec3::Zero();
       for (int k = 0; k < per; ++k)
         mean += Vec3(p[k * nnode * 3], p[k * nnode * 3 + 1], p[k * nnode * 3 + 2]) / per;
-      if ((mean - root).norm() < best_d) best_d = (mean - root).norm(), best = src;
+      const Vec3 at = g.report.frame.Apply(mean);
+      if ((at - root).norm() < best_d) best_d = (at - root).norm(), best = src;
     }
     EXPECT_LT(best_d, 1e-3) << "wisp " << w;
     sources.insert(best);
@@ -121,19 +127,23 @@ TEST(GroomImport, AModelOfImportedHairDrawsTheFilesStrandsAtRest) {
   ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
   EXPECT_EQ(g.scale, 1.0);  // a 20 cm groom: metres
   HairModel m;
-  ASSERT_TRUE(BuildModel(ImportedGroomDef(g), MaterialDef{}, BodyDef{}, &m).ok());
+  ASSERT_TRUE(BuildModel(ImportedGroomDef(g), MaterialDef{}, g.body, &m).ok());
   const HairState s = MakeRestState(m);
   StrandGeometry drawn;
   BuildStrandGeometry(m, s, 1, nullptr, &drawn);
   ASSERT_EQ(drawn.strand_count, static_cast<int>(strands.points_per_strand.size()));
-  // Every file strand is one drawn strand (in some slot), point for point.
+  // Every file strand is one drawn strand (in some slot), point for point,
+  // where the import's frame maps it.
   int matched = 0;
   for (int f = 0; f < drawn.strand_count; ++f) {
     const float* a = &strands.position[static_cast<size_t>(f) * nnode * 3];
     for (int d = 0; d < drawn.strand_count; ++d) {
       const float* b = &drawn.position[static_cast<size_t>(d) * nnode * 3];
       double worst = 0;
-      for (int k = 0; k < nnode * 3; ++k) worst = std::max(worst, std::abs(double(a[k]) - b[k]));
+      for (int k = 0; k < nnode; ++k)
+        worst = std::max(worst, (Mapped(g, a + 3 * k) - Vec3(b[3 * k], b[3 * k + 1], b[3 * k + 2]))
+                                    .cwiseAbs()
+                                    .maxCoeff());
       if (worst < 1e-5) {
         ++matched;
         break;
@@ -160,8 +170,14 @@ TEST(GroomImport, UnitsAreGuessedAndZUpTurnedToYUp) {
   o.strands_per_wisp = 1;
   o.nodes_per_skeleton = 3;
   ASSERT_TRUE(WispsFromStrands(z_up, o, &g).ok());
-  EXPECT_NEAR(g.skeleton[0].y(), 0.2, 1e-6);
-  EXPECT_NEAR(g.skeleton[2].y(), 0.0, 1e-6);
+  EXPECT_EQ(g.report.frame.up, UpAxis::kZ);
+  EXPECT_FALSE(g.report.up_guessed);
+  EXPECT_NEAR(g.skeleton[0].y() - g.skeleton[2].y(), 0.2, 1e-6);
+  // Left to the guess, the hair's fall tells the same.
+  o.up = UpAxis::kAuto;
+  ASSERT_TRUE(WispsFromStrands(z_up, o, &g).ok());
+  EXPECT_EQ(g.report.frame.up, UpAxis::kZ);
+  EXPECT_TRUE(g.report.up_guessed);
 }
 
 TEST(GroomImport, ShortWispsLeaveSlotsThatAreNotDrawnAndBadInputIsNamed) {
@@ -189,7 +205,7 @@ TEST(GroomImport, ShortWispsLeaveSlotsThatAreNotDrawnAndBadInputIsNamed) {
   };
   EXPECT_NE(message(StrandSet{}, o).find("no strand"), std::string::npos);
   ImportOptions bad = o;
-  bad.strands_per_wisp = 0;
+  bad.strands_per_wisp = 257;
   EXPECT_NE(message(strands, bad).find("strands_per_wisp"), std::string::npos);
   bad = o;
   bad.scale = 1000.0;  // 20 cm of hair become 200 m
@@ -230,10 +246,12 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
   ImportedGroom g;
   ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
   ASSERT_TRUE(g.head_fitted);
-  EXPECT_LT((g.body.head_center - (ref.head_center + at)).norm(), 0.004);
+  // The hair and its head moved together to where the default head is.
+  EXPECT_EQ(g.body.head_center, ref.head_center);
+  EXPECT_LT((g.report.frame.offset + at).norm(), 0.004);
   EXPECT_NEAR(g.body.head_radii.y(), s * ref.head_radii.y(), 0.006);
   EXPECT_NEAR(g.body.neck.radius, s * ref.neck.radius, 0.004);
-  EXPECT_LT((g.body.neck.a - (at + ref.head_center + s * (ref.neck.a - ref.head_center))).norm(),
+  EXPECT_LT((g.body.neck.a - (ref.head_center + s * (ref.neck.a - ref.head_center))).norm(),
             0.006);
   // A generated groom's own strands find the head they were grown on.
   HairModel m;
@@ -248,9 +266,14 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
   ImportedGroom grid;
   o.strands_per_wisp = 1;
   o.nodes_per_skeleton = 3;
+  // Roots on no head: the default head under them, shrunk clear of the
+  // hair that hangs through it.
   ASSERT_TRUE(WispsFromStrands(GridOfWisps(2, 2, 4, 6), o, &grid).ok());
   EXPECT_FALSE(grid.head_fitted);
-  EXPECT_EQ(grid.body.head_radii, ref.head_radii);
+  EXPECT_LE(grid.body.head_radii.y(), ref.head_radii.y());
+  const PosedBody body(grid.body, HeadPose{});
+  Vec3 n;
+  for (const Vec3& p : grid.skeleton) EXPECT_GT(HeadSignedDistance(body, p, &n), 0.0);
 }
 
 // A generated groom's own strands, imported, rest as it did: nothing starts

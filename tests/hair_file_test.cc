@@ -267,7 +267,7 @@ TEST(HairFile, BinaryPlyWithPerVertexStrandId) {
 }
 
 TEST(HairFile, ShortAndNonFiniteStrandsAreDroppedAndCounted) {
-  // .data: 0, 1, 2 points, a NaN, an infinity, and two good strands.
+  // .data: 0 and 1 points, a NaN, an infinity, and three good strands (2 points is one).
   std::string data;
   Put(&data, int32_t{7});
   auto strand = [&](int n, float bad) {
@@ -278,17 +278,19 @@ TEST(HairFile, ShortAndNonFiniteStrandsAreDroppedAndCounted) {
   strand(5, std::nanf("")), strand(3, std::numeric_limits<float>::infinity()), strand(3, 0);
   StrandSet got;
   ASSERT_TRUE(ReadHairFile(HairFileFormat::kUscData, data, &got).ok());
-  EXPECT_EQ(got.points_per_strand, (std::vector<int>{4, 3}));
-  EXPECT_EQ(got.dropped, 5);
-  ASSERT_EQ(got.position.size(), 21u);
+  EXPECT_EQ(got.points_per_strand, (std::vector<int>{4, 2, 3}));
+  EXPECT_EQ(got.dropped, 4);
+  ASSERT_EQ(got.position.size(), 27u);
   EXPECT_EQ(got.position[0], 400.0f);
-  EXPECT_EQ(got.position[12], 300.0f);
+  EXPECT_EQ(got.position[12], 200.0f);
+  EXPECT_EQ(got.position[18], 300.0f);
 
   // .hair with thickness and colour: the dropped strands' values go too.
   const StrandSet good = MakeStrands(3, true, true, 5);
   StrandSet in = good;
-  in.points_per_strand.insert(in.points_per_strand.begin() + 1, 2);  // 1 too short
-  in.position.insert(in.position.begin() + 3 * good.points_per_strand[0], 6, 9.0f);
+  in.points_per_strand.insert(in.points_per_strand.begin() + 1, 2);  // 1 with a NaN
+  in.position.insert(in.position.begin() + 3 * good.points_per_strand[0],
+                     {9, 9, 9, 9, std::nanf(""), 9});
   in.thickness.insert(in.thickness.begin() + good.points_per_strand[0], 2, 9.0f);
   in.color.insert(in.color.begin() + 3 * good.points_per_strand[0], 6, 9.0f);
   in.points_per_strand.push_back(3);  // and a NaN one at the end
@@ -459,13 +461,25 @@ TEST(HairFile, PlyInconsistenciesAreRefused) {
     std::string file, says;
   } cases[] = {
       {head + xyz + "element strand 1\nproperty int vertex_count\nend_header\n" + body + "4\n",
-       "the strands hold 4 points, the vertex element has 3"},
+       "the strands' counts add up to 4 points, the vertex element has 3"},
       {head + xyz + "end_header\n" + body, "no strands"},
+      {head + xyz + "end_header\n" + body, "the file has vertex(x, y, z)"},
+      {head + xyz + "element strand 1\nproperty float nsegs\nend_header\n" + body + "2\n",
+       "strand property nsegs is a strand's count and must be an int type"},
+      {head + xyz + "element edge 2\nproperty int vertex1\nproperty int vertex2\nend_header\n" +
+           body + "0 1\n1 3\n",
+       "edge 1 joins vertex 3, outside the 3 vertices"},
+      {head + xyz + "element edge 3\nproperty int vertex1\nproperty int vertex2\nend_header\n" +
+           body + "0 1\n1 2\n2 0\n",
+       "close a loop"},
+      {head + xyz + "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n" +
+           body + "1 1\n",
+       "joins vertex 1 to itself"},
       {head + "property float x\nproperty float y\nproperty int strand\nend_header\n",
        "lacks x, y or z"},
-      {head + "property int x\nproperty float y\nproperty float z\nproperty int strand\n"
-              "end_header\n",
-       "must be a float or a double"},
+      {head + "property list uchar float x\nproperty float y\nproperty float z\n"
+              "property int strand\nend_header\n",
+       "vertex property x is a list, not a number"},
       {head + xyz + "property float strand\nend_header\n", "must be an int type"},
       {head + xyz + "property int strand\nend_header\n0 0 0 1\n0 0 1 1\n0 0 x 1\n",
        "'x' is not a number"},

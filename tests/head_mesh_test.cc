@@ -16,7 +16,7 @@ namespace {
 
 HeadMesh Read(const std::string& bytes, MeshFormat f = MeshFormat::kObj, double scale = 1.0) {
   HeadMesh m;
-  const Status s = ReadHeadMesh(f, bytes, scale, UpAxis::kY, &m);
+  const Status s = ReadHeadMesh(f, bytes, FileFrame{scale, UpAxis::kY}, &m);
   EXPECT_TRUE(s.ok()) << s.message();
   return m;
 }
@@ -105,7 +105,7 @@ TEST(HeadMesh, QuadsFanNegativeIndicesCountAndUnitsAreGuessed) {
 TEST(HeadMesh, BadFilesNameWhatIsWrongAndAllocateNoMoreThanTheyHold) {
   auto error = [](MeshFormat f, const std::string& bytes) {
     HeadMesh m;
-    const Status s = ReadHeadMesh(f, bytes, 1.0, UpAxis::kY, &m);
+    const Status s = ReadHeadMesh(f, bytes, FileFrame{1.0, UpAxis::kY}, &m);
     EXPECT_FALSE(s.ok());
     return s.message();
   };

@@ -716,6 +716,16 @@ TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
   }
   EXPECT_EQ(created.session().wisps(), 6);
   EXPECT_EQ(created.session().groom().preset(), "file");
+  // What the import says it did: metres and +Y up guessed, no turn, and
+  // the offset the file's points were moved by (no head to fit: none).
+  const pb::ImportReport& report = created.session().imported();
+  EXPECT_EQ(report.scale(), 1.0);
+  EXPECT_TRUE(report.scale_guessed());
+  EXPECT_EQ(report.up(), pb::UP_AXIS_Y);
+  EXPECT_EQ(report.quarter_turns(), 0);
+  EXPECT_EQ(report.strands_in_file(), 30);
+  EXPECT_EQ(report.strands_kept(), 30);
+  const double offset[3] = {report.offset().x(), report.offset().y(), report.offset().z()};
   pb::ExportStrandsRequest er;
   er.set_name(created.session().name());
   er.set_format(pb::HAIR_FILE_FORMAT_PLY);
@@ -734,7 +744,8 @@ TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
       double worst = 0;
       for (int k = 0; k < 36; ++k)
         worst = std::max(
-            worst, std::abs(double(strands.position[a * 36 + k]) - back.position[b * 36 + k]));
+            worst, std::abs(double(strands.position[a * 36 + k]) + offset[k % 3] -
+                            back.position[b * 36 + k]));
       if (worst < 1e-5) {
         ++matched;
         break;

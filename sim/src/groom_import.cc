@@ -7,52 +7,132 @@
 #include <string>
 
 #include "hairsim/sim/groom.h"
+#include "hairsim/sim/material.h"
 #include "skeleton.h"
+#include "sphere_fit.h"
 
 namespace hairsim {
 namespace {
 
-// A strand of the file in metres, +Y up, resampled by arc length to the
-// model's node count.
-using Polyline = std::vector<Vec3>;
+// The strands kept, in the head frame: strand s's points are
+// point[first[s], first[s + 1]), its arc length at each in `arc`.
+struct Polylines {
+  std::vector<Vec3> point;
+  std::vector<double> arc;      // per point: the length from the root, m
+  std::vector<size_t> first{0};  // per strand, and one past the last
+  std::vector<int> source;       // per strand: its index in the StrandSet
+  int Count() const { return static_cast<int>(source.size()); }
+  const Vec3& Root(int s) const { return point[first[s]]; }
+  double Length(int s) const { return arc[first[s + 1] - 1]; }
+  // The point at arc length `at` (clamped to the strand).
+  Vec3 At(int s, double at) const {
+    const size_t b = first[s], e = first[s + 1];
+    const size_t k = std::upper_bound(arc.begin() + b, arc.begin() + e, at) - arc.begin();
+    if (k >= e) return point[e - 1];
+    if (k == b) return point[b];
+    const double f = (at - arc[k - 1]) / (arc[k] - arc[k - 1]);
+    return point[k - 1] + f * (point[k] - point[k - 1]);
+  }
+};
 
-// The strand's points in the head frame.
-Polyline ToMetres(const StrandSet& in, size_t first, int count, double scale, UpAxis up) {
-  Polyline p(count);
-  for (int k = 0; k < count; ++k) {
-    const float* q = &in.position[3 * (first + k)];
-    p[k] = FileToHeadFrame(Vec3(q[0], q[1], q[2]), scale, up);
+// Closer than this, two consecutive points are one (a zero-length segment), m.
+constexpr double kSamePoint = 1e-7;
+
+// The strands mapped by `frame`, consecutive repeated points merged; a
+// strand left with one point is counted in *zero_length.
+Polylines MapStrands(const StrandSet& in, const FileFrame& frame, int* zero_length) {
+  Polylines p;
+  p.point.reserve(in.PointCount());
+  p.arc.reserve(in.PointCount());
+  size_t first = 0;
+  for (int s = 0; s < in.StrandCount(); first += in.points_per_strand[s], ++s) {
+    const size_t begin = p.point.size();
+    for (int k = 0; k < in.points_per_strand[s]; ++k) {
+      const float* q = &in.position[3 * (first + k)];
+      const Vec3 v = frame.Apply(Vec3(q[0], q[1], q[2]));
+      const double d = p.point.size() > begin ? (v - p.point.back()).norm() : 0.0;
+      if (p.point.size() > begin && d < kSamePoint) continue;
+      p.arc.push_back(p.point.size() > begin ? p.arc.back() + d : 0.0);
+      p.point.push_back(v);
+    }
+    if (p.point.size() - begin < 2) {
+      p.point.resize(begin), p.arc.resize(begin);
+      ++*zero_length;
+      continue;
+    }
+    p.first.push_back(p.point.size());
+    p.source.push_back(s);
   }
   return p;
 }
 
-// nnode points at equal arc length along p (p has >= 2 points).
-Polyline Resample(const Polyline& p, int nnode) {
-  std::vector<double> s(p.size(), 0.0);
-  for (size_t k = 1; k < p.size(); ++k) s[k] = s[k - 1] + (p[k] - p[k - 1]).norm();
-  Polyline out(nnode);
-  size_t k = 0;
-  for (int i = 0; i < nnode; ++i) {
-    const double at = s.back() * i / (nnode - 1);
-    while (k + 2 < p.size() && s[k + 1] < at) ++k;
-    const double len = s[k + 1] - s[k];
-    const double f = len > 0.0 ? std::clamp((at - s[k]) / len, 0.0, 1.0) : 0.0;
-    out[i] = p[k] + f * (p[k + 1] - p[k]);
+// The strands of `p` that `keep` says, in order.
+Polylines Keep(const Polylines& p, const std::vector<bool>& keep) {
+  Polylines out;
+  for (int s = 0; s < p.Count(); ++s) {
+    if (!keep[s]) continue;
+    out.point.insert(out.point.end(), p.point.begin() + p.first[s], p.point.begin() + p.first[s + 1]);
+    out.arc.insert(out.arc.end(), p.arc.begin() + p.first[s], p.arc.begin() + p.first[s + 1]);
+    out.first.push_back(out.point.size());
+    out.source.push_back(p.source[s]);
   }
   return out;
 }
 
-// Metres per file unit (see ImportOptions::scale): from the hair's extent.
-double GuessScale(const StrandSet& in) {
-  float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
-                 std::numeric_limits<float>::max()};
-  float hi[3] = {-lo[0], -lo[1], -lo[2]};
-  for (size_t k = 0; k < in.position.size(); ++k) {
-    lo[k % 3] = std::min(lo[k % 3], in.position[k]);
-    hi[k % 3] = std::max(hi[k % 3], in.position[k]);
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Outliers (decision): a strand whose root lies over four times the
+// roots' median distance from their median point, plus 5 cm, away from
+// it, or any of whose points lies over 3 m from it (a stray strand of a
+// capture, or one a tool left at the origin). False where none is.
+std::vector<bool> NotOutliers(const Polylines& p, int* outliers) {
+  Vec3 median;
+  std::vector<double> v(p.Count());
+  for (int a = 0; a < 3; ++a) {
+    for (int s = 0; s < p.Count(); ++s) v[s] = p.Root(s)[a];
+    median[a] = Median(v);
   }
-  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  return GuessMetresPerUnit(extent);
+  for (int s = 0; s < p.Count(); ++s) v[s] = (p.Root(s) - median).norm();
+  const double reach = 4.0 * Median(v) + 0.05;
+  std::vector<bool> keep(p.Count(), true);
+  for (int s = 0; s < p.Count(); ++s) {
+    keep[s] = v[s] <= reach;
+    for (size_t k = p.first[s]; k < p.first[s + 1] && keep[s]; ++k)
+      keep[s] = (p.point[k] - median).norm() <= 3.0;
+    *outliers += !keep[s];
+  }
+  return keep;
+}
+
+// A fibre's radius (m) and where it came from: half the file's thickness
+// scaled to metres (the median over its points, or the header's default)
+// where that is a human hair's, 5 to 150 um; else the material's default.
+double FibreRadius(const StrandSet& in, double scale, std::string* from) {
+  const double fallback = MaterialDef{}.strand_radius;
+  double thickness = in.default_thickness;
+  if (!in.thickness.empty()) {
+    std::vector<double> t;
+    const size_t stride = std::max<size_t>(1, in.thickness.size() / 100'000);
+    for (size_t k = 0; k < in.thickness.size(); k += stride) t.push_back(in.thickness[k]);
+    thickness = Median(t);
+  }
+  const auto um = [](double m) { return std::to_string(static_cast<int>(std::lround(m * 1e6))); };
+  if (!(thickness > 0.0)) {
+    *from = "the file gives no thickness: the default " + um(fallback) + " um";
+    return fallback;
+  }
+  const double r = 0.5 * thickness * scale;
+  if (r >= 5e-6 && r <= 150e-6) {
+    *from = "half the file's thickness, " + um(r) + " um";
+    return r;
+  }
+  *from = "the file's thickness " + std::to_string(thickness) + " is " +
+          std::to_string(2.0 * r * 1e3) + " mm after scaling, not a hair's: the default " +
+          um(fallback) + " um";
+  return fallback;
 }
 
 // Splits strands [begin, end) of `order` into groups of `per` (the last
@@ -162,44 +242,106 @@ Vec3 StrandColor(const StrandSet& in, int strand, size_t first) {
   return mean.allFinite() ? mean.cwiseMax(0.0).cwiseMin(1.0) : brown;
 }
 
-// The default head in the roots' place (see ImportedGroom::body). In the
-// default head's proportions (coordinates over its radii) its ellipsoid is
-// a unit sphere, so a sphere |q - c|^2 = R^2 fit to the roots there, by
-// linear least squares in (c, R^2 - |c|^2), gives its centre and scale; the
-// head's surface is `lift` below the roots (where a generated groom's roots
-// sit). False where the roots lie on no such cap.
-bool FitHead(const std::vector<Vec3>& roots, double lift, BodyDef* out) {
+// The largest scale of the default head's proportions, at most `scale`,
+// about `center`, that leaves every hair point past the first 2 cm of its
+// strand `lift` m or more outside (a point's distance from the ellipsoid
+// taken as its radial one, exact on a sphere; the hair in between rests
+// on the head as it was captured).
+double ClearScale(const Polylines& p, const Vec3& center, double scale, double lift) {
   const BodyDef ref;
-  if (roots.size() < 8) return false;
-  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
-  for (const Vec3& p : roots) {
-    const Vec3 q = (p - ref.head_center).cwiseQuotient(ref.head_radii);
-    const Eigen::Vector4d row(2 * q.x(), 2 * q.y(), 2 * q.z(), 1.0);
-    ata += row * row.transpose();
-    atb += row * q.squaredNorm();
+  const double lift_units = lift / ref.head_radii.minCoeff();
+  const size_t stride = std::max<size_t>(1, p.point.size() / 200'000);
+  for (size_t k = 0; k < p.point.size(); k += stride)
+    if (p.arc[k] >= 0.02)
+      scale = std::min(scale, (p.point[k] - center).cwiseQuotient(ref.head_radii).norm() - lift_units);
+  return scale;
+}
+
+// The head the roots grow on (ImportedGroom::body), its centre and scale
+// of the default head: where the roots lie on a cap (within 15% of its
+// radius, as noisy captures do, of a sphere in the default head's
+// proportions: coordinates over its radii) of a head's size (0.4 to 2.5
+// times the default), that sphere less `lift`; else the default head
+// where it is (the file's coordinates taken as the head frame's); a cap
+// spans at least 0.8 of its radius (a patch of roots fits any sphere). Then
+// shrunk until no hair lies in it (ClearScale), at least to 0.4. True
+// where fitted.
+bool PlaceHead(const Polylines& p, double lift, Vec3* center, double* scale) {
+  const BodyDef ref;
+  std::vector<Vec3> q;
+  const int stride = std::max(1, p.Count() / 20'000);
+  for (int s = 0; s < p.Count(); s += stride)
+    q.push_back((p.Root(s) - ref.head_center).cwiseQuotient(ref.head_radii));
+  const SphereFit f = FitSphere(q);
+  const double fit_scale = f.radius - lift / ref.head_radii.minCoeff();
+  Vec3 lo = q.front(), hi = lo;
+  for (const Vec3& v : q) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const bool fitted = f.ok && f.rms <= 0.15 * f.radius && q.size() >= 8 && fit_scale > 0.4 &&
+                      fit_scale < 2.5 && (hi - lo).maxCoeff() >= 0.8 * f.radius;
+  *center = fitted ? Vec3(ref.head_center + f.center.cwiseProduct(ref.head_radii)) : ref.head_center;
+  *scale = fitted ? fit_scale : 1.0;
+  *scale = std::clamp(ClearScale(p, *center, std::min(*scale, 2.5), lift), 0.4, 2.5);
+  return fitted;
+}
+
+// Whether the roots fit the default head's proportions better turned a
+// quarter about +Y (a file whose head is longer along x than z: its face
+// toward +x or -x). Which way the face is stays unknown without a mesh.
+bool TurnsToFitHead(const Polylines& p) {
+  const Vec3 r = BodyDef{}.head_radii;
+  double misfit[2];
+  for (int turned = 0; turned < 2; ++turned) {
+    const Vec3 radii = turned ? Vec3(r.z(), r.y(), r.x()) : r;
+    std::vector<Vec3> q;
+    for (int s = 0; s < p.Count(); s += std::max(1, p.Count() / 20'000))
+      q.push_back(p.Root(s).cwiseQuotient(radii));
+    const SphereFit f = FitSphere(q);
+    misfit[turned] = f.ok ? f.rms / f.radius : std::numeric_limits<double>::max();
   }
-  const Eigen::Vector4d x = ata.ldlt().solve(atb);
-  const Vec3 c = x.head<3>();
-  const double r2 = x[3] + c.squaredNorm();
-  if (!x.allFinite() || !(r2 > 0.0)) return false;
-  const double r = std::sqrt(r2);
-  double residual = 0.0;
-  for (const Vec3& p : roots) {
-    const Vec3 q = (p - ref.head_center).cwiseQuotient(ref.head_radii);
-    residual += std::pow((q - c).norm() - r, 2);
+  return misfit[1] < 0.8 * misfit[0];  // clearly better: a near-round head stays as it is
+}
+
+// Wisp w's skeleton, radii and strands from strands order[begin, end) of
+// `p` (see ImportedGroom): nodes at equal arc lengths along its longest
+// strand, each the mean of the strands that reach it; a shorter strand
+// takes the nodes it reaches and its tip as the next (NaN past it).
+void BuildWisp(const Polylines& p, const StrandSet& in, const std::vector<size_t>& in_first,
+               const std::vector<int>& order, int begin, int end, int w, double floor,
+               ImportedGroom* g) {
+  const int nn = g->nnode;
+  double longest = 0.0;
+  for (int k = begin; k < end; ++k) longest = std::max(longest, p.Length(order[k]));
+  const double ds = longest / (nn - 1);
+  auto reach = [&](int s) {  // the last node at or before the strand's tip
+    return std::min(nn - 1, static_cast<int>(std::floor(p.Length(s) / ds + 1e-9)));
+  };
+  Vec3* skeleton = &g->skeleton[static_cast<size_t>(w) * nn];
+  double* radius = &g->radius[static_cast<size_t>(w) * nn];
+  for (int i = 0; i < nn; ++i) {
+    Vec3 sum = Vec3::Zero();
+    int n = 0;
+    for (int k = begin; k < end; ++k)
+      if (reach(order[k]) >= i) sum += p.At(order[k], i * ds), ++n;
+    skeleton[i] = sum / n;  // n >= 1: the longest strand reaches every node
+    // The disk whose strands would spread as these do: sqrt(2) times their
+    // RMS distance from the skeleton. A wisp gathered at its roots can fan
+    // out along its length; a strand beyond the radius is drawn there all
+    // the same (offsets above 1).
+    double sum2 = 0.0;
+    for (int k = begin; k < end; ++k)
+      if (reach(order[k]) >= i) sum2 += (p.At(order[k], i * ds) - skeleton[i]).squaredNorm();
+    radius[i] = std::max(floor, std::sqrt(2.0 * sum2 / n));
   }
-  if (std::sqrt(residual / roots.size()) > 0.1 * r) return false;
-  // The roots' sphere, less the lift, in metres: the head's scale.
-  const double scale = r - lift / ref.head_radii.minCoeff();
-  if (!(scale > 0.4 && scale < 2.5)) return false;
-  BodyDef b;
-  b.head_center = ref.head_center + c.cwiseProduct(ref.head_radii);
-  b.head_radii = scale * ref.head_radii;
-  PlaceNeckAndShoulders(b.head_center, scale, &b);
-  if (!ValidateBodyDef(b).ok()) return false;
-  *out = b;
-  return true;
+  for (int k = begin; k < end; ++k) {
+    const int s = order[k], slot = k - begin, last = reach(s);
+    float* out = &g->points[(static_cast<size_t>(w) * g->nstrand + slot) * nn * 3];
+    for (int i = 0; i <= last; ++i)
+      for (int d = 0; d < 3; ++d) out[3 * i + d] = static_cast<float>(p.At(s, i * ds)[d]);
+    if (last + 1 < nn && p.Length(s) - last * ds > 0.05 * ds)  // the tip, short of the next node
+      for (int d = 0; d < 3; ++d) out[3 * (last + 1) + d] = static_cast<float>(p.point[p.first[s + 1] - 1][d]);
+    g->strand_color[static_cast<size_t>(w) * g->nstrand + slot] =
+        StrandColor(in, p.source[s], in_first[p.source[s]]);
+  }
 }
 
 // Caps every node's radius at kRadiusCap times the groom's median: a wisp
@@ -251,10 +393,12 @@ void ClearBody(ImportedGroom* g) {
 Status Validate(const StrandSet& in, const ImportOptions& o) {
   if (in.StrandCount() == 0) return InvalidArgument("groom_file: holds no strand to simulate");
   if (!(o.scale >= 0.0) || o.scale > 1e3) return InvalidArgument("scale: must be in [0, 1000]");
-  if (o.strands_per_wisp < 1 || o.strands_per_wisp > 256)
-    return InvalidArgument("strands_per_wisp: must be in [1, 256]");
+  if (o.strands_per_wisp < 0 || o.strands_per_wisp > 256)
+    return InvalidArgument("strands_per_wisp: must be in [1, 256] (0: chosen from the count)");
   if (o.nodes_per_skeleton < 3 || o.nodes_per_skeleton > 64)
     return InvalidArgument("nodes_per_skeleton: must be in [3, 64]");
+  if ((o.frame == nullptr) != (o.head == nullptr))
+    return InvalidArgument("import: a placed head needs its frame, and a frame its head");
   return Status::Ok();
 }
 
@@ -263,75 +407,81 @@ Status Validate(const StrandSet& in, const ImportOptions& o) {
 Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGroom* out) {
   *out = ImportedGroom{};
   if (Status s = Validate(in, o); !s.ok()) return s;
-  const double scale = o.scale > 0.0 ? o.scale : GuessScale(in);
-  const int nn = o.nodes_per_skeleton, strands = in.StrandCount();
-  // Every strand resampled, and its features: root and mid-length point.
-  std::vector<Polyline> resampled(strands);
-  std::vector<Eigen::Matrix<double, 6, 1>> feature(strands);
-  std::vector<size_t> first(strands + 1, 0);  // each strand's first point
-  for (int s = 0; s < strands; ++s) first[s + 1] = first[s] + in.points_per_strand[s];
-  for (int s = 0; s < strands; ++s) {
-    const Polyline p = ToMetres(in, first[s], in.points_per_strand[s], scale, o.up);
-    for (const Vec3& q : p)
-      if (!(q.cwiseAbs().maxCoeff() <= 5.0))
-        return InvalidArgument("groom_file: strand " + std::to_string(s) +
-                               " lies more than 5 m from the origin at a scale of " +
-                               std::to_string(scale) + " m per unit (set scale)");
-    resampled[s] = Resample(p, nn);
-    feature[s] << resampled[s][0], resampled[s][nn / 2];
+  ImportReport report;
+  report.strands_in_file = in.StrandCount() + in.dropped;
+  report.dropped_by_reader = in.dropped;
+  report.scale_guessed = !(o.scale > 0.0);
+  report.up_guessed = o.up == UpAxis::kAuto;
+  FileFrame frame = o.frame != nullptr ? *o.frame : GuessHairFrame(in, o.scale, o.up);
+  Polylines p = MapStrands(in, frame, &report.dropped_zero_length);
+  if (p.Count() > 0) p = Keep(p, NotOutliers(p, &report.dropped_outliers));
+  if (p.Count() == 0)
+    return InvalidArgument("groom_file: none of its " + std::to_string(report.strands_in_file) +
+                           " strands has two distinct points within 3 m of the others at " +
+                           std::to_string(frame.scale) + " m per unit (set scale)");
+  report.fibre_radius = FibreRadius(in, frame.scale, &report.fibre_radius_from);
+
+  ImportedGroom g;
+  if (o.head != nullptr) {
+    g.body = *o.head;
+  } else {
+    // The head fitted to the roots, moved with the hair to where the
+    // default head is (the named views and regions look there).
+    constexpr double kLift = 0.003;  // m: a generated root's height over the scalp
+    const bool turned = TurnsToFitHead(p);
+    if (turned) {
+      frame.turns = (frame.turns + 1) % 4;
+      for (Vec3& v : p.point) v = Vec3(v.z(), v.y(), -v.x());  // as FileFrame::Turn
+    }
+    Vec3 center;
+    double scale;
+    report.head_fitted = PlaceHead(p, kLift, &center, &scale);
+    if (turned && !report.head_fitted) {  // no head to turn for: as the file has it
+      frame.turns = (frame.turns + 3) % 4;
+      for (Vec3& v : p.point) v = Vec3(-v.z(), v.y(), v.x());
+      PlaceHead(p, kLift, &center, &scale);
+    }
+    const BodyDef ref;
+    const Vec3 move = ref.head_center - center;
+    for (Vec3& v : p.point) v += move;
+    frame.offset += move;
+    g.body.head_center = ref.head_center;
+    g.body.head_radii = scale * ref.head_radii;
+    PlaceNeckAndShoulders(ref.head_center, scale, &g.body);
   }
-  const int per = o.strands_per_wisp;
+  const int nn = o.nodes_per_skeleton, strands = p.Count();
+  std::vector<Eigen::Matrix<double, 6, 1>> feature(strands);
+  for (int s = 0; s < strands; ++s) feature[s] << p.Root(s), p.At(s, 0.5 * p.Length(s));
+  // Unset: about kImportWisps wisps (a file of a few hundred strands is
+  // every strand a wisp, whose strands would lie centimetres apart).
+  const int per = o.strands_per_wisp > 0
+                      ? o.strands_per_wisp
+                      : std::clamp((strands + kImportWisps - 1) / kImportWisps, 1, 256);
   const int wisps = (strands + per - 1) / per;
   std::vector<int> order(strands), ends;
   std::iota(order.begin(), order.end(), 0);
   Split(feature, &order, 0, strands, wisps, &ends);
   Refine(feature, per, &order, &ends);
 
-  ImportedGroom g;
   g.nwisp = wisps;
   g.nnode = nn;
   g.nstrand = per;
   g.strands = strands;
-  g.dropped = in.dropped;
-  g.scale = scale;
+  g.dropped = in.dropped + report.dropped_zero_length + report.dropped_outliers;
+  g.scale = frame.scale;
   g.skeleton.resize(static_cast<size_t>(wisps) * nn);
   g.radius.assign(static_cast<size_t>(wisps) * nn, 0.0);
   g.points.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
   g.strand_color.assign(static_cast<size_t>(wisps) * per, GroomDef{}.color);
-  for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w) {
-    const int end = ends[w], n = end - begin;
-    Polyline skeleton(nn, Vec3::Zero());
-    for (int k = begin; k < end; ++k)
-      for (int i = 0; i < nn; ++i) skeleton[i] += resampled[order[k]][i] / n;
-    for (int i = 0; i < nn; ++i) g.skeleton[static_cast<size_t>(w) * nn + i] = skeleton[i];
-    // Each node's radius: the disk whose strands would spread as these do,
-    // sqrt(2) times their RMS distance from the skeleton (at least 1 mm). A
-    // wisp gathered at its roots can fan out along its length; a strand
-    // beyond the radius is drawn there all the same (offsets above 1).
-    double* radius = &g.radius[static_cast<size_t>(w) * nn];
-    for (int i = 0; i < nn; ++i) {
-      double sum2 = 0.0;
-      for (int k = begin; k < end; ++k)
-        sum2 += (resampled[order[k]][i] - skeleton[i]).squaredNorm();
-      radius[i] = std::max(1e-3, std::sqrt(2.0 * sum2 / n));
-    }
-  }
-  CapRadii(&g);
+  std::vector<size_t> in_first(in.StrandCount() + 1, 0);  // each file strand's first point
+  for (int s = 0; s < in.StrandCount(); ++s) in_first[s + 1] = in_first[s] + in.points_per_strand[s];
   for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w)
-    for (int k = begin; k < ends[w]; ++k) {
-      const int slot = k - begin, s = order[k];
-      float* p = &g.points[(static_cast<size_t>(w) * per + slot) * nn * 3];
-      for (int i = 0; i < nn; ++i)
-        for (int d = 0; d < 3; ++d) p[3 * i + d] = static_cast<float>(resampled[s][i][d]);
-      g.strand_color[static_cast<size_t>(w) * per + slot] = StrandColor(in, s, first[s]);
-    }
-  // The head from every strand's root, the lift a generated groom gives.
-  std::vector<Vec3> roots(strands);
-  for (int s = 0; s < strands; ++s) roots[s] = resampled[s][0];
-  double root_radius = 0.0;  // mean over the wisps, m
-  for (int w = 0; w < wisps; ++w) root_radius += g.radius[static_cast<size_t>(w) * nn] / wisps;
-  g.head_fitted = FitHead(roots, root_radius + 0.001, &g.body);
+    BuildWisp(p, in, in_first, order, begin, ends[w], w, report.fibre_radius, &g);
+  CapRadii(&g);
   ClearBody(&g);
+  g.head_fitted = report.head_fitted;
+  report.frame = frame;
+  g.report = std::move(report);
   *out = std::move(g);
   return Status::Ok();
 }

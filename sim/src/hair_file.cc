@@ -19,7 +19,7 @@
 #include <utility>
 
 #include "byte_cursor.h"
-#include "ply.h"
+#include "raw_strands.h"
 
 namespace hairsim {
 namespace {
@@ -30,20 +30,11 @@ static_assert(std::endian::native == std::endian::little, "hair files need a lit
 static_assert(std::numeric_limits<float>::is_iec559 && sizeof(float) == 4);
 
 Status Bad(const std::string& why) {
-  return InvalidArgument("hair file: " + why);
+  return HairFileError(why);
 }
 std::string Str(uint64_t v) {
   return std::to_string(v);
 }
-
-// Every strand of a file before the drop rule. Invariant: `points` sums to
-// position.size() / 3; thickness is empty or 1 per point, color empty or 3.
-struct RawStrands {
-  std::vector<uint64_t> points;  // points of each strand
-  std::vector<float> position;   // 3 per point, strand after strand
-  std::vector<float> thickness;  // per point, or empty
-  std::vector<float> color;      // 3 per point, or empty
-};
 
 bool AllFinite(const float* v, size_t n) {
   return std::all_of(v, v + n, [](float x) { return std::isfinite(x); });
@@ -58,14 +49,14 @@ void MovePointsBack(std::vector<float>* v, size_t per_point, size_t from, size_t
             v->begin() + static_cast<std::ptrdiff_t>(to * per_point));
 }
 
-// The strands of `raw` with at least 3 points, all finite, compacted in
+// The strands of `raw` with at least 2 points, all finite, compacted in
 // place and moved into `out`; the others are counted in out->dropped.
 void KeepGoodStrands(RawStrands* raw, StrandSet* out) {
   *out = StrandSet{};
   size_t read = 0;   // first point of the strand at hand in `raw`
   size_t write = 0;  // points kept so far
   for (const uint64_t n : raw->points) {
-    const bool keep = n >= 3 && AllFinite(raw->position.data() + 3 * read, 3 * n);
+    const bool keep = n >= 2 && AllFinite(raw->position.data() + 3 * read, 3 * n);
     if (keep) {
       MovePointsBack(&raw->position, 3, read, write, n);
       MovePointsBack(&raw->thickness, 1, read, write, n);
@@ -83,6 +74,7 @@ void KeepGoodStrands(RawStrands* raw, StrandSet* out) {
   out->position = std::move(raw->position);
   out->thickness = std::move(raw->thickness);
   out->color = std::move(raw->color);
+  out->default_thickness = raw->default_thickness;
 }
 
 // The points of `s`, once its arrays are found to agree: every strand has
@@ -122,9 +114,6 @@ void PutFloats(std::string* out, const std::vector<float>& v) {
   out->append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
 }
 
-std::string TrailingBytes(size_t n, const char* after) {
-  return Str(n) + " bytes after " + after + " (the file is longer than it declares)";
-}
 
 // ---- Cem Yuksel's .hair ----------------------------------------------------
 
@@ -143,6 +132,7 @@ struct CyHeader {
   uint32_t points = 0;
   uint32_t flags = 0;
   uint32_t default_segments = 0;  // segments of every strand without a segments array
+  float default_thickness = 0.0f;  // of every point without a thickness array, file units
 };
 
 Status ReadCyHeader(Cursor* c, CyHeader* h) {
@@ -152,7 +142,8 @@ Status ReadCyHeader(Cursor* c, CyHeader* h) {
   c->GetArray(4, magic);
   if (std::memcmp(magic, kCyMagic, 4) != 0) return Bad("not a .hair file (no HAIR magic)");
   c->Get(&h->strands), c->Get(&h->points), c->Get(&h->flags), c->Get(&h->default_segments);
-  c->Skip(kCyHeaderBytes - 20);  // default thickness, transparency, colour; info
+  c->Get(&h->default_thickness);
+  c->Skip(kCyHeaderBytes - 24);  // default transparency, colour; info
   if (h->strands > kMaxHairFileStrands)
     return Bad("declares " + Str(h->strands) + " strands, more than " + Str(kMaxHairFileStrands));
   if (h->points > kMaxHairFilePoints)
@@ -204,8 +195,11 @@ Status ReadCyHair(std::string_view bytes, RawStrands* raw) {
   if (Status s = ReadCyStrandPoints(&c, h, &raw->points); !s.ok()) return s;
   const uint64_t p = h.points;
   if (Status s = ReadCyArray(&c, "points", 3 * p, &raw->position); !s.ok()) return s;
-  if (h.flags & kCyThickness)
+  if (h.flags & kCyThickness) {
     if (Status s = ReadCyArray(&c, "thickness", p, &raw->thickness); !s.ok()) return s;
+  } else if (std::isfinite(h.default_thickness) && h.default_thickness > 0.0f) {
+    raw->default_thickness = h.default_thickness;
+  }
   if (h.flags & kCyTransparency)
     if (Status s = ReadCyArray(&c, "transparency", p, nullptr); !s.ok()) return s;
   if (h.flags & kCyColor)
@@ -332,234 +326,7 @@ Status WriteUscData(const StrandSet& s, std::string* out) {
   return Status::Ok();
 }
 
-// ---- PLY strands -----------------------------------------------------------
-
-// What the reader does with each property of the file.
-enum class PlyRole : uint8_t { kSkip, kX, kY, kZ, kStrandId, kStrandSegments, kStrandPoints };
-struct PlyPlan {
-  std::vector<std::vector<PlyRole>> roles;  // per element, per property
-  size_t vertex = 0;                        // index of the vertex element
-  bool strand_element = false;  // counts from a strand element; else from per-vertex ids
-};
-
-bool IsOneOf(std::string_view s, std::initializer_list<std::string_view> names) {
-  return std::find(names.begin(), names.end(), s) != names.end();
-}
-
-// Roles of the vertex element's x, y and z, and the index of its first
-// strand id property in `id` (SIZE_MAX: none).
-Status PlanPlyVertex(const PlyElement& e, std::vector<PlyRole>* roles, size_t* id) {
-  if (e.count > kMaxHairFilePoints)
-    return Bad("declares " + Str(e.count) + " vertices, more than " + Str(kMaxHairFilePoints));
-  constexpr PlyRole kAxes[3] = {PlyRole::kX, PlyRole::kY, PlyRole::kZ};
-  bool seen[3] = {false, false, false};
-  for (size_t i = 0; i < e.properties.size(); ++i) {
-    const PlyProperty& p = e.properties[i];
-    const int axis = p.name == "x" ? 0 : p.name == "y" ? 1 : p.name == "z" ? 2 : -1;
-    if (axis >= 0) {
-      if (p.list || PlyIsInt(p.type))
-        return Bad("ply: vertex property " + p.name + " must be a float or a double");
-      if (seen[axis]) return Bad("ply: two vertex properties " + p.name);
-      seen[axis] = true;
-      (*roles)[i] = kAxes[axis];
-    } else if (IsOneOf(p.name, {"strand", "strand_index", "strand_id"}) && *id == SIZE_MAX) {
-      *id = i;
-    }
-  }
-  if (!seen[0] || !seen[1] || !seen[2]) return Bad("ply: the vertex element lacks x, y or z");
-  return Status::Ok();
-}
-
-// The property of a strand element that counts its points (its role in
-// `role`), or false when it has none.
-bool FindStrandCount(const PlyElement& e, size_t* index, PlyRole* role) {
-  if (!IsOneOf(e.name, {"strand", "strands", "curve"})) return false;
-  for (size_t i = 0; i < e.properties.size(); ++i) {
-    const std::string& n = e.properties[i].name;
-    const bool segments = IsOneOf(n, {"segment_count", "segments"});
-    if (segments || IsOneOf(n, {"vertex_count", "num_vertices", "count"})) {
-      *index = i;
-      *role = segments ? PlyRole::kStrandSegments : PlyRole::kStrandPoints;
-      return true;
-    }
-  }
-  return false;
-}
-
-// Which properties the reader keeps: the vertex element's x, y, z, and
-// either the first strand element's count (preferred when both are there)
-// or the vertex element's strand id.
-Status PlanPly(const PlyHeader& h, PlyPlan* plan) {
-  plan->roles.resize(h.elements.size());
-  size_t vertex = SIZE_MAX, strand = SIZE_MAX, count = 0;
-  PlyRole count_role = PlyRole::kSkip;
-  for (size_t e = 0; e < h.elements.size(); ++e) {
-    plan->roles[e].assign(h.elements[e].properties.size(), PlyRole::kSkip);
-    if (h.elements[e].name == "vertex") {
-      if (vertex != SIZE_MAX) return Bad("ply: two vertex elements");
-      vertex = e;
-    } else if (strand == SIZE_MAX && FindStrandCount(h.elements[e], &count, &count_role)) {
-      strand = e;
-    }
-  }
-  if (vertex == SIZE_MAX) return Bad("ply: no vertex element");
-  size_t id = SIZE_MAX;
-  if (Status s = PlanPlyVertex(h.elements[vertex], &plan->roles[vertex], &id); !s.ok()) return s;
-  plan->vertex = vertex;
-  if (strand != SIZE_MAX) {
-    const PlyElement& e = h.elements[strand];
-    const PlyProperty& p = e.properties[count];
-    if (p.list || !PlyIsInt(p.type))
-      return Bad("ply: " + e.name + " property " + p.name + " must be an int type");
-    if (e.count > kMaxHairFileStrands)
-      return Bad("declares " + Str(e.count) + " strands, more than " + Str(kMaxHairFileStrands));
-    plan->roles[strand][count] = count_role;
-    plan->strand_element = true;
-    return Status::Ok();
-  }
-  if (id == SIZE_MAX)
-    return Bad(
-        "ply: no strands: needs a vertex property strand, strand_index or strand_id, or an "
-        "element strand, strands or curve with segment_count, segments, vertex_count, "
-        "num_vertices or count");
-  const PlyProperty& p = h.elements[vertex].properties[id];
-  if (p.list || !PlyIsInt(p.type))
-    return Bad("ply: vertex property " + p.name + " must be an int type");
-  plan->roles[vertex][id] = PlyRole::kStrandId;
-  return Status::Ok();
-}
-
-// Strands of a PLY as its body gives them: positions, and points per
-// strand from a strand element or from runs of equal per-vertex ids.
-struct PlyStrands {
-  RawStrands raw;
-  std::vector<std::pair<int64_t, uint64_t>> runs;  // (strand id, first vertex) of each run
-};
-
-// One kept value of element instance `i` into `out`; `xyz` gathers a vertex.
-Status TakePlyValue(PlyRole role, double v, uint64_t i, float* xyz, PlyStrands* out) {
-  switch (role) {
-    case PlyRole::kX:
-    case PlyRole::kY:
-    case PlyRole::kZ:
-      xyz[static_cast<int>(role) - static_cast<int>(PlyRole::kX)] = static_cast<float>(v);
-      break;
-    case PlyRole::kStrandId: {
-      const auto id = static_cast<int64_t>(v);
-      if (!out->runs.empty() && out->runs.back().first == id) {
-        ++out->raw.points.back();
-        break;
-      }
-      if (out->runs.size() == kMaxHairFileStrands)
-        return Bad("ply: vertex " + Str(i) + " starts strand " + Str(kMaxHairFileStrands + 1) +
-                   ", more than " + Str(kMaxHairFileStrands));
-      out->runs.emplace_back(id, i);
-      out->raw.points.push_back(1);
-      break;
-    }
-    case PlyRole::kStrandSegments:
-    case PlyRole::kStrandPoints:
-      if (v < 0)
-        return Bad("ply: strand " + Str(i) + ": negative count " +
-                   std::to_string(static_cast<int64_t>(v)));
-      out->raw.points.push_back(static_cast<uint64_t>(v) + (role == PlyRole::kStrandSegments));
-      break;
-    case PlyRole::kSkip:
-      break;
-  }
-  return Status::Ok();
-}
-
-bool KeepsNothing(const std::vector<PlyRole>& roles) {
-  return std::all_of(roles.begin(), roles.end(), [](PlyRole r) { return r == PlyRole::kSkip; });
-}
-
-// Every instance of element `e` (the vertex element when `vertex`): what
-// `roles` keeps of it into `out`, the rest read and left.
-template <typename Source>
-Status ReadPlyElement(const PlyElement& e, const std::vector<PlyRole>& roles, bool vertex,
-                      Source* src, PlyStrands* out) {
-  if (e.properties.empty()) return Status::Ok();  // nothing in the body
-  // The count the bytes can hold, before sizing anything by it.
-  if (const std::string why = PlyCountUnfit(e, *src); !why.empty()) return Bad(why);
-  const uint64_t min_bytes = MinPlyInstanceBytes(e, Source::kBinary);
-  // An element the reader keeps nothing of, with no lists, in one skip.
-  if constexpr (Source::kBinary) {
-    if (NoList(e) && KeepsNothing(roles)) {
-      src->SkipBytes(e.count * min_bytes);
-      return Status::Ok();
-    }
-  }
-  if (vertex) out->raw.position.reserve(3 * e.count);
-  if (!vertex && !KeepsNothing(roles)) out->raw.points.reserve(e.count);
-  for (uint64_t i = 0; i < e.count; ++i) {
-    float xyz[3] = {0, 0, 0};
-    for (size_t k = 0; k < e.properties.size(); ++k) {
-      const PlyProperty& p = e.properties[k];
-      auto fail = [&](const std::string& why) {
-        return Bad("ply: " + e.name + " " + Str(i) + " of " + Str(e.count) + ", property " +
-                   p.name + ": " + why);
-      };
-      double v = 0;
-      if (!src->Read(p.list ? p.count_type : p.type, &v)) return fail(src->error());
-      if (p.list) {
-        if (v < 0) return fail("negative list length");
-        if (!src->SkipValues(p.type, static_cast<uint64_t>(v))) return fail(src->error());
-      } else if (Status s = TakePlyValue(roles[k], v, i, xyz, out); !s.ok()) {
-        return s;
-      }
-    }
-    if (vertex) out->raw.position.insert(out->raw.position.end(), xyz, xyz + 3);
-  }
-  return Status::Ok();
-}
-
-// A strand id that comes back after another one: its vertices are not consecutive.
-Status CheckPlyRuns(std::vector<std::pair<int64_t, uint64_t>> runs) {
-  std::sort(runs.begin(), runs.end());
-  for (size_t i = 1; i < runs.size(); ++i)
-    if (runs[i].first == runs[i - 1].first)
-      return Bad("ply: strand " + std::to_string(runs[i].first) + " at vertex " +
-                 Str(runs[i - 1].second) + " and again at vertex " + Str(runs[i].second) +
-                 ": a strand's vertices must be consecutive");
-  return Status::Ok();
-}
-
-template <typename Source>
-Status ReadPlyBody(const PlyHeader& h, const PlyPlan& plan, Source* src, RawStrands* raw) {
-  PlyStrands got;
-  for (size_t e = 0; e < h.elements.size(); ++e)
-    if (Status s = ReadPlyElement(h.elements[e], plan.roles[e], e == plan.vertex, src, &got);
-        !s.ok())
-      return s;
-  if (!src->AtEnd()) return Bad(TrailingBytes(src->left(), "the last element of the ply file"));
-  const uint64_t vertices = h.elements[plan.vertex].count;
-  if (plan.strand_element) {
-    uint64_t sum = 0;
-    for (const uint64_t n : got.raw.points) sum += n;  // <= 4e6 * 2^32: no overflow
-    if (sum != vertices)
-      return Bad("ply: the strands hold " + Str(sum) + " points, the vertex element has " +
-                 Str(vertices));
-  } else if (Status s = CheckPlyRuns(std::move(got.runs)); !s.ok()) {
-    return s;
-  }
-  *raw = std::move(got.raw);
-  return Status::Ok();
-}
-
-Status ReadPly(std::string_view bytes, RawStrands* raw) {
-  PlyHeader h;
-  if (Status s = ParsePlyHeader(bytes, &h); !s.ok()) return Bad(s.message());
-  PlyPlan plan;
-  if (Status s = PlanPly(h, &plan); !s.ok()) return s;
-  const std::string_view body = bytes.substr(h.body);
-  if (h.binary) {
-    PlyBinary src(body);
-    return ReadPlyBody(h, plan, &src, raw);
-  }
-  PlyAscii src(body);
-  return ReadPlyBody(h, plan, &src, raw);
-}
+// ---- PLY strands (ply_strands.cc reads them) -------------------------------
 
 Status WritePly(const StrandSet& s, std::string* out) {
   uint64_t points = 0;
@@ -581,7 +348,7 @@ Status ReadRaw(HairFileFormat format, std::string_view bytes, RawStrands* raw) {
     case HairFileFormat::kUscData:
       return ReadUscData(bytes, raw);
     case HairFileFormat::kPly:
-      return ReadPly(bytes, raw);
+      return ReadPlyStrands(bytes, raw);
   }
   return Bad("unknown format");
 }

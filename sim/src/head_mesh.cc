@@ -172,7 +172,7 @@ double PointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
 
 // The field's builder (Bridson's level-set construction, as SDFGen):
 // exact distances near each triangle, swept out to the rest through each
-// sample's closest triangle, signs from the parity of a ray's crossings.
+// sample's closest triangle, signs from rays' crossings (Signs).
 class FieldBuilder {
  public:
   explicit FieldBuilder(HeadMesh* m) : m_(*m), n_(m->size) {
@@ -240,42 +240,68 @@ class FieldBuilder {
                               closest_[Index(i, j, k - dk)]})
             if (t >= 0 && t != closest_[Index(i, j, k)]) Offer(i, j, k, t);
   }
-  // Each row along x: a sample is inside when an odd number of triangles
-  // cross the row before it. Rows are moved off the lattice by a tiny odd
-  // offset, so that none runs exactly through an edge or a vertex.
+  // Signs by vote (a capture's mesh is often open, at the neck or an
+  // oblique cut, and a ray through the opening miscounts): along each
+  // axis, each row's crossings before a sample and after it are two
+  // votes, odd for inside; a sample is inside on four votes of six. A
+  // closed mesh's six agree. Rows are moved off the lattice by tiny odd
+  // offsets, so that none runs exactly through an edge or a vertex.
   void Signs() {
-    std::vector<int> crossings(m_.distance.size(), 0);
-    const double ey = 1.234567e-7 * m_.cell, ez = 2.345678e-7 * m_.cell;
-    for (const Triangle& tri : m_.triangles) {
-      const Vec3 &a = m_.vertices[tri[0]], &b = m_.vertices[tri[1]], &c = m_.vertices[tri[2]];
-      const double ylo = std::min({a.y(), b.y(), c.y()}), yhi = std::max({a.y(), b.y(), c.y()});
-      const double zlo = std::min({a.z(), b.z(), c.z()}), zhi = std::max({a.z(), b.z(), c.z()});
-      const int j0 = std::max(0, static_cast<int>(std::ceil((ylo - m_.origin.y() - ey) / m_.cell)));
-      const int j1 =
-          std::min(n_[1] - 1, static_cast<int>(std::floor((yhi - m_.origin.y() - ey) / m_.cell)));
-      const int k0 = std::max(0, static_cast<int>(std::ceil((zlo - m_.origin.z() - ez) / m_.cell)));
-      const int k1 =
-          std::min(n_[2] - 1, static_cast<int>(std::floor((zhi - m_.origin.z() - ez) / m_.cell)));
-      for (int k = k0; k <= k1; ++k)
-        for (int j = j0; j <= j1; ++j) {
-          const double y = m_.origin.y() + j * m_.cell + ey, z = m_.origin.z() + k * m_.cell + ez;
-          // Barycentric weights of (y, z) in the triangle's projection.
-          auto edge = [&](const Vec3& p, const Vec3& q) {
-            return (q.y() - p.y()) * (z - p.z()) - (q.z() - p.z()) * (y - p.y());
-          };
-          const double wa = edge(b, c), wb = edge(c, a), wc = edge(a, b);
-          if (!((wa > 0 && wb > 0 && wc > 0) || (wa < 0 && wb < 0 && wc < 0))) continue;
-          const double x = (wa * a.x() + wb * b.x() + wc * c.x()) / (wa + wb + wc);
-          const int i = static_cast<int>(std::ceil((x - m_.origin.x()) / m_.cell));
-          if (i < n_[0]) ++crossings[Index(std::max(i, 0), j, k)];
+    std::vector<uint8_t> votes(m_.distance.size(), 0);
+    std::vector<int> crossings(m_.distance.size());
+    for (int axis = 0; axis < 3; ++axis) {
+      std::fill(crossings.begin(), crossings.end(), 0);
+      Cross(axis, &crossings);
+      const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+      int at[3];
+      for (at[c] = 0; at[c] < n_[c]; ++at[c])
+        for (at[b] = 0; at[b] < n_[b]; ++at[b]) {
+          int total = 0;
+          for (at[axis] = 0; at[axis] < n_[axis]; ++at[axis])
+            total += crossings[Index(at[0], at[1], at[2])];
+          int before = 0;
+          for (at[axis] = 0; at[axis] < n_[axis]; ++at[axis]) {
+            const size_t i = Index(at[0], at[1], at[2]);
+            before += crossings[i];
+            votes[i] += (before % 2 == 1) + ((total - before) % 2 == 1);
+          }
         }
     }
-    for (int k = 0; k < n_[2]; ++k)
-      for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0, total = 0; i < n_[0]; ++i) {
-          total += crossings[Index(i, j, k)];
-          if (total % 2 == 1) m_.distance[Index(i, j, k)] *= -1.0f;
+    for (size_t i = 0; i < votes.size(); ++i)
+      if (votes[i] >= 4) m_.distance[i] *= -1.0f;
+  }
+  // Each triangle's crossing of the rows along `axis`, counted at the
+  // first sample past it.
+  void Cross(int axis, std::vector<int>* crossings) const {
+    const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+    const double eb = 1.234567e-7 * m_.cell, ec = 2.345678e-7 * m_.cell;
+    for (const Triangle& tri : m_.triangles) {
+      const Vec3 &p0 = m_.vertices[tri[0]], &p1 = m_.vertices[tri[1]], &p2 = m_.vertices[tri[2]];
+      const double blo = std::min({p0[b], p1[b], p2[b]}), bhi = std::max({p0[b], p1[b], p2[b]});
+      const double clo = std::min({p0[c], p1[c], p2[c]}), chi = std::max({p0[c], p1[c], p2[c]});
+      const int j0 = std::max(0, static_cast<int>(std::ceil((blo - m_.origin[b] - eb) / m_.cell)));
+      const int j1 =
+          std::min(n_[b] - 1, static_cast<int>(std::floor((bhi - m_.origin[b] - eb) / m_.cell)));
+      const int k0 = std::max(0, static_cast<int>(std::ceil((clo - m_.origin[c] - ec) / m_.cell)));
+      const int k1 =
+          std::min(n_[c] - 1, static_cast<int>(std::floor((chi - m_.origin[c] - ec) / m_.cell)));
+      for (int k = k0; k <= k1; ++k)
+        for (int j = j0; j <= j1; ++j) {
+          const double y = m_.origin[b] + j * m_.cell + eb, z = m_.origin[c] + k * m_.cell + ec;
+          // Barycentric weights of (y, z) in the triangle's projection.
+          auto edge = [&](const Vec3& p, const Vec3& q) {
+            return (q[b] - p[b]) * (z - p[c]) - (q[c] - p[c]) * (y - p[b]);
+          };
+          const double wa = edge(p1, p2), wb = edge(p2, p0), wc = edge(p0, p1);
+          if (!((wa > 0 && wb > 0 && wc > 0) || (wa < 0 && wb < 0 && wc < 0))) continue;
+          const double x = (wa * p0[axis] + wb * p1[axis] + wc * p2[axis]) / (wa + wb + wc);
+          const int i = static_cast<int>(std::ceil((x - m_.origin[axis]) / m_.cell));
+          if (i >= n_[axis]) continue;
+          int at[3];
+          at[axis] = std::max(i, 0), at[b] = j, at[c] = k;
+          ++(*crossings)[Index(at[0], at[1], at[2])];
         }
+    }
   }
 
   HeadMesh& m_;
@@ -375,20 +401,86 @@ Status BuildHeadField(HeadMesh* m) {
   return Status::Ok();
 }
 
-Status ReadHeadMesh(MeshFormat format, std::string_view bytes, double scale, UpAxis up,
-                    HeadMesh* out) {
-  if (!(scale >= 0.0 && scale <= 1000.0)) return Bad("scale must be in [0, 1000] m per unit");
-  HeadMesh m;
-  if (Status s = format == MeshFormat::kObj ? ReadObj(bytes, &m.vertices, &m.triangles)
-                                            : ReadPly(bytes, &m.vertices, &m.triangles);
+namespace {
+
+// A head mesh may carry its neck and a bust below: what lies within this
+// of its top is the head (a head is 22-25 cm chin to crown), m.
+constexpr double kHeadHeight = 0.25;
+
+// The box of the vertices within kHeadHeight of the top.
+void HeadBox(const std::vector<Vec3>& v, Vec3* lo, Vec3* hi) {
+  double top = -std::numeric_limits<double>::max();
+  for (const Vec3& p : v) top = std::max(top, p.y());
+  *lo = Vec3::Constant(std::numeric_limits<double>::max()), *hi = -*lo;
+  for (const Vec3& p : v)
+    if (p.y() >= top - kHeadHeight) *lo = lo->cwiseMin(p), *hi = hi->cwiseMax(p);
+}
+
+// Quarter turns about +Y that put the neck behind the head (-Z): the
+// lowest 15% of the mesh's height is its neck, and a neck stands behind
+// the head's middle (the face and nose before it). 0 where the neck is
+// within 3% of the head's width of the middle (nothing to tell by).
+int FacingTurns(const std::vector<Vec3>& v) {
+  Vec3 lo = v.front(), hi = lo;
+  for (const Vec3& p : v) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double cut = lo.y() + 0.15 * (hi.y() - lo.y());
+  Vec3 neck = Vec3::Zero();
+  int n = 0;
+  for (const Vec3& p : v)
+    if (p.y() <= cut) neck += p, ++n;
+  const Vec3 back = neck / std::max(n, 1) - 0.5 * (lo + hi);
+  const Eigen::Vector2d flat(back.x(), back.z());
+  if (n == 0 || flat.norm() < 0.03 * std::max(hi.x() - lo.x(), hi.z() - lo.z())) return 0;
+  // A turn takes (x, z) to (z, -x): the neck's z after k turns.
+  const double z_after[4] = {flat.y(), -flat.x(), -flat.y(), flat.x()};
+  return static_cast<int>(std::min_element(z_after, z_after + 4) - z_after);
+}
+
+Status ReadMeshFile(MeshFormat format, std::string_view bytes, HeadMesh* m) {
+  if (Status s = format == MeshFormat::kObj ? ReadObj(bytes, &m->vertices, &m->triangles)
+                                            : ReadPly(bytes, &m->vertices, &m->triangles);
       !s.ok())
     return s;
-  if (m.vertices.empty()) return Bad("no vertices");
-  for (const Vec3& v : m.vertices)
+  if (m->vertices.empty()) return Bad("no vertices");
+  for (const Vec3& v : m->vertices)
     if (!v.allFinite()) return Bad("a vertex is not finite");
-  if (scale == 0.0) scale = GuessMetresPerUnit((m.Max() - m.Min()).maxCoeff());
-  for (Vec3& v : m.vertices) v = FileToHeadFrame(v, scale, up);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ReadHeadMesh(MeshFormat format, std::string_view bytes, const FileFrame& frame,
+                    HeadMesh* out) {
+  if (!(frame.scale >= 0.0 && frame.scale <= 1000.0))
+    return Bad("scale must be in [0, 1000] m per unit");
+  HeadMesh m;
+  if (Status s = ReadMeshFile(format, bytes, &m); !s.ok()) return s;
+  FileFrame f = frame;
+  if (f.scale == 0.0) f.scale = GuessMetresPerUnit((m.Max() - m.Min()).maxCoeff());
+  if (f.up == UpAxis::kAuto) f.up = UpAxis::kY;
+  for (Vec3& v : m.vertices) v = f.Apply(v);
   if (Status s = BuildHeadField(&m); !s.ok()) return s;
+  *out = std::move(m);
+  return Status::Ok();
+}
+
+Status PlaceHeadMesh(MeshFormat format, std::string_view bytes, FileFrame* frame, HeadMesh* out) {
+  if (!(frame->scale > 0.0 && frame->scale <= 1000.0) || frame->up == UpAxis::kAuto)
+    return Bad("placing a mesh needs its scale and up axis");
+  HeadMesh m;
+  if (Status s = ReadMeshFile(format, bytes, &m); !s.ok()) return s;
+  const std::vector<Vec3> file = m.vertices;
+  FileFrame f = *frame;
+  f.turns = 0, f.offset = Vec3::Zero();
+  for (Vec3& v : m.vertices) v = f.Apply(v);
+  f.turns = FacingTurns(m.vertices);
+  for (size_t k = 0; k < file.size(); ++k) m.vertices[k] = f.Apply(file[k]);
+  Vec3 lo, hi;
+  HeadBox(m.vertices, &lo, &hi);
+  f.offset = BodyDef{}.head_center - 0.5 * (lo + hi);
+  for (Vec3& v : m.vertices) v += f.offset;
+  if (Status s = BuildHeadField(&m); !s.ok()) return s;
+  *frame = f;
   *out = std::move(m);
   return Status::Ok();
 }
@@ -396,7 +488,8 @@ Status ReadHeadMesh(MeshFormat format, std::string_view bytes, double scale, UpA
 BodyDef BodyForHeadMesh(std::shared_ptr<const HeadMesh> mesh) {
   const BodyDef ref;
   BodyDef b;
-  const Vec3 lo = mesh->Min(), hi = mesh->Max();
+  Vec3 lo, hi;
+  HeadBox(mesh->vertices, &lo, &hi);
   b.head_center = 0.5 * (lo + hi);
   b.head_radii = (0.5 * (hi - lo)).cwiseMax(Vec3::Constant(0.01));
   PlaceNeckAndShoulders(b.head_center, b.head_radii.cwiseQuotient(ref.head_radii).mean(), &b);

@@ -184,6 +184,20 @@ bool LiftOffBody(const PosedBody& rest, int w, HairModel* m) {
   return moved;
 }
 
+// The strands wisp w has at each of its nodes: all of them for a
+// generated wisp; an imported one's that reach the node (at least one).
+std::vector<int> StrandsAtNodes(const HairModel& m, const ImportedGroom* g, int w) {
+  std::vector<int> cover(m.nnode, m.nstrand);
+  if (g == nullptr) return cover;
+  for (int i = 0; i < m.nnode; ++i) {
+    cover[i] = 0;
+    for (int k = 0; k < m.nstrand; ++k)
+      cover[i] += !std::isnan(g->points[((static_cast<size_t>(w) * m.nstrand + k) * m.nnode + i) * 3]);
+    cover[i] = std::max(cover[i], 1);
+  }
+  return cover;
+}
+
 // Each imported strand's points as offsets (t, u, v) from the rest local
 // skeleton, in its cross-section frames and node radii: what
 // BuildStrandGeometry draws at rest is the file's strand.
@@ -364,10 +378,12 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
     if (imported != nullptr && LiftOffBody(rest, w, &m)) set_rest();
 
     // Masses (heavier near the root) and stiffnesses (stiffer near the root),
-    // both per strand times the strands of the wisp.
-    const double n_strands = m.nstrand;
+    // both per strand times the strands of the wisp at the node (an
+    // imported wisp's shorter strands end before its tip).
+    const std::vector<int> cover = StrandsAtNodes(m, imported, w);
     for (int i = 0; i < m.nnode; ++i) {
       const int n = base + i;
+      const double n_strands = cover[i];
       const double s = static_cast<double>(i) / (m.nnode - 1);  // 0 root .. 1 tip
       double carried = 0.0;
       if (i > 0) carried += 0.5 * m.local_length[n];

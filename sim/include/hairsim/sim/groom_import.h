@@ -3,17 +3,20 @@
 // they run (balanced median splits of root and mid-length positions, then
 // capacity-bounded k-means, so every wisp holds the same number of
 // strands, give or take one); each wisp's skeleton is the mean of its
-// strands resampled by arc length to the model's node count (BuildModel
-// splits it into a smooth global skeleton and the local one's curl); each
+// strands at equal arc lengths along the longest, over the strands that
+// reach each node (BuildModel splits it into a smooth global skeleton and
+// the local one's curl); each
 // strand is kept point by point, and BuildModel turns it into offsets from
 // the local skeleton in its frames: the imported look rides on the
 // simulated skeleton.
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "hairsim/sim/body.h"
+#include "hairsim/sim/file_frame.h"
 #include "hairsim/sim/groom.h"
 #include "hairsim/sim/hair_file.h"
 #include "hairsim/sim/math.h"
@@ -21,28 +24,36 @@
 
 namespace hairsim {
 
-enum class UpAxis { kY, kZ };
+// What an import did, for the caller to show: the frame it mapped the
+// file by, what it guessed, what it left out and why, and the radius it
+// gave a fibre.
+struct ImportReport {
+  FileFrame frame;
+  bool scale_guessed = false, up_guessed = false;
+  int strands_in_file = 0;   // what the reader found, kept or not
+  int dropped_by_reader = 0;  // fewer than 2 points, or not finite
+  int dropped_zero_length = 0;  // every point the same
+  int dropped_outliers = 0;     // far from the rest (see WispsFromStrands)
+  double fibre_radius = 0.0;    // m
+  std::string fibre_radius_from;  // where it came from, a sentence
+  bool head_fitted = false;       // the head from the roots (no mesh given)
+};
 
-// A file's point in the head frame: scaled to metres, and a +Z up file
-// turned to +Y up (x, y, z) -> (x, z, -y), a right-handed turn about x.
-inline Vec3 FileToHeadFrame(const Vec3& v, double scale, UpAxis up) {
-  return scale * (up == UpAxis::kZ ? Vec3(v.x(), v.z(), -v.y()) : v);
-}
-// Metres per file unit guessed from the extent of what a file holds (hair
-// tools write centimetres as often as metres): over 500 units millimetres,
-// over 5 centimetres, else metres.
-inline double GuessMetresPerUnit(double extent) {
-  return extent > 500.0 ? 0.001 : extent > 5.0 ? 0.01 : 1.0;
-}
+// Wisps an import aims at when the caller sets no strands per wisp: the
+// paper's figure-5 groom has 484.
+inline constexpr int kImportWisps = 500;
 
 struct ImportOptions {
-  // Metres per file unit; 0: guessed from the hair's extent (hair tools
-  // write centimetres as often as metres: extents over 5 units are taken as
-  // centimetres, over 500 as millimetres).
+  // Metres per file unit, [0, 1000]; 0: guessed (GuessHairFrame).
   double scale = 0.0;
-  UpAxis up = UpAxis::kY;       // the file's up axis; +Z up files are turned to +Y up
-  int strands_per_wisp = 20;    // [1, 256]
+  UpAxis up = UpAxis::kAuto;    // the file's up axis; kAuto: guessed
+  int strands_per_wisp = 0;     // [1, 256]; 0: ceil(strands / kImportWisps), at most 256
   int nodes_per_skeleton = 16;  // [3, 64]
+  // A head the caller placed in the head frame (a mesh: PlaceHeadMesh)
+  // and the frame the hair's file shares with it; both or neither. The
+  // hair is then mapped by `frame` and grows on `head` (not fitted).
+  const FileFrame* frame = nullptr;
+  const BodyDef* head = nullptr;
 };
 
 // The imported groom, in the head frame (+Y up), as BuildModel takes it.
@@ -54,7 +65,9 @@ struct ImportedGroom {
   std::vector<Vec3> skeleton;
   std::vector<double> radius;  // per node: the cross-section that holds its strands, m
   // Per strand slot and node (nwisp * nstrand * nnode * 3): the strand's
-  // point at rest, m; NaN for a slot a short wisp does not fill (not drawn).
+  // point at rest, m. A strand shorter than its wisp ends early: its
+  // points past its tip are NaN (drawn ending there), and a slot a short
+  // wisp does not fill is NaN throughout (not drawn).
   std::vector<float> points;
   std::vector<Vec3> strand_color;  // per strand slot, linear RGB
   int strands = 0;                 // strands kept
@@ -67,11 +80,16 @@ struct ImportedGroom {
   // groom uses it; a snapshot keeps it as the model's body.
   BodyDef body;
   bool head_fitted = false;
+  ImportReport report;  // not kept by snapshots
 };
 
-// InvalidArgument naming the problem for a set that has no strand, options
-// out of range, or hair that does not fit (after scaling, every point
-// within 5 m of the origin).
+// The strands as wisps (docs/MODEL.md, "Imported hair"): mapped into the
+// head frame (options.frame, or a guessed scale and up axis and an offset
+// that puts the head fitted to the roots where the default head is),
+// strands of one point or none and outliers left out, grouped into wisps,
+// each wisp's skeleton the mean of the strands that reach each of its
+// nodes. InvalidArgument naming the problem for a set with no strand to
+// simulate, or options out of range.
 Status WispsFromStrands(const StrandSet& strands, const ImportOptions& options, ImportedGroom* out);
 
 // The groom of imported hair: its counts, no interpolated children (the

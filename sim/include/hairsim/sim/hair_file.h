@@ -1,7 +1,7 @@
 // Hair files as hair tools exchange them: Cem Yuksel's .hair, USC-HairSalon
 // .data and PLY strands, read from and written to bytes (no file system).
 // A StrandSet holds the strands as the file has them: in the file's own
-// units and axes, every strand at least two segments long and finite
+// units and axes, every strand at least one segment long and finite
 // (the others are dropped on reading, and counted).
 #pragma once
 
@@ -26,11 +26,14 @@ bool ParseHairFileFormat(const std::string& name, HairFileFormat* out);
 // Strands as a file holds them. Only positions decide which strands are
 // dropped; thickness and colour are the file's values, unchecked.
 struct StrandSet {
-  std::vector<int> points_per_strand;  // >= 3 each
+  std::vector<int> points_per_strand;  // >= 2 each
   std::vector<float> position;         // 3 per point, strand after strand
   std::vector<float> thickness;        // per point, in the file's units, or empty
   std::vector<float> color;            // 3 per point (RGB, [0, 1] by convention), or empty
-  int dropped = 0;  // strands left out on reading: fewer than 3 points, or not finite
+  // Where `thickness` is empty: the file's one thickness for every point
+  // (a .hair header's default), file units; 0 when it gives none.
+  float default_thickness = 0.0f;
+  int dropped = 0;  // strands left out on reading: fewer than 2 points, or not finite
   size_t PointCount() const { return position.size() / 3; }
   int StrandCount() const { return static_cast<int>(points_per_strand.size()); }
 };

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "hairsim/sim/body.h"
-#include "hairsim/sim/groom_import.h"
+#include "hairsim/sim/file_frame.h"
 #include "hairsim/sim/math.h"
 #include "hairsim/sim/status.h"
 
@@ -51,21 +51,30 @@ struct HeadMesh {
 // Reads a mesh: OBJ (`v` and `f` lines; faces of more than three vertices
 // as fans; v/vt/vn and negative indices) or PLY (ascii or binary
 // little-endian: vertex x y z, face list vertex_indices or vertex_index;
-// other properties and elements skipped). `scale` metres per unit (0:
-// guessed from its extent, GuessMetresPerUnit) and `up` as for hair files.
-// Then builds its normals and field. Errors name the line, element or
-// index; counts are checked against the bytes before anything is sized.
-Status ReadHeadMesh(MeshFormat format, std::string_view bytes, double scale, UpAxis up,
+// other properties and elements skipped), its points mapped by `frame` (a
+// scale of 0 guessed from its extent, GuessMetresPerUnit; kAuto up taken
+// as +Y). Then builds its normals and field. Errors name the line,
+// element or index; counts are checked against the bytes before anything
+// is sized.
+Status ReadHeadMesh(MeshFormat format, std::string_view bytes, const FileFrame& frame,
                     HeadMesh* out);
+
+// A capture's own head, read as ReadHeadMesh does in the scale and up
+// axis of its hair (frame->scale > 0, up resolved: GuessHairFrame), then
+// turned about +Y to face +Z (its neck behind) and moved so that its head
+// (what lies within 25 cm of its top) is centred where the default head
+// is. *frame gains those turns and that offset, for the hair to share.
+Status PlaceHeadMesh(MeshFormat format, std::string_view bytes, FileFrame* frame, HeadMesh* out);
 
 // Builds normals and the field of out's vertices and triangles (validated
 // first: indices in range, finite, within 2 m of the origin, at least four
-// triangles). The mesh must be closed for inside and outside to mean
-// anything; a ray's crossings decide each sample's sign.
+// triangles). Rays' crossings decide each sample's sign, by a vote that
+// holds for a mesh open at its neck or a cut as captures' heads are.
 Status BuildHeadField(HeadMesh* mesh);
 
-// The body for a mesh head: the head's ellipsoid the mesh's box inscribes
-// (for what needs only a rough head: the crown, the ears' height) and the
+// The body for a mesh head: the ellipsoid that the box of its head (what
+// lies within 25 cm of its top, not a neck or bust below) inscribes, for
+// what needs only a rough head (the crown, the ears' height), and the
 // default neck and shoulders moved and scaled with it.
 BodyDef BodyForHeadMesh(std::shared_ptr<const HeadMesh> mesh);
 
