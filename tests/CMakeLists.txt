@@ -10,7 +10,7 @@ endfunction()
 
 # The core, one binary per concept; the stage tests reach into sim/src.
 foreach(t forces model skeleton region substances state geometry thread_pool brush hair_volume trig
-    hair_file groom_import head_mesh)
+    hair_file groom_import head_mesh capture_import)
   hairsim_test(${t}_test LABEL unit LIBS hairsim::sim_internals SOURCES ${t}_test.cc)
 endforeach()
 foreach(t dynamics collision figure5 determinism)
