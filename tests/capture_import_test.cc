@@ -22,7 +22,7 @@ namespace hairsim {
 namespace {
 
 const Vec3 kHeadRadii(0.085, 0.1, 0.095);  // m, the capture's head in its own frame
-const Vec3 kWhere(150.0, 130.0, 120.0);     // mm: where the capture's head centre is
+const Vec3 kWhere(150.0, 130.0, 120.0);    // mm: where the capture's head centre is
 
 // A head-frame point (m, +Y up) as the capture writes it: mm, +X up, moved.
 Vec3 ToCapture(const Vec3& h) {
@@ -62,8 +62,9 @@ std::string HapplyPly(const StrandSet& s, bool counts) {
   const size_t points = s.PointCount();
   size_t edges = 0;
   for (int n : s.points_per_strand) edges += n - 1;
-  std::string out = "ply\nformat binary_little_endian 1.0\n"
-                    "comment Written with hapPLY (https://github.com/nmwsharp/happly)\n";
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\n"
+      "comment Written with hapPLY (https://github.com/nmwsharp/happly)\n";
   out += "element vertex " + std::to_string(points) +
          "\nproperty float x\nproperty float y\nproperty float z\n"
          "property uchar red\nproperty uchar green\nproperty uchar blue\n";
@@ -108,11 +109,12 @@ std::string TrimeshHead() {
   std::vector<std::array<int, 3>> faces;
   for (const auto& t : m.triangles)
     if (t[0] != bottom) faces.push_back(t);
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment https://github.com/mikedh/trimesh\n";
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment https://github.com/mikedh/trimesh\n";
   out += "element vertex " + std::to_string(m.vertices.size()) +
          "\nproperty float x\nproperty float y\nproperty float z\nproperty double s\n"
-         "property double t\nelement face " + std::to_string(faces.size()) +
-         "\nproperty list uchar int vertex_indices\nend_header\n";
+         "property double t\nelement face " +
+         std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (const Vec3& v : m.vertices) {
     const Vec3 c = ToCapture(v);
     for (int d = 0; d < 3; ++d) Put(&out, static_cast<float>(c[d]));
@@ -154,8 +156,8 @@ TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
   for (const bool fringe : {true}) {
     SCOPED_TRACE(fringe ? "fringe" : "crown");
     StrandSet strands;
-    ASSERT_TRUE(ReadHairFile(HairFileFormat::kCyHair,
-                             CyHairDefaultThickness(Capture(fringe, 300)), &strands)
+    ASSERT_TRUE(ReadHairFile(HairFileFormat::kCyHair, CyHairDefaultThickness(Capture(fringe, 300)),
+                             &strands)
                     .ok());
     FileFrame frame = GuessHairFrame(strands, 0.0, UpAxis::kAuto);
     EXPECT_EQ(frame.scale, 0.001);
@@ -184,11 +186,11 @@ TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
       double nearest = 1e9;
       size_t first = 0;
       for (int k = 0; k < strands.StrandCount(); first += strands.points_per_strand[k], ++k)
-        nearest = std::min(nearest, (frame.Apply(Vec3(strands.position[3 * first],
-                                                      strands.position[3 * first + 1],
-                                                      strands.position[3 * first + 2])) -
-                                     m.rest_position[m.Node(w, 0)])
-                                        .norm());
+        nearest = std::min(
+            nearest, (frame.Apply(Vec3(strands.position[3 * first], strands.position[3 * first + 1],
+                                       strands.position[3 * first + 2])) -
+                      m.rest_position[m.Node(w, 0)])
+                         .norm());
       EXPECT_LT(nearest, m.dry_radius[m.Node(w, 1)] + 0.002) << "wisp " << w;
     }
     StepWorkspace ws(2);

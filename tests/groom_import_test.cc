@@ -251,8 +251,7 @@ TEST(GroomImport, TheHeadIsFittedToTheRoots) {
   EXPECT_LT((g.report.frame.offset + at).norm(), 0.004);
   EXPECT_NEAR(g.body.head_radii.y(), s * ref.head_radii.y(), 0.006);
   EXPECT_NEAR(g.body.neck.radius, s * ref.neck.radius, 0.004);
-  EXPECT_LT((g.body.neck.a - (ref.head_center + s * (ref.neck.a - ref.head_center))).norm(),
-            0.006);
+  EXPECT_LT((g.body.neck.a - (ref.head_center + s * (ref.neck.a - ref.head_center))).norm(), 0.006);
   // A generated groom's own strands find the head they were grown on.
   HairModel m;
   const StrandSet own = GeneratedStrands("curly-medium", 3, 1, &m);

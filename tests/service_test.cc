@@ -743,9 +743,8 @@ TEST_F(ServiceTest, ASessionFromAHairFileDrawsTheFilesStrands) {
     for (int b = 0; b < 30; ++b) {
       double worst = 0;
       for (int k = 0; k < 36; ++k)
-        worst = std::max(
-            worst, std::abs(double(strands.position[a * 36 + k]) + offset[k % 3] -
-                            back.position[b * 36 + k]));
+        worst = std::max(worst, std::abs(double(strands.position[a * 36 + k]) + offset[k % 3] -
+                                         back.position[b * 36 + k]));
       if (worst < 1e-5) {
         ++matched;
         break;

@@ -166,12 +166,14 @@ FileFrame GuessHairFrame(const StrandSet& in, double scale, UpAxis up) {
   // The roots' sphere: a cap, where they lie within 15% of its radius of
   // it and span at least half of it.
   std::vector<Vec3> sample;
-  for (size_t i = 0; i < roots.size(); i += Stride(roots.size(), 20'000)) sample.push_back(roots[i]);
+  for (size_t i = 0; i < roots.size(); i += Stride(roots.size(), 20'000))
+    sample.push_back(roots[i]);
   const SphereFit fit = FitSphere(sample);
   Vec3 rlo = roots.front(), rhi = rlo, centroid = Vec3::Zero();
   for (const Vec3& r : sample) rlo = rlo.cwiseMin(r), rhi = rhi.cwiseMax(r), centroid += r;
   centroid /= static_cast<double>(sample.size());
-  const bool cap = fit.ok && fit.rms < 0.15 * fit.radius && (rhi - rlo).maxCoeff() > 0.5 * fit.radius;
+  const bool cap =
+      fit.ok && fit.rms < 0.15 * fit.radius && (rhi - rlo).maxCoeff() > 0.5 * fit.radius;
 
   f.up = up;
   if (up == UpAxis::kAuto) {

@@ -168,11 +168,11 @@ void BuildStrandGeometry(const HairModel& model, const HairState& state, int sub
           const bool empty = std::isnan(o[0]);  // a slot its wisp does not fill
           if (empty) out->radius[sk] = 0.0f;
           for (int i = 0; i < nn; ++i, o += 3)
-            ctrl[i + 1] = empty             ? L[i]
-                          : std::isnan(o[0]) ? ctrl[i]
-                                             : L[i] + radius[i] * (o[0] * cross[i].t +
-                                                                   o[1] * cross[i].u +
-                                                                   o[2] * cross[i].v);
+            ctrl[i + 1] = empty ? L[i]
+                          : std::isnan(o[0])
+                              ? ctrl[i]
+                              : L[i] + radius[i] * (o[0] * cross[i].t + o[1] * cross[i].u +
+                                                    o[2] * cross[i].v);
         } else {
           WanderingStrand(L, cross.data(), radius.data(), frizz.data(), nn, model.strand_offset[sm],
                           model.strand_wander[sm], ctrl.data());

@@ -18,7 +18,7 @@ namespace {
 // point[first[s], first[s + 1]), its arc length at each in `arc`.
 struct Polylines {
   std::vector<Vec3> point;
-  std::vector<double> arc;      // per point: the length from the root, m
+  std::vector<double> arc;       // per point: the length from the root, m
   std::vector<size_t> first{0};  // per strand, and one past the last
   std::vector<int> source;       // per strand: its index in the StrandSet
   int Count() const { return static_cast<int>(source.size()); }
@@ -71,7 +71,8 @@ Polylines Keep(const Polylines& p, const std::vector<bool>& keep) {
   Polylines out;
   for (int s = 0; s < p.Count(); ++s) {
     if (!keep[s]) continue;
-    out.point.insert(out.point.end(), p.point.begin() + p.first[s], p.point.begin() + p.first[s + 1]);
+    out.point.insert(out.point.end(), p.point.begin() + p.first[s],
+                     p.point.begin() + p.first[s + 1]);
     out.arc.insert(out.arc.end(), p.arc.begin() + p.first[s], p.arc.begin() + p.first[s + 1]);
     out.first.push_back(out.point.size());
     out.source.push_back(p.source[s]);
@@ -253,7 +254,8 @@ double ClearScale(const Polylines& p, const Vec3& center, double scale, double l
   const size_t stride = std::max<size_t>(1, p.point.size() / 200'000);
   for (size_t k = 0; k < p.point.size(); k += stride)
     if (p.arc[k] >= 0.02)
-      scale = std::min(scale, (p.point[k] - center).cwiseQuotient(ref.head_radii).norm() - lift_units);
+      scale =
+          std::min(scale, (p.point[k] - center).cwiseQuotient(ref.head_radii).norm() - lift_units);
   return scale;
 }
 
@@ -278,7 +280,8 @@ bool PlaceHead(const Polylines& p, double lift, Vec3* center, double* scale) {
   for (const Vec3& v : q) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const bool fitted = f.ok && f.rms <= 0.15 * f.radius && q.size() >= 8 && fit_scale > 0.4 &&
                       fit_scale < 2.5 && (hi - lo).maxCoeff() >= 0.8 * f.radius;
-  *center = fitted ? Vec3(ref.head_center + f.center.cwiseProduct(ref.head_radii)) : ref.head_center;
+  *center =
+      fitted ? Vec3(ref.head_center + f.center.cwiseProduct(ref.head_radii)) : ref.head_center;
   *scale = fitted ? fit_scale : 1.0;
   *scale = std::clamp(ClearScale(p, *center, std::min(*scale, 2.5), lift), 0.4, 2.5);
   return fitted;
@@ -338,7 +341,8 @@ void BuildWisp(const Polylines& p, const StrandSet& in, const std::vector<size_t
     for (int i = 0; i <= last; ++i)
       for (int d = 0; d < 3; ++d) out[3 * i + d] = static_cast<float>(p.At(s, i * ds)[d]);
     if (last + 1 < nn && p.Length(s) - last * ds > 0.05 * ds)  // the tip, short of the next node
-      for (int d = 0; d < 3; ++d) out[3 * (last + 1) + d] = static_cast<float>(p.point[p.first[s + 1] - 1][d]);
+      for (int d = 0; d < 3; ++d)
+        out[3 * (last + 1) + d] = static_cast<float>(p.point[p.first[s + 1] - 1][d]);
     g->strand_color[static_cast<size_t>(w) * g->nstrand + slot] =
         StrandColor(in, p.source[s], in_first[p.source[s]]);
   }
@@ -474,7 +478,8 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   g.points.assign(static_cast<size_t>(wisps) * per * nn * 3, std::nanf(""));
   g.strand_color.assign(static_cast<size_t>(wisps) * per, GroomDef{}.color);
   std::vector<size_t> in_first(in.StrandCount() + 1, 0);  // each file strand's first point
-  for (int s = 0; s < in.StrandCount(); ++s) in_first[s + 1] = in_first[s] + in.points_per_strand[s];
+  for (int s = 0; s < in.StrandCount(); ++s)
+    in_first[s + 1] = in_first[s] + in.points_per_strand[s];
   for (int w = 0, begin = 0; w < wisps; begin = ends[w], ++w)
     BuildWisp(p, in, in_first, order, begin, ends[w], w, report.fibre_radius, &g);
   CapRadii(&g);

@@ -114,7 +114,6 @@ void PutFloats(std::string* out, const std::vector<float>& v) {
   out->append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
 }
 
-
 // ---- Cem Yuksel's .hair ----------------------------------------------------
 
 constexpr size_t kCyHeaderBytes = 128;
@@ -131,7 +130,7 @@ struct CyHeader {
   uint32_t strands = 0;
   uint32_t points = 0;
   uint32_t flags = 0;
-  uint32_t default_segments = 0;  // segments of every strand without a segments array
+  uint32_t default_segments = 0;   // segments of every strand without a segments array
   float default_thickness = 0.0f;  // of every point without a thickness array, file units
 };
 

@@ -192,7 +192,8 @@ std::vector<int> StrandsAtNodes(const HairModel& m, const ImportedGroom* g, int 
   for (int i = 0; i < m.nnode; ++i) {
     cover[i] = 0;
     for (int k = 0; k < m.nstrand; ++k)
-      cover[i] += !std::isnan(g->points[((static_cast<size_t>(w) * m.nstrand + k) * m.nnode + i) * 3]);
+      cover[i] +=
+          !std::isnan(g->points[((static_cast<size_t>(w) * m.nstrand + k) * m.nnode + i) * 3]);
     cover[i] = std::max(cover[i], 1);
   }
   return cover;

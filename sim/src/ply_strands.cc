@@ -37,14 +37,16 @@ bool IsOneOf(std::string_view s, const std::string_view (&names)[N]) {
 }
 
 // The names hair tools give what the reader looks for.
-constexpr std::string_view kStrandElements[] = {"strand", "strands", "curve", "curves", "hair", "hairs"};
-constexpr std::string_view kSegmentCounts[] = {"nsegs",      "segment_count", "segments",      "num_segments",
-                                  "nsegments",  "n_segments",    "segment_counts", "num_segs"};
-constexpr std::string_view kPointCounts[] = {"vertex_count", "num_vertices", "nverts",     "num_verts",
-                                "nvertices",    "n_vertices",   "point_count", "num_points",
-                                "npoints",      "n_points",     "vertex_counts", "count"};
-constexpr std::string_view kStrandIds[] = {"strand",   "strand_index", "strand_id",  "strand_idx",
-                              "curve_id", "curve_index",  "hair_id",    "hair_index"};
+constexpr std::string_view kStrandElements[] = {"strand", "strands", "curve",
+                                                "curves", "hair",    "hairs"};
+constexpr std::string_view kSegmentCounts[] = {"nsegs",          "segment_count", "segments",
+                                               "num_segments",   "nsegments",     "n_segments",
+                                               "segment_counts", "num_segs"};
+constexpr std::string_view kPointCounts[] = {
+    "vertex_count", "num_vertices", "nverts",  "num_verts", "nvertices",     "n_vertices",
+    "point_count",  "num_points",   "npoints", "n_points",  "vertex_counts", "count"};
+constexpr std::string_view kStrandIds[] = {"strand",   "strand_index", "strand_id", "strand_idx",
+                                           "curve_id", "curve_index",  "hair_id",   "hair_index"};
 constexpr std::string_view kEdgeElements[] = {"edge", "edges"};
 constexpr std::array<std::pair<std::string_view, std::string_view>, 3> kEdgeEnds = {
     {{"vertex1", "vertex2"}, {"v1", "v2"}, {"vertex_1", "vertex_2"}}};
@@ -75,7 +77,7 @@ struct PlyPlan {
   std::vector<std::vector<PlyRole>> roles;  // per element, per property
   size_t vertex = 0;                        // index of the vertex element
   StrandSource source = StrandSource::kCount;
-  bool color = false, thickness = false;    // per-vertex arrays the file has
+  bool color = false, thickness = false;  // per-vertex arrays the file has
 };
 
 // "vertex(x, y, z, red), face(list vertex_indices)": what the file has,
@@ -86,8 +88,8 @@ std::string Describe(const PlyHeader& h) {
     if (!out.empty()) out += ", ";
     out += e.name + "(";
     for (size_t i = 0; i < e.properties.size(); ++i)
-      out += (i ? ", " : "") + std::string(e.properties[i].list ? "list " : "") +
-             e.properties[i].name;
+      out +=
+          (i ? ", " : "") + std::string(e.properties[i].list ? "list " : "") + e.properties[i].name;
     out += ")";
   }
   return out.empty() ? "no elements" : out;
@@ -139,8 +141,7 @@ Status PlanPlyVertex(const PlyElement& e, std::vector<PlyRole>* roles, size_t* i
     }
   }
   if (!seen[0] || !seen[1] || !seen[2])
-    return Bad("the vertex element lacks x, y or z; it has " +
-               Describe(PlyHeader{false, {e}, 0}));
+    return Bad("the vertex element lacks x, y or z; it has " + Describe(PlyHeader{false, {e}, 0}));
   for (const auto& rgb : kColorNames) {
     const size_t r = index_of(rgb[0]), g = index_of(rgb[1]), b = index_of(rgb[2]);
     if (r == SIZE_MAX || g == SIZE_MAX || b == SIZE_MAX) continue;
@@ -368,8 +369,8 @@ Status ReadPlyElement(const PlyElement& e, const std::vector<PlyRole>& roles, co
       for (const double end : at.edge)
         if (end < 0 || end >= static_cast<double>(vertices))
           return Bad(e.name + " " + Str(i) + " joins vertex " +
-                     std::to_string(static_cast<int64_t>(end)) + ", outside the " +
-                     Str(vertices) + " vertices");
+                     std::to_string(static_cast<int64_t>(end)) + ", outside the " + Str(vertices) +
+                     " vertices");
       out->edges.push_back({static_cast<uint32_t>(at.edge[0]), static_cast<uint32_t>(at.edge[1])});
     }
   }
@@ -459,8 +460,8 @@ Status ReadPlyBody(const PlyHeader& h, const PlyPlan& plan, Source* src, RawStra
       uint64_t sum = 0;
       for (const uint64_t n : got.raw.points) sum += n;  // <= 4e6 * 2^32: no overflow
       if (sum != vertices)
-        return Bad("the strands' counts add up to " + Str(sum) + " points, the vertex element has " +
-                   Str(vertices));
+        return Bad("the strands' counts add up to " + Str(sum) +
+                   " points, the vertex element has " + Str(vertices));
       break;
     }
     case StrandSource::kId:

@@ -14,10 +14,10 @@ namespace hairsim {
 // Every strand of a file before the drop rule. Invariant: `points` sums to
 // position.size() / 3; thickness is empty or 1 per point, color empty or 3.
 struct RawStrands {
-  std::vector<uint64_t> points;  // points of each strand
-  std::vector<float> position;   // 3 per point, strand after strand
-  std::vector<float> thickness;  // per point, in the file's units, or empty
-  std::vector<float> color;      // 3 per point, [0, 1] by convention, or empty
+  std::vector<uint64_t> points;    // points of each strand
+  std::vector<float> position;     // 3 per point, strand after strand
+  std::vector<float> thickness;    // per point, in the file's units, or empty
+  std::vector<float> color;        // 3 per point, [0, 1] by convention, or empty
   float default_thickness = 0.0f;  // the file's thickness for every point, file units; 0: none
 };
 

@@ -17,7 +17,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       data[0] % 2 == 0 ? hairsim::MeshFormat::kObj : hairsim::MeshFormat::kPly;
   const std::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
   hairsim::HeadMesh mesh;
-  if (!hairsim::ReadHeadMesh(format, bytes, hairsim::FileFrame{1.0, hairsim::UpAxis::kY}, &mesh).ok()) return 0;
+  if (!hairsim::ReadHeadMesh(format, bytes, hairsim::FileFrame{1.0, hairsim::UpAxis::kY}, &mesh)
+           .ok())
+    return 0;
   for (float d : mesh.distance)
     if (!std::isfinite(d)) std::abort();
   hairsim::Vec3 n;

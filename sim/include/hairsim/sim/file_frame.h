@@ -20,9 +20,9 @@ const char* UpAxisName(UpAxis up);  // "auto", "+x", "+y", "+z", "-x", "-y", "-z
 bool ParseUpAxis(const std::string& name, UpAxis* out);
 
 struct FileFrame {
-  double scale = 1.0;      // metres per file unit, > 0
-  UpAxis up = UpAxis::kY;  // the file's up; never kAuto once resolved
-  int turns = 0;           // quarter turns about +Y after the up turn, [0, 3]
+  double scale = 1.0;          // metres per file unit, > 0
+  UpAxis up = UpAxis::kY;      // the file's up; never kAuto once resolved
+  int turns = 0;               // quarter turns about +Y after the up turn, [0, 3]
   Vec3 offset = Vec3::Zero();  // m, added last
   // A file point in the head frame: offset + Ry(turns) U(up) scale p,
   // U the right-handed turn that takes the file's up to +Y.

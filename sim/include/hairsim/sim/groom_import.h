@@ -30,11 +30,11 @@ namespace hairsim {
 struct ImportReport {
   FileFrame frame;
   bool scale_guessed = false, up_guessed = false;
-  int strands_in_file = 0;   // what the reader found, kept or not
-  int dropped_by_reader = 0;  // fewer than 2 points, or not finite
-  int dropped_zero_length = 0;  // every point the same
-  int dropped_outliers = 0;     // far from the rest (see WispsFromStrands)
-  double fibre_radius = 0.0;    // m
+  int strands_in_file = 0;        // what the reader found, kept or not
+  int dropped_by_reader = 0;      // fewer than 2 points, or not finite
+  int dropped_zero_length = 0;    // every point the same
+  int dropped_outliers = 0;       // far from the rest (see WispsFromStrands)
+  double fibre_radius = 0.0;      // m
   std::string fibre_radius_from;  // where it came from, a sentence
   bool head_fitted = false;       // the head from the roots (no mesh given)
 };
