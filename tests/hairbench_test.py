@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""hairbench prints the JSON object issue 6 asks for, with sane values, and
+"""hairbench prints the JSON object docs/PERFORMANCE.md reads, with sane values, and
 rejects bad arguments with a message. Usage: hairbench_test.py HAIRBENCH"""
 import json
 import subprocess
