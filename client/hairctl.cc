@@ -268,31 +268,38 @@ pb::HairFileFormat HairFormat(const std::string& given, const std::string& file,
   Die(flag + " hair, data or ply (or a file ending in one), not '" + name + "'");
 }
 
-// --up auto|x|y|z|-x|-y|-z: the up axis of create's hair file (and its
-// head mesh); auto (the default) leaves it to the server to guess.
+// The up axes by the names hairctl gives them (--up, the import's line).
+constexpr std::pair<const char*, pb::UpAxis> kUpAxes[] = {{"auto", pb::UP_AXIS_UNSPECIFIED},
+                                                          {"x", pb::UP_AXIS_X},
+                                                          {"y", pb::UP_AXIS_Y},
+                                                          {"z", pb::UP_AXIS_Z},
+                                                          {"-x", pb::UP_AXIS_NEG_X},
+                                                          {"-y", pb::UP_AXIS_NEG_Y},
+                                                          {"-z", pb::UP_AXIS_NEG_Z}};
+
+// --up auto|x|y|z|-x|-y|-z (or +x, +y, +z): the up axis of create's hair
+// file (and its head mesh); auto (the default) leaves it to the server.
 pb::UpAxis UpAxisFlag(const Args& a) {
-  const std::string up = a.Get("--up", "auto");
-  static const std::pair<const char*, pb::UpAxis> kNames[] = {
-      {"auto", pb::UP_AXIS_UNSPECIFIED}, {"x", pb::UP_AXIS_X},       {"y", pb::UP_AXIS_Y},
-      {"z", pb::UP_AXIS_Z},              {"-x", pb::UP_AXIS_NEG_X}, {"-y", pb::UP_AXIS_NEG_Y},
-      {"-z", pb::UP_AXIS_NEG_Z},         {"+x", pb::UP_AXIS_X},     {"+y", pb::UP_AXIS_Y},
-      {"+z", pb::UP_AXIS_Z}};
-  for (const auto& [name, axis] : kNames)
+  std::string up = a.Get("--up", "auto");
+  const std::string given = up;
+  if (up.size() == 2 && up[0] == '+') up.erase(0, 1);
+  for (const auto& [name, axis] : kUpAxes)
     if (up == name) return axis;
-  Die("create: --up auto, x, y, z, -x, -y or -z, not '" + up + "'");
+  Die("create: --up auto, x, y, z, -x, -y or -z, not '" + given + "'");
 }
 
 // What the server made of a hair file, one line for a person.
 std::string DescribeImport(const pb::ImportReport& r) {
-  static const char* kUp[] = {"?", "+x", "+y", "+z", "-x", "-y", "-z"};
-  const int up = r.up() >= 0 && r.up() <= 6 ? r.up() : 0;
+  const char* up = "?";
+  for (const auto& [name, axis] : kUpAxes)
+    if (axis == r.up() && axis != pb::UP_AXIS_UNSPECIFIED) up = name;
   char line[512];
   std::snprintf(line, sizeof line,
-                "imported %d of %d strands as %d wisps: %g m per unit%s, %s up%s, %d quarter "
+                "imported %d of %d strands as %d wisps: %g m per unit%s, up %s%s, %d quarter "
                 "turns, offset (%.3f, %.3f, %.3f) m; left out %d (reader) %d (zero length) %d "
                 "(outliers); fibre radius: %s; head %s",
                 r.strands_kept(), r.strands_in_file(), r.wisps(), r.scale(),
-                r.scale_guessed() ? " (guessed)" : "", kUp[up], r.up_guessed() ? " (guessed)" : "",
+                r.scale_guessed() ? " (guessed)" : "", up, r.up_guessed() ? " (guessed)" : "",
                 r.quarter_turns(), r.offset().x(), r.offset().y(), r.offset().z(),
                 r.dropped_by_reader(), r.dropped_zero_length(), r.dropped_outliers(),
                 r.fibre_radius_from().c_str(),
@@ -426,7 +433,8 @@ std::string Arg(const Args& a, size_t i, const char* what) {
 
 int CreateCommand(Client& c, const Args& a) {
   const pb::Session s = Create(c, a);
-  if (s.has_imported() && !c.json()) std::fprintf(stderr, "%s\n", DescribeImport(s.imported()).c_str());
+  if (s.has_imported() && !c.json())
+    std::fprintf(stderr, "%s\n", DescribeImport(s.imported()).c_str());
   c.Print(s, s.name());
   return 0;
 }
@@ -971,7 +979,8 @@ const Command kCommands[] = {
     {"create",
      "[--preset P] [--seed N] [--id ID] [--request-id R] [--wisps N] [--strands N]\n"
      "           [--interaction pairwise|volumetric]\n"
-     "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up auto|x|y|z|-x|-y|-z]\n"
+     "         | --groom-file F [--file-format hair|data|ply] [--scale M_PER_UNIT] [--up "
+     "auto|x|y|z|-x|-y|-z]\n"
      "           [--strands N] [--nodes N]   real hair: F's strands in wisps of N\n"
      "         either with [--head-mesh M.obj|M.ply [--mesh-format obj|ply]]: a mesh head\n"
      "           (in the hair's units and up axis), and [--children N]: interpolated\n"

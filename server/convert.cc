@@ -74,34 +74,24 @@ std::string PresetFromProto(const pb::Groom& in) {
 
 namespace {
 
+// pb::UpAxis and UpAxis number the same axes alike (0: unset / kAuto).
+static_assert(static_cast<int>(pb::UP_AXIS_X) == static_cast<int>(UpAxis::kX) &&
+              static_cast<int>(pb::UP_AXIS_Y) == static_cast<int>(UpAxis::kY) &&
+              static_cast<int>(pb::UP_AXIS_Z) == static_cast<int>(UpAxis::kZ) &&
+              static_cast<int>(pb::UP_AXIS_NEG_X) == static_cast<int>(UpAxis::kNegX) &&
+              static_cast<int>(pb::UP_AXIS_NEG_Y) == static_cast<int>(UpAxis::kNegY) &&
+              static_cast<int>(pb::UP_AXIS_NEG_Z) == static_cast<int>(UpAxis::kNegZ));
+
 // A file's up axis: `up` when set, else +Z for z_up, else `unset`.
-Status UpFromProto(pb::UpAxis up, bool z_up, UpAxis unset, const std::string& field,
-                   UpAxis* out) {
-  switch (up) {
-    case pb::UP_AXIS_UNSPECIFIED:
-      *out = z_up ? UpAxis::kZ : unset;
-      return Status::Ok();
-    case pb::UP_AXIS_X:
-      *out = UpAxis::kX;
-      return Status::Ok();
-    case pb::UP_AXIS_Y:
-      *out = UpAxis::kY;
-      return Status::Ok();
-    case pb::UP_AXIS_Z:
-      *out = UpAxis::kZ;
-      return Status::Ok();
-    case pb::UP_AXIS_NEG_X:
-      *out = UpAxis::kNegX;
-      return Status::Ok();
-    case pb::UP_AXIS_NEG_Y:
-      *out = UpAxis::kNegY;
-      return Status::Ok();
-    case pb::UP_AXIS_NEG_Z:
-      *out = UpAxis::kNegZ;
-      return Status::Ok();
-    default:
-      return InvalidArgument(field + ": unknown up axis " + std::to_string(static_cast<int>(up)));
+Status UpFromProto(pb::UpAxis up, bool z_up, UpAxis unset, const std::string& field, UpAxis* out) {
+  if (up == pb::UP_AXIS_UNSPECIFIED) {
+    *out = z_up ? UpAxis::kZ : unset;
+    return Status::Ok();
   }
+  if (up < pb::UP_AXIS_X || up > pb::UP_AXIS_NEG_Z)
+    return InvalidArgument(field + ": unknown up axis " + std::to_string(static_cast<int>(up)));
+  *out = static_cast<UpAxis>(up);
+  return Status::Ok();
 }
 
 Status MeshFormatFromProto(const pb::HeadMesh& in, size_t max_bytes, MeshFormat* out) {
@@ -323,10 +313,7 @@ void EnvironmentToProto(const Environment& e, pb::Environment* out) {
 namespace {
 
 pb::UpAxis UpToProto(UpAxis up) {
-  static constexpr pb::UpAxis kUp[] = {pb::UP_AXIS_UNSPECIFIED, pb::UP_AXIS_X,     pb::UP_AXIS_Y,
-                                       pb::UP_AXIS_Z,           pb::UP_AXIS_NEG_X, pb::UP_AXIS_NEG_Y,
-                                       pb::UP_AXIS_NEG_Z};
-  return kUp[static_cast<int>(up)];
+  return static_cast<pb::UpAxis>(up);  // numbered alike (UpFromProto)
 }
 
 void ImportReportToProto(const ImportedGroom& g, pb::ImportReport* out) {
