@@ -100,34 +100,36 @@ TEST(HairFile, FormatNames) {
   EXPECT_FALSE(ParseHairFileFormat(".hair", &f));
 }
 
-TEST(HairFile, CyHairRoundTripsEveryBitWithAndWithoutThicknessAndColour) {
-  for (const bool thickness : {false, true}) {
-    for (const bool color : {false, true}) {
-      SCOPED_TRACE(testing::Message() << "thickness " << thickness << " colour " << color);
-      const StrandSet want = MakeStrands(50, thickness, color, 7);
-      std::string bytes;
-      ASSERT_TRUE(WriteHairFile(HairFileFormat::kCyHair, want, &bytes).ok());
-      EXPECT_EQ(bytes.substr(0, 4), "HAIR");
-      EXPECT_EQ(bytes.substr(40, 8), std::string("hairsim\0", 8));  // the info text
-      StrandSet got;
-      ASSERT_TRUE(ReadHairFile(HairFileFormat::kCyHair, bytes, &got).ok());
-      ExpectSameStrands(want, got);
+TEST(HairFile, CyHairAndPlyRoundTripEveryBitWithAndWithoutThicknessAndColour) {
+  for (const HairFileFormat f : {HairFileFormat::kCyHair, HairFileFormat::kPly}) {
+    for (const bool thickness : {false, true}) {
+      for (const bool color : {false, true}) {
+        SCOPED_TRACE(testing::Message()
+                     << HairFileFormatName(f) << " thickness " << thickness << " colour " << color);
+        const StrandSet want = MakeStrands(50, thickness, color, 7);
+        std::string bytes;
+        ASSERT_TRUE(WriteHairFile(f, want, &bytes).ok());
+        if (f == HairFileFormat::kCyHair) {
+          EXPECT_EQ(bytes.substr(0, 4), "HAIR");
+          EXPECT_EQ(bytes.substr(40, 8), std::string("hairsim\0", 8));  // the info text
+        }
+        StrandSet got;
+        ASSERT_TRUE(ReadHairFile(f, bytes, &got).ok());
+        ExpectSameStrands(want, got);
+      }
     }
   }
 }
 
-TEST(HairFile, DataAndPlyRoundTripPositions) {
-  for (const HairFileFormat f : {HairFileFormat::kUscData, HairFileFormat::kPly}) {
-    SCOPED_TRACE(HairFileFormatName(f));
-    StrandSet want = MakeStrands(50, true, true, 11);
-    std::string bytes;
-    ASSERT_TRUE(WriteHairFile(f, want, &bytes).ok());
-    StrandSet got;
-    ASSERT_TRUE(ReadHairFile(f, bytes, &got).ok());
-    want.thickness.clear();  // neither format holds them
-    want.color.clear();
-    ExpectSameStrands(want, got);
-  }
+TEST(HairFile, DataRoundTripsPositions) {
+  StrandSet want = MakeStrands(50, true, true, 11);
+  std::string bytes;
+  ASSERT_TRUE(WriteHairFile(HairFileFormat::kUscData, want, &bytes).ok());
+  StrandSet got;
+  ASSERT_TRUE(ReadHairFile(HairFileFormat::kUscData, bytes, &got).ok());
+  want.thickness.clear();  // the format holds neither
+  want.color.clear();
+  ExpectSameStrands(want, got);
 }
 
 TEST(HairFile, AnEmptySetRoundTrips) {

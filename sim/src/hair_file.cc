@@ -330,12 +330,22 @@ Status WriteUscData(const StrandSet& s, std::string* out) {
 Status WritePly(const StrandSet& s, std::string* out) {
   uint64_t points = 0;
   if (Status st = CheckStrandSet(s, &points); !st.ok()) return st;
-  // Positions and segment counts: the strands' thickness and colour are not written.
+  // Float thickness and colour (fractions) when the strands have them, so
+  // that the reader gives back the same bits.
+  const bool thick = !s.thickness.empty(), color = !s.color.empty();
   *out += "ply\nformat binary_little_endian 1.0\ncomment hairsim\n";
   *out += "element vertex " + Str(points) + "\nproperty float x\nproperty float y\n";
-  *out += "property float z\nelement strand " + Str(s.points_per_strand.size()) + "\n";
+  *out += "property float z\n";
+  if (thick) *out += "property float thickness\n";
+  if (color) *out += "property float red\nproperty float green\nproperty float blue\n";
+  *out += "element strand " + Str(s.points_per_strand.size()) + "\n";
   *out += "property int segment_count\nend_header\n";
-  PutFloats(out, s.position);
+  for (uint64_t v = 0; v < points; ++v) {
+    for (int k = 0; k < 3; ++k) Put(out, s.position[3 * v + k]);
+    if (thick) Put(out, s.thickness[v]);
+    if (color)
+      for (int k = 0; k < 3; ++k) Put(out, s.color[3 * v + k]);
+  }
   for (const int n : s.points_per_strand) Put(out, static_cast<int32_t>(n - 1));
   return Status::Ok();
 }

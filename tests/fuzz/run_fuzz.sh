@@ -13,7 +13,10 @@ cp -r "$corpus" "$work/corpus"
 "$target" "$work/corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$work/" 2>"$work/log" || {
   tail -n 40 "$work/log"
-  ls "$work"/crash-* "$work"/timeout-* "$work"/leak-* "$work"/oom-* 2>/dev/null || true
+  # The input itself, so that a failure seen only in CI can be replayed.
+  for f in "$work"/crash-* "$work"/timeout-* "$work"/leak-* "$work"/oom-*; do
+    [ -e "$f" ] && echo "$(basename "$f") as base64: $(base64 -w0 "$f")"
+  done
   exit 1
 }
 grep -E "stat::number_of_executed_units|stat::new_units_added" "$work/log" || true

@@ -50,9 +50,9 @@ inline constexpr size_t kMaxHairFilePoints = 64'000'000;
 Status ReadHairFile(HairFileFormat format, std::string_view bytes, StrandSet* out);
 
 // The strands in `format` (binary little-endian PLY), replacing `out`.
-// .hair keeps thickness and colour when the set has them; .data and PLY
-// hold positions only. InvalidArgument ("hair file: ...", `out` left
-// empty) for a set whose arrays disagree in size, a strand of fewer than 2
+// .hair and PLY keep thickness and colour when the set has them (PLY as
+// float properties thickness, red, green, blue); .data holds positions only. InvalidArgument ("hair
+// file: ...", `out` left empty) for a set whose arrays disagree in size, a strand of fewer than 2
 // points, counts over the limits above, or a strand the format cannot hold
 // (.hair: more than 65536 points, its segment count being a uint16).
 Status WriteHairFile(HairFileFormat format, const StrandSet& strands, std::string* out);
