@@ -148,65 +148,81 @@ TEST(CaptureImport, RealToolsLayoutsReadAsTheSameStrands) {
 
 // A partial capture on its own head: millimetres and +X up guessed,
 // the mesh turned and moved with the hair; at rest the wisps' roots lie
-// within a wisp radius of their strands' mapped roots; after 2 s of calm
-// no drawn tip has moved 2 cm.
-TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
-  // A crown capture's tips move up to 3 cm in this time (strands that
-  // run down over the face slide): not yet held to the 2 cm.
-  for (const bool fringe : {true}) {
-    SCOPED_TRACE(fringe ? "fringe" : "crown");
-    StrandSet strands;
-    ASSERT_TRUE(ReadHairFile(HairFileFormat::kCyHair, CyHairDefaultThickness(Capture(fringe, 300)),
-                             &strands)
-                    .ok());
-    FileFrame frame = GuessHairFrame(strands, 0.0, UpAxis::kAuto);
-    EXPECT_EQ(frame.scale, 0.001);
-    EXPECT_EQ(frame.up, UpAxis::kX);
-    auto mesh = std::make_shared<HeadMesh>();
-    ASSERT_TRUE(PlaceHeadMesh(MeshFormat::kPly, TrimeshHead(), &frame, mesh.get()).ok());
-    const BodyDef head = BodyForHeadMesh(mesh);
-    EXPECT_LT((head.head_center - BodyDef{}.head_center).norm(), 0.01);
-    EXPECT_GT(head.head_center.y(), head.neck.a.y());  // the neck under the head
-    ImportOptions o;
-    o.frame = &frame;
-    o.head = &head;
-    o.strands_per_wisp = 10;
-    ImportedGroom g;
-    ASSERT_TRUE(WispsFromStrands(strands, o, &g).ok());
-    EXPECT_EQ(g.strands, 300);
-    EXPECT_EQ(g.report.fibre_radius, MaterialDef{}.strand_radius);  // 1 mm is no fibre
-    GroomDef def = ImportedGroomDef(std::make_shared<ImportedGroom>(g), 1);
-    def.head_mesh = mesh;
-    HairModel m;
-    ASSERT_TRUE(BuildModel(def, MaterialDef{}, head, &m).ok());
-    HairState s = MakeRestState(m);
-    StrandGeometry rest, later;
-    BuildStrandGeometry(m, s, 1, nullptr, &rest);
-    for (int w = 0; w < m.nwisp; ++w) {
-      double nearest = 1e9;
-      size_t first = 0;
-      for (int k = 0; k < strands.StrandCount(); first += strands.points_per_strand[k], ++k)
-        nearest = std::min(
-            nearest, (frame.Apply(Vec3(strands.position[3 * first], strands.position[3 * first + 1],
-                                       strands.position[3 * first + 2])) -
-                      m.rest_position[m.Node(w, 0)])
-                         .norm());
-      EXPECT_LT(nearest, m.dry_radius[m.Node(w, 1)] + 0.002) << "wisp " << w;
-    }
-    StepWorkspace ws(2);
-    for (int k = 0; k < 60; ++k) ASSERT_TRUE(Step(m, StepOptions{}, &ws, &s, nullptr).ok());
-    BuildStrandGeometry(m, s, 1, nullptr, &later);
-    double moved = 0.0;
-    const int vps = rest.verts_per_strand;
-    for (int k = 0; k < rest.strand_count; ++k) {
-      if (rest.radius[k] == 0.0f) continue;
-      const size_t tip = (static_cast<size_t>(k) * vps + vps - 1) * 3;
-      const Vec3 a(rest.position[tip], rest.position[tip + 1], rest.position[tip + 2]);
-      const Vec3 b(later.position[tip], later.position[tip + 1], later.position[tip + 2]);
-      moved = std::max(moved, (a - b).norm());
-    }
-    EXPECT_LT(moved, 0.02);
+// within a wisp radius of their strands' mapped roots. Returns the most
+// a drawn tip moves in 2 s of calm (m).
+double TipMoveOnOwnHeadMesh(bool fringe, HairInteraction interaction) {
+  StrandSet strands;
+  EXPECT_TRUE(
+      ReadHairFile(HairFileFormat::kCyHair, CyHairDefaultThickness(Capture(fringe, 300)), &strands)
+          .ok());
+  FileFrame frame = GuessHairFrame(strands, 0.0, UpAxis::kAuto);
+  EXPECT_EQ(frame.scale, 0.001);
+  EXPECT_EQ(frame.up, UpAxis::kX);
+  auto mesh = std::make_shared<HeadMesh>();
+  EXPECT_TRUE(PlaceHeadMesh(MeshFormat::kPly, TrimeshHead(), &frame, mesh.get()).ok());
+  const BodyDef head = BodyForHeadMesh(mesh);
+  EXPECT_LT((head.head_center - BodyDef{}.head_center).norm(), 0.01);
+  EXPECT_GT(head.head_center.y(), head.neck.a.y());  // the neck under the head
+  ImportOptions o;
+  o.frame = &frame;
+  o.head = &head;
+  o.strands_per_wisp = 10;
+  ImportedGroom g;
+  EXPECT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  EXPECT_EQ(g.strands, 300);
+  EXPECT_EQ(g.report.fibre_radius, MaterialDef{}.strand_radius);  // 1 mm is no fibre
+  GroomDef def = ImportedGroomDef(std::make_shared<ImportedGroom>(g), 1);
+  def.head_mesh = mesh;
+  MaterialDef material;
+  material.hair_interaction = interaction;
+  HairModel m;
+  if (!BuildModel(def, material, head, &m).ok()) {
+    ADD_FAILURE() << "BuildModel";
+    return 1e9;
   }
+  HairState s = MakeRestState(m);
+  StrandGeometry rest, later;
+  BuildStrandGeometry(m, s, 1, nullptr, &rest);
+  for (int w = 0; w < m.nwisp; ++w) {
+    double nearest = 1e9;
+    size_t first = 0;
+    for (int k = 0; k < strands.StrandCount(); first += strands.points_per_strand[k], ++k)
+      nearest = std::min(
+          nearest, (frame.Apply(Vec3(strands.position[3 * first], strands.position[3 * first + 1],
+                                     strands.position[3 * first + 2])) -
+                    m.rest_position[m.Node(w, 0)])
+                       .norm());
+    EXPECT_LT(nearest, m.dry_radius[m.Node(w, 1)] + 0.002) << "wisp " << w;
+  }
+  StepWorkspace ws(2);
+  for (int k = 0; k < 60; ++k) EXPECT_TRUE(Step(m, StepOptions{}, &ws, &s, nullptr).ok());
+  BuildStrandGeometry(m, s, 1, nullptr, &later);
+  double moved = 0.0;
+  const int vps = rest.verts_per_strand;
+  for (int k = 0; k < rest.strand_count; ++k) {
+    if (rest.radius[k] == 0.0f) continue;
+    const size_t tip = (static_cast<size_t>(k) * vps + vps - 1) * 3;
+    const Vec3 a(rest.position[tip], rest.position[tip + 1], rest.position[tip + 2]);
+    const Vec3 b(later.position[tip], later.position[tip + 1], later.position[tip + 2]);
+    moved = std::max(moved, (a - b).norm());
+  }
+  return moved;
+}
+
+// With the service's hair interaction (volumetric), both captures hold:
+// no tip moves 2 cm.
+TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
+  for (const bool fringe : {true, false}) {
+    SCOPED_TRACE(fringe ? "fringe" : "crown");
+    EXPECT_LT(TipMoveOnOwnHeadMesh(fringe, HairInteraction::kVolumetric), 0.02);
+  }
+}
+
+// Pairwise contacts hold the fringe too. (A crown's wisps overlap where
+// the strands converge, and pairwise contacts push them apart: tips move
+// up to 3 cm there.)
+TEST(CaptureImport, FringeRestsWithPairwiseContacts) {
+  EXPECT_LT(TipMoveOnOwnHeadMesh(true, HairInteraction::kPairwise), 0.02);
 }
 
 }  // namespace

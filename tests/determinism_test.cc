@@ -38,7 +38,7 @@ TEST(Determinism, GoldenHashForOneAndTwoThreads) {
 
 // The volumetric interaction's own golden hash: its splat runs in node
 // order, so any thread count gives the same bits.
-constexpr uint64_t kVolumetricGoldenHash = 0xca4b617bb5e6b172ull;
+constexpr uint64_t kVolumetricGoldenHash = 0x76f91d8a9da0fb30ull;
 
 TEST(Determinism, VolumetricGoldenHashForOneTwoAndThreeThreads) {
   const HairInteraction v = HairInteraction::kVolumetric;

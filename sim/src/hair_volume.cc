@@ -58,7 +58,8 @@ struct Stencil {
   double fx, fy, fz;
 };
 
-Stencil At(const VolumeGrid& g, const Vec3& p) {
+template <class Grid>
+Stencil At(const Grid& g, const Vec3& p) {
   const Vec3 q = (p - g.origin) * (1.0 / g.cell) - Vec3::Constant(0.5);
   // c clamped to [0, n - 1] first (NaN to 0), so the cast is defined.
   auto axis = [](double c, int n, int* i, double* f) {
@@ -75,8 +76,8 @@ Stencil At(const VolumeGrid& g, const Vec3& p) {
 
 // Calls f(cell, weight, dweight/dx, dweight/dy, dweight/dz) for the eight
 // corners of the stencil; weights sum to 1, derivatives are per cell.
-template <class F>
-void ForCorners(const VolumeGrid& g, const Stencil& s, F&& f) {
+template <class Grid, class F>
+void ForCorners(const Grid& g, const Stencil& s, F&& f) {
 #pragma GCC unroll 8
   for (int c = 0; c < 8; ++c) {
     const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
@@ -87,10 +88,22 @@ void ForCorners(const VolumeGrid& g, const Stencil& s, F&& f) {
   }
 }
 
+// The field's density at head-frame point p, trilinear over its cell
+// centres (the nearest edge value outside).
+double SampleRest(const HairModel::DensityField& f, const Vec3& p) {
+  double rho = 0.0;
+  ForCorners(f, At(f, p),
+             [&](int c, double w, double, double, double) { rho += w * f.density[c]; });
+  return rho;
+}
+
 }  // namespace
 
-double RestHairDensity(const HairModel& m) {
-  if (m.NodeCount() == 0) return 0.0;
+void RestHairDensity(const HairModel& m, double* rest_density,
+                     HairModel::DensityField* rest_field) {
+  *rest_density = 0.0;
+  *rest_field = HairModel::DensityField{};
+  if (m.NodeCount() == 0) return;
   VolumeGrid g;
   Fit(m, m.rest_position, &g);
   for (int n = 0; n < m.NodeCount(); ++n) {
@@ -99,27 +112,33 @@ double RestHairDensity(const HairModel& m) {
       g.cells[c].mass_momentum[0] += w * m.dry_mass[n];
     });
   }
-  // Each node's density, sorted; the one that 90% of the mass lies below.
+  // The rest state's pose is the identity: its world frame is the head's.
   const double volume = g.cell * g.cell * g.cell;
+  rest_field->origin = g.origin;
+  rest_field->cell = g.cell;
+  rest_field->nx = g.nx, rest_field->ny = g.ny, rest_field->nz = g.nz;
+  rest_field->density.resize(g.cells.size());
+  for (size_t c = 0; c < g.cells.size(); ++c)
+    rest_field->density[c] = static_cast<float>(g.cells[c].mass() / volume);
+  // Each node's density, sorted; the one that 90% of the mass lies below.
   std::vector<std::pair<double, double>> at;  // (density, mass)
   for (int n = 0; n < m.NodeCount(); ++n) {
     if (IsRoot(m, n)) continue;
-    double rho = 0.0;
-    ForCorners(g, At(g, m.rest_position[n]), [&](int c, double w, double, double, double) {
-      rho += w * g.cells[c].mass() / volume;
-    });
-    at.emplace_back(rho, m.dry_mass[n]);
+    at.emplace_back(SampleRest(*rest_field, m.rest_position[n]), m.dry_mass[n]);
   }
-  if (at.empty()) return 0.0;
+  if (at.empty()) return;
   std::sort(at.begin(), at.end());
   double total = 0.0;
   for (const auto& a : at) total += a.second;
   double below = 0.0;
+  *rest_density = at.back().first;
   for (const auto& a : at) {
     below += a.second;
-    if (below >= 0.9 * total) return a.first;
+    if (below >= 0.9 * total) {
+      *rest_density = a.first;
+      break;
+    }
   }
-  return at.back().first;
 }
 
 VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Vec3>& x_start,
@@ -151,8 +170,10 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
     });
   }
   // Each cell with mass on its own: its velocity, its blend over this step,
-  // and its density's excess over the target (which wetness raises).
+  // and its density's excess over the target: the larger of the rest
+  // density and the rest field at the cell's centre, raised by wetness.
   const double volume = g->cell * g->cell * g->cell;
+  const Mat3 to_head = s->head_pose.rotation.conjugate().toRotationMatrix();
   for (int c : g->touched) {
     VolumeGrid::Cell& cell = g->cells[c];
     const double mass = cell.mass();
@@ -161,8 +182,12 @@ VolumeStats ResolveHairVolume(const HairModel& m, double h, const std::vector<Ve
     cell.mass_momentum.tail<3>() *= inv_mass;
     double& friction = cell.friction_wetness[0];
     friction = 1.0 - std::exp(-h * friction * inv_mass);
+    const int i = c % g->nx, j = (c / g->nx) % g->ny, k = c / (g->nx * g->ny);
+    const Vec3 centre = g->origin + g->cell * Vec3(i + 0.5, j + 0.5, k + 0.5);
+    const double rest = std::max(
+        m.rest_density, SampleRest(m.rest_field, to_head * (centre - s->head_pose.position)));
     const double target =
-        m.rest_density * (1.0 + p.volume_wet_density_gain * cell.friction_wetness[1] * inv_mass);
+        rest * (1.0 + p.volume_wet_density_gain * cell.friction_wetness[1] * inv_mass);
     cell.excess = target > 0.0 ? std::max(0.0, mass / volume / target - 1.0) : 0.0;
     if (cell.excess > 0.0) ++stats.dense_cells;
   }

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "hairsim/sim/math.h"
+#include "hairsim/sim/model.h"
 
 namespace hairsim {
 
-struct HairModel;
 struct HairState;
 class ThreadPool;
 
@@ -49,9 +49,12 @@ struct VolumeStats {
   double grid_mass = 0;  // kg splat onto the grid (the free nodes' mass)
 };
 
-// The density (kg/m^3) that 90% of the hair's mass lies below at rest:
-// what volumetric interaction lets hair reach before pushing it apart.
-double RestHairDensity(const HairModel& model);
+// The density (kg/m^3) that 90% of the hair's mass lies below at rest,
+// and the hair's density at rest on a grid in the head frame: what
+// volumetric interaction lets hair reach before pushing it apart is the
+// larger of the two where the hair is.
+void RestHairDensity(const HairModel& model, double* rest_density,
+                     HairModel::DensityField* rest_field);
 
 // After the solve: blends the velocities the solve implied, (x - x_start)
 // / h for every free node, toward the grid's and pushes dense hair apart,

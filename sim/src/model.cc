@@ -427,7 +427,7 @@ Status BuildModel(const GroomDef& groom, const MaterialDef& material, const Body
       m.strand_wander[sk] = SeedStrandWander(groom.seed, sk, m.nnode);
   }
   m.child = SeedChildStrands(m);
-  m.rest_density = RestHairDensity(m);
+  RestHairDensity(m, &m.rest_density, &m.rest_field);
   *out = std::move(m);
   return Status::Ok();
 }

@@ -86,8 +86,19 @@ struct HairModel {
   std::vector<double> dry_radius;         // DR_i, m
   double wet_radius = 0.0;                // WR = sqrt(n) r, m
   // Density (kg/m^3) that 90% of the hair's mass lies below at rest: the
-  // volumetric interaction pushes apart hair denser than this.
+  // volumetric interaction pushes apart hair denser than this, or than the
+  // hair was at rest where it was denser (rest_field).
   double rest_density = 0.0;
+  // The hair's density at rest over a grid in the head frame: a captured
+  // crown, where strands converge, keeps the density it was captured with,
+  // so the rest state is at rest. Cell centres at origin + (i + 1/2) cell.
+  struct DensityField {
+    Vec3 origin = Vec3::Zero();  // m, head frame
+    double cell = 0.0;           // m
+    int nx = 0, ny = 0, nz = 0;
+    std::vector<float> density;  // kg/m^3, nx * ny * nz, x fastest
+    int Index(int i, int j, int k) const { return (k * ny + j) * nx + i; }
+  } rest_field;
 
   // --- Per strand (nwisp * nstrand) ---
   // Offset of each rendered strand inside the cross-section, normalised to the
