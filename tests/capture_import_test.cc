@@ -146,11 +146,13 @@ TEST(CaptureImport, RealToolsLayoutsReadAsTheSameStrands) {
   EXPECT_TRUE(hair.thickness.empty());
 }
 
-// A partial capture on its own head: millimetres and +X up guessed,
-// the mesh turned and moved with the hair; at rest the wisps' roots lie
-// within a wisp radius of their strands' mapped roots. Returns the most
-// a drawn tip moves in 2 s of calm (m).
-double TipMoveOnOwnHeadMesh(bool fringe, HairInteraction interaction) {
+// A partial capture, on its own head mesh or none: millimetres and +X up
+// guessed; the mesh turned and moved with the hair, or the default head
+// placed under the roots; at rest the wisps' roots lie within a wisp
+// radius of their strands' mapped roots. Returns the most a drawn tip
+// moves in 2 s of calm (m). Wisps of 10 strands on the mesh; without one,
+// as the service groups them (300 strands: one a wisp).
+double TipMoveAtRest(bool fringe, bool mesh, HairInteraction interaction) {
   StrandSet strands;
   EXPECT_TRUE(
       ReadHairFile(HairFileFormat::kCyHair, CyHairDefaultThickness(Capture(fringe, 300)), &strands)
@@ -158,21 +160,31 @@ double TipMoveOnOwnHeadMesh(bool fringe, HairInteraction interaction) {
   FileFrame frame = GuessHairFrame(strands, 0.0, UpAxis::kAuto);
   EXPECT_EQ(frame.scale, 0.001);
   EXPECT_EQ(frame.up, UpAxis::kX);
-  auto mesh = std::make_shared<HeadMesh>();
-  EXPECT_TRUE(PlaceHeadMesh(MeshFormat::kPly, TrimeshHead(), &frame, mesh.get()).ok());
-  const BodyDef head = BodyForHeadMesh(mesh);
-  EXPECT_LT((head.head_center - BodyDef{}.head_center).norm(), 0.01);
-  EXPECT_GT(head.head_center.y(), head.neck.a.y());  // the neck under the head
+  auto head_mesh = std::make_shared<HeadMesh>();
+  BodyDef head;
   ImportOptions o;
-  o.frame = &frame;
-  o.head = &head;
-  o.strands_per_wisp = 10;
+  o.strands_per_wisp = mesh ? 10 : 0;
+  if (mesh) {
+    EXPECT_TRUE(PlaceHeadMesh(MeshFormat::kPly, TrimeshHead(), &frame, head_mesh.get()).ok());
+    head = BodyForHeadMesh(head_mesh);
+    o.frame = &frame;
+    o.head = &head;
+  }
   ImportedGroom g;
   EXPECT_TRUE(WispsFromStrands(strands, o, &g).ok());
+  if (!mesh) {
+    head = g.body;
+    frame = g.report.frame;
+    // The capture's head is the default's size: it is found so.
+    EXPECT_LT((head.head_radii - BodyDef{}.head_radii).norm(), 0.003);
+  }
+  EXPECT_LT((head.head_center - BodyDef{}.head_center).norm(), 0.01);
+  EXPECT_GT(head.head_center.y(), head.neck.a.y());  // the neck under the head
   EXPECT_EQ(g.strands, 300);
+  EXPECT_EQ(g.nwisp, mesh ? 30 : 300);
   EXPECT_EQ(g.report.fibre_radius, MaterialDef{}.strand_radius);  // 1 mm is no fibre
   GroomDef def = ImportedGroomDef(std::make_shared<ImportedGroom>(g), 1);
-  def.head_mesh = mesh;
+  if (mesh) def.head_mesh = head_mesh;
   MaterialDef material;
   material.hair_interaction = interaction;
   HairModel m;
@@ -209,12 +221,16 @@ double TipMoveOnOwnHeadMesh(bool fringe, HairInteraction interaction) {
   return moved;
 }
 
-// With the service's hair interaction (volumetric), both captures hold:
-// no tip moves 2 cm.
-TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
-  for (const bool fringe : {true, false}) {
-    SCOPED_TRACE(fringe ? "fringe" : "crown");
-    EXPECT_LT(TipMoveOnOwnHeadMesh(fringe, HairInteraction::kVolumetric), 0.02);
+// With the service's hair interaction (volumetric), both captures hold,
+// on their own head mesh or on the head placed under them: no tip moves
+// 2 cm.
+TEST(CaptureImport, PartialCapturesRestWhereCaptured) {
+  for (const bool mesh : {true, false}) {
+    for (const bool fringe : {true, false}) {
+      SCOPED_TRACE(testing::Message()
+                   << (fringe ? "fringe" : "crown") << (mesh ? " on its mesh" : ""));
+      EXPECT_LT(TipMoveAtRest(fringe, mesh, HairInteraction::kVolumetric), 0.02);
+    }
   }
 }
 
@@ -222,7 +238,7 @@ TEST(CaptureImport, PartialCapturesRestOnTheirOwnHeadMesh) {
 // the strands converge, and pairwise contacts push them apart: tips move
 // up to 3 cm there.)
 TEST(CaptureImport, FringeRestsWithPairwiseContacts) {
-  EXPECT_LT(TipMoveOnOwnHeadMesh(true, HairInteraction::kPairwise), 0.02);
+  EXPECT_LT(TipMoveAtRest(true, true, HairInteraction::kPairwise), 0.02);
 }
 
 }  // namespace

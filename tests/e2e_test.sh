@@ -54,27 +54,7 @@ if ctl create --groom-file "$work/cut.ply" 2>"$work/err"; then fail "a truncated
 grep -q "groom.file.data: hair file" "$work/err" || fail "a bad groom file's error is unclear: $(cat "$work/err")"
 ctl delete "$from_file" >/dev/null
 # A mesh head (a rounded box, in centimetres, as OBJ) under preset hair.
-python3 - "$work/head.obj" <<'PY'
-import math, sys
-r, p, rings, segs = (8.5, 10.5, 10.0), 4.0, 16, 24
-v = [(0.0, r[1], 0.0)]
-for i in range(1, rings):
-    for j in range(segs):
-        th, ph = math.pi * i / rings, 2 * math.pi * j / segs
-        u = (math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph))
-        s = sum(abs(u[k] / r[k]) ** p for k in range(3)) ** (-1 / p)
-        v.append(tuple(s * c for c in u))
-v.append((0.0, -r[1], 0.0))
-at = lambda i, j: 2 + (i - 1) * segs + j % segs
-f = [(1, at(1, j + 1), at(1, j)) for j in range(segs)]
-for i in range(1, rings - 1):
-    for j in range(segs):
-        f += [(at(i, j), at(i, j + 1), at(i + 1, j + 1)), (at(i, j), at(i + 1, j + 1), at(i + 1, j))]
-f += [(len(v), at(rings - 1, j), at(rings - 1, j + 1)) for j in range(segs)]
-with open(sys.argv[1], "w") as out:
-    out.writelines("v %g %g %g\n" % x for x in v)
-    out.writelines("f %d %d %d\n" % t for t in f)
-PY
+python3 "$(dirname "$0")/make_capture.py" box-obj - 0 1 y "$work/head.obj"
 on_mesh=$(ctl create --preset straight-short --wisps 40 --head-mesh "$work/head.obj")
 ctl step "$on_mesh" --frames 5 | grep -q "t=0.16" || fail "a session on a mesh head does not step"
 ctl render "$on_mesh" -o "$work/mesh.png" --width 120 --height 90 >/dev/null || fail "render on a mesh head"

@@ -259,29 +259,68 @@ double ClearScale(const Polylines& p, const Vec3& center, double scale, double l
   return scale;
 }
 
+// The centre of the sphere of radius r nearest to points q (least squares
+// of |q_i - c| - r), from a start below their mean (+Y up: roots lie over
+// the head). Gauss-Newton, each step at most half the radius, so that a
+// poorly pinned direction does not throw the centre across the hair.
+Vec3 FitSphereOfRadius(const std::vector<Vec3>& q, double r) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& v : q) c += v;
+  c = c / static_cast<double>(q.size()) - r * Vec3::UnitY();
+  for (int it = 0; it < 100; ++it) {
+    Mat3 jtj = Mat3::Zero();
+    Vec3 jtr = Vec3::Zero();
+    for (const Vec3& v : q) {
+      const Vec3 d = v - c;
+      const double len = d.norm();
+      if (len < 1e-12) continue;
+      const Vec3 j = -d / len;  // d(|q - c| - r)/dc
+      jtj += j * j.transpose();
+      jtr += j * (len - r);
+    }
+    jtj += 1e-9 * (jtj.trace() + 1.0) * Mat3::Identity();
+    Vec3 step = -jtj.ldlt().solve(jtr);
+    if (!step.allFinite()) break;
+    if (step.norm() > 0.5 * r) step *= 0.5 * r / step.norm();
+    c += step;
+    if (step.norm() < 1e-9 * r) break;
+  }
+  return c;
+}
+
 // The head the roots grow on (ImportedGroom::body), its centre and scale
 // of the default head: where the roots lie on a cap (within 15% of its
 // radius, as noisy captures do, of a sphere in the default head's
 // proportions: coordinates over its radii) of a head's size (0.4 to 2.5
-// times the default), that sphere less `lift`; else the default head
-// where it is (the file's coordinates taken as the head frame's); a cap
-// spans at least 0.8 of its radius (a patch of roots fits any sphere). Then
-// shrunk until no hair lies in it (ClearScale), at least to 0.4. True
-// where fitted.
+// times the default), that sphere less `lift`; a cap spans at least 0.8 of
+// its radius (a patch of roots fits any sphere). Else, a partial capture,
+// the default head's size placed under the roots (the sphere of its radius
+// less `lift` nearest to them and to their strands' first 3 cm). Then shrunk until no hair lies in
+// it (ClearScale), at least to 0.4. True where fitted.
 bool PlaceHead(const Polylines& p, double lift, Vec3* center, double* scale) {
   const BodyDef ref;
   std::vector<Vec3> q;
   const int stride = std::max(1, p.Count() / 20'000);
   for (int s = 0; s < p.Count(); s += stride)
     q.push_back((p.Root(s) - ref.head_center).cwiseQuotient(ref.head_radii));
+  const double lift_units = lift / ref.head_radii.minCoeff();
   const SphereFit f = FitSphere(q);
-  const double fit_scale = f.radius - lift / ref.head_radii.minCoeff();
+  const double fit_scale = f.radius - lift_units;
   Vec3 lo = q.front(), hi = lo;
   for (const Vec3& v : q) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const bool fitted = f.ok && f.rms <= 0.15 * f.radius && q.size() >= 8 && fit_scale > 0.4 &&
                       fit_scale < 2.5 && (hi - lo).maxCoeff() >= 0.8 * f.radius;
-  *center =
-      fitted ? Vec3(ref.head_center + f.center.cwiseProduct(ref.head_radii)) : ref.head_center;
+  if (!fitted) {
+    // A patch of roots fits many spheres of one radius (turned about the
+    // patch); the hair's first centimetres, which lie on the scalp as the
+    // roots do, pin it.
+    for (int s = 0; s < p.Count(); s += stride)
+      for (const double at : {0.01, 0.02, 0.03})
+        if (at <= p.Length(s))
+          q.push_back((p.At(s, at) - ref.head_center).cwiseQuotient(ref.head_radii));
+  }
+  const Vec3 c = fitted ? f.center : FitSphereOfRadius(q, 1.0 + lift_units);
+  *center = ref.head_center + c.cwiseProduct(ref.head_radii);
   *scale = fitted ? fit_scale : 1.0;
   *scale = std::clamp(ClearScale(p, *center, std::min(*scale, 2.5), lift), 0.4, 2.5);
   return fitted;
