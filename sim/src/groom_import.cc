@@ -259,11 +259,14 @@ double ClearScale(const Polylines& p, const Vec3& center, double scale, double l
   return scale;
 }
 
-// The centre of the sphere of radius r nearest to points q (least squares
-// of |q_i - c| - r), from a start below their mean (+Y up: roots lie over
-// the head). Gauss-Newton, each step at most half the radius, so that a
-// poorly pinned direction does not throw the centre across the hair.
-Vec3 FitSphereOfRadius(const std::vector<Vec3>& q, double r) {
+// The sphere of radius r nearest to points q (least squares of
+// |q_i - c| - r), from a start below their mean (+Y up: roots lie over the
+// head). Gauss-Newton, each step at most half the radius, so that a poorly
+// pinned direction does not throw the centre across the hair.
+SphereFit FitSphereOfRadius(const std::vector<Vec3>& q, double r) {
+  SphereFit f;
+  f.radius = r;
+  if (q.empty()) return f;
   Vec3 c = Vec3::Zero();
   for (const Vec3& v : q) c += v;
   c = c / static_cast<double>(q.size()) - r * Vec3::UnitY();
@@ -280,12 +283,17 @@ Vec3 FitSphereOfRadius(const std::vector<Vec3>& q, double r) {
     }
     jtj += 1e-9 * (jtj.trace() + 1.0) * Mat3::Identity();
     Vec3 step = -jtj.ldlt().solve(jtr);
-    if (!step.allFinite()) break;
+    if (!step.allFinite()) return f;
     if (step.norm() > 0.5 * r) step *= 0.5 * r / step.norm();
     c += step;
     if (step.norm() < 1e-9 * r) break;
   }
-  return c;
+  double sum = 0.0;
+  for (const Vec3& v : q) sum += std::pow((v - c).norm() - r, 2);
+  f.center = c;
+  f.rms = std::sqrt(sum / q.size());
+  f.ok = c.allFinite() && std::isfinite(f.rms);
+  return f;
 }
 
 // The head the roots grow on (ImportedGroom::body), its centre and scale
@@ -295,8 +303,10 @@ Vec3 FitSphereOfRadius(const std::vector<Vec3>& q, double r) {
 // times the default), that sphere less `lift`; a cap spans at least 0.8 of
 // its radius (a patch of roots fits any sphere). Else, a partial capture,
 // the default head's size placed under the roots (the sphere of its radius
-// less `lift` nearest to them and to their strands' first 3 cm). Then shrunk until no hair lies in
-// it (ClearScale), at least to 0.4. True where fitted.
+// less `lift` nearest to them and to their strands' first 3 cm) where it
+// fits them so and the hair clears it; else the default head where it is
+// (the file's coordinates taken as the head frame's). Then shrunk until no
+// hair lies in it (ClearScale), at least to 0.4. True where fitted.
 bool PlaceHead(const Polylines& p, double lift, Vec3* center, double* scale) {
   const BodyDef ref;
   std::vector<Vec3> q;
@@ -310,18 +320,25 @@ bool PlaceHead(const Polylines& p, double lift, Vec3* center, double* scale) {
   for (const Vec3& v : q) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const bool fitted = f.ok && f.rms <= 0.15 * f.radius && q.size() >= 8 && fit_scale > 0.4 &&
                       fit_scale < 2.5 && (hi - lo).maxCoeff() >= 0.8 * f.radius;
-  if (!fitted) {
+  *center = ref.head_center;
+  *scale = 1.0;
+  if (fitted) {
+    *center += f.center.cwiseProduct(ref.head_radii);
+    *scale = fit_scale;
+  } else {
     // A patch of roots fits many spheres of one radius (turned about the
     // patch); the hair's first centimetres, which lie on the scalp as the
-    // roots do, pin it.
+    // roots do, pin it. Taken where they lie within 15% of it and the
+    // hair clears 90% of it: else this is not hair on a head.
     for (int s = 0; s < p.Count(); s += stride)
       for (const double at : {0.01, 0.02, 0.03})
         if (at <= p.Length(s))
           q.push_back((p.At(s, at) - ref.head_center).cwiseQuotient(ref.head_radii));
+    const SphereFit under = FitSphereOfRadius(q, 1.0 + lift_units);
+    const Vec3 placed = ref.head_center + under.center.cwiseProduct(ref.head_radii);
+    if (under.ok && under.rms <= 0.15 * under.radius && ClearScale(p, placed, 1.0, lift) >= 0.9)
+      *center = placed;
   }
-  const Vec3 c = fitted ? f.center : FitSphereOfRadius(q, 1.0 + lift_units);
-  *center = ref.head_center + c.cwiseProduct(ref.head_radii);
-  *scale = fitted ? fit_scale : 1.0;
   *scale = std::clamp(ClearScale(p, *center, std::min(*scale, 2.5), lift), 0.4, 2.5);
   return fitted;
 }
