@@ -26,6 +26,7 @@
 #include "observer.h"
 #include "service.h"
 #include "tls.h"
+#include "token_gate.h"
 
 namespace {
 
@@ -92,14 +93,18 @@ void BoundServer(const hairsim::ServiceLimits& limits, grpc::ServerBuilder* buil
   builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, 600'000);
 }
 
+// With `tenants`, every call but health's shows a tenant's token before
+// its message is read (TokenGate).
 std::unique_ptr<grpc::Server> StartServer(const Flags& f, const hairsim::ServiceLimits& limits,
-                                          grpc::Service* service, int* port,
+                                          grpc::Service* service,
+                                          const hairsim::TenantRegistry* tenants, int* port,
                                           std::unique_ptr<hairsim::CallObserverFactory> observer) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   std::shared_ptr<grpc::ServerCredentials> credentials;
   if (const hairsim::Status s = hairsim::ServerCredentialsFor(
-          f.listen, {f.tls_cert, f.tls_key, f.tls_client_ca}, &credentials);
+          f.listen, {f.tls_cert, f.tls_key, f.tls_client_ca},
+          tenants ? std::make_shared<hairsim::TokenGate>(tenants) : nullptr, &credentials);
       !s.ok()) {
     std::cerr << "hairsimd: " << s.message() << "\n";
     return nullptr;
@@ -255,7 +260,7 @@ int main(int argc, char** argv) {
 
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(
-      f, service_limits, &service, &port,
+      f, service_limits, &service, tenants.get(), &port,
       std::make_unique<hairsim::CallObserverFactory>(
           f.log_format == "json" ? hairsim::LogFormat::kJson : hairsim::LogFormat::kText,
           &std::cerr, &metrics, tenants.get()));

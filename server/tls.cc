@@ -28,6 +28,7 @@ bool IsLoopback(const std::string& listen) {
 }
 
 Status ServerCredentialsFor(const std::string& listen, const TlsFiles& files,
+                            std::shared_ptr<grpc::AuthMetadataProcessor> gate,
                             std::shared_ptr<grpc::ServerCredentials>* out) {
   if (files.cert.empty() != files.key.empty())
     return InvalidArgument("--tls-cert and --tls-key go together");
@@ -36,7 +37,9 @@ Status ServerCredentialsFor(const std::string& listen, const TlsFiles& files,
     if (!IsLoopback(listen))
       return InvalidArgument("--listen " + listen +
                              ": plaintext only on loopback; give --tls-cert and --tls-key");
-    *out = grpc::InsecureServerCredentials();
+    *out = gate ? grpc::experimental::LocalServerCredentials(LOCAL_TCP)
+                : grpc::InsecureServerCredentials();
+    if (gate) (*out)->SetAuthMetadataProcessor(gate);
     return Status::Ok();
   }
   grpc::SslServerCredentialsOptions o(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
@@ -50,6 +53,7 @@ Status ServerCredentialsFor(const std::string& listen, const TlsFiles& files,
     o.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   *out = grpc::SslServerCredentials(o);
+  if (gate) (*out)->SetAuthMetadataProcessor(gate);
   return Status::Ok();
 }
 

@@ -19,8 +19,12 @@ struct TlsFiles {
 
 // The server credentials for `listen`: TLS from the files, or plaintext
 // when none are given and `listen` is a loopback address (127.0.0.0/8,
-// [::1], localhost). Names the flag or file at fault.
+// [::1], localhost). With `gate`, every call's headers pass it before its
+// message is read (plaintext then takes gRPC's local credentials, which
+// hold a gate and check the peer is on loopback). Names the flag or file
+// at fault.
 Status ServerCredentialsFor(const std::string& listen, const TlsFiles& files,
+                            std::shared_ptr<grpc::AuthMetadataProcessor> gate,
                             std::shared_ptr<grpc::ServerCredentials>* out);
 
 // Whether `listen` (HOST:PORT) is on the loopback interface only.
