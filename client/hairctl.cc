@@ -168,7 +168,8 @@ class Client {
     return a;
   }
 
-  // A context carrying the session id for session-affine routing (x-session-id).
+  // A context carrying the session's or job's id ("POD.ID", after the
+  // collection) for pod-affine routing (x-session-id).
   std::unique_ptr<grpc::ClientContext> Ctx(const std::string& name = "", int seconds = 600) {
     auto c = std::make_unique<grpc::ClientContext>();
     c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
@@ -709,7 +710,7 @@ pb::Job GetJob(Client& c, const std::string& name) {
   pb::GetJobRequest req;
   req.set_name(name);
   pb::Job job;
-  c.Check(c.stub()->GetJob(c.Ctx().get(), req, &job), "job");
+  c.Check(c.stub()->GetJob(c.Ctx(name).get(), req, &job), "job");
   return job;
 }
 
@@ -749,7 +750,7 @@ pb::Job FetchFrames(Client& c, const std::string& name, int from, bool follow,
   req.set_name(name);
   req.set_start_frame(from);
   req.set_follow(follow);
-  auto ctx = c.Ctx("", 7 * 24 * 3600);  // a shot may take days
+  auto ctx = c.Ctx(name, 7 * 24 * 3600);  // a shot may take days
   auto reader = c.stub()->ListJobFrames(ctx.get(), req);
   Progress bar(name);
   pb::JobFrame frame;
@@ -829,7 +830,7 @@ int CancelJobCommand(Client& c, const Args& a) {
   pb::CancelJobRequest req;
   req.set_name(JobName(Arg(a, 1, "NAME")));
   pb::Job job;
-  c.Check(c.stub()->CancelJob(c.Ctx().get(), req, &job), "cancel-job");
+  c.Check(c.stub()->CancelJob(c.Ctx(req.name()).get(), req, &job), "cancel-job");
   c.Print(job, Describe(job));
   return 0;
 }
@@ -838,7 +839,7 @@ int DeleteJobCommand(Client& c, const Args& a) {
   pb::DeleteJobRequest req;
   req.set_name(JobName(Arg(a, 1, "NAME")));
   pb::DeleteJobResponse resp;
-  c.Check(c.stub()->DeleteJob(c.Ctx().get(), req, &resp), "delete-job");
+  c.Check(c.stub()->DeleteJob(c.Ctx(req.name()).get(), req, &resp), "delete-job");
   c.Print(resp, "deleted " + req.name());
   return 0;
 }

@@ -85,6 +85,31 @@ ctl render "${names[1]}" -o "$work/big.rgba" --encoding raw --width 2048 --heigh
 ctl snapshot export "${names[2]}" -o "$work/snap.bin" >/dev/null || fail "snapshot export"
 ctl snapshot import "$work/snap.bin" >/dev/null || fail "snapshot import through the router"
 
+# Batch jobs through the router: each call of a job (its frames, a
+# follow, a get, a delete) reaches the pod that holds it. Three jobs land
+# on at least two pods.
+cat >"$work/shot.yaml" <<'YAML'
+session: {groom: {preset: straight-short, wisp_count: 20, strands_per_wisp: 4}}
+frames: 4
+render: {width: 64, height: 48}
+YAML
+jobs_seen=()
+for k in 1 2 3; do
+  ctl batch "$work/shot.yaml" -o "$work/shot-$k" --mp4 >"$work/batch-$k.txt" 2>&1 ||
+    fail "batch $k through the router: $(cat "$work/batch-$k.txt")"
+  [ -s "$work/shot-$k/shot.mp4" ] || fail "batch $k wrote no shot.mp4"
+  job=$(sed -n 's|.*\(jobs/[a-z0-9.-]*\).*|\1|p' "$work/batch-$k.txt" | head -n 1)
+  [ -n "$job" ] || fail "batch $k did not name its job: $(cat "$work/batch-$k.txt")"
+  jobs_seen+=("$job")
+done
+job_pods=$(printf '%s\n' "${jobs_seen[@]}" | sed 's|jobs/\([a-z0-9-]*\)\..*|\1|' | sort -u | wc -l)
+[ "$job_pods" -ge 2 ] || fail "all jobs landed on one pod: ${jobs_seen[*]}"
+for job in "${jobs_seen[@]}"; do
+  ctl job "$job" | grep -q "succeeded  4/4 frames" || fail "job $job: $(ctl job "$job" 2>&1)"
+  ctl job-frames "$job" -o "$work/again" >/dev/null || fail "job-frames of $job"
+  ctl delete-job "$job" >/dev/null || fail "delete-job $job"
+done
+
 # Stop pod-1: its sessions fail clearly, the others keep working.
 kill -TERM "${pids[1]}"
 wait "${pids[1]}" 2>/dev/null || true
