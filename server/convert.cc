@@ -127,7 +127,8 @@ Status HeadMeshFromProto(const pb::HeadMesh& in, size_t max_bytes,
 // Groom.file (and its head_mesh): the file's strands as wisps
 // (groom_import.h), on the capture's own head when it comes with one,
 // placed in the hair's frame (PlaceHeadMesh).
-Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, GroomDef* out) {
+Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, int64_t max_points,
+                     GroomDef* out) {
   const pb::GroomFile& f = in.file();
   HairFileFormat format;
   if (Status s = HairFileFormatFromProto(f.format(), "groom.file.format", &format); !s.ok())
@@ -141,6 +142,7 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
     return InvalidArgument("groom.file.scale: must be in [0, 1000] m per unit");
   ImportOptions o;
   o.scale = f.scale();
+  o.max_points = max_points;
   if (Status s = UpFromProto(f.up(), f.z_up(), UpAxis::kAuto, "groom.file.up", &o.up); !s.ok())
     return s;
   if (in.has_strands_per_wisp()) o.strands_per_wisp = in.strands_per_wisp();
@@ -176,7 +178,7 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
   }
   auto imported = std::make_shared<ImportedGroom>();
   if (Status s = WispsFromStrands(strands, o, imported.get()); !s.ok())
-    return InvalidArgument("groom.file: " + s.message());
+    return {s.code(), "groom.file: " + s.message()};
   *out = ImportedGroomDef(std::move(imported), seed);
   out->head_mesh = std::move(mesh);
   if (in.has_children_per_wisp()) out->children_per_wisp = in.children_per_wisp();
@@ -184,9 +186,9 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, Groom
 }
 
 // The groom without its head.
-Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
-                           size_t max_file_bytes) {
-  if (in.has_file()) return GroomFromFile(in, seed, max_file_bytes, out);
+Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes,
+                           int64_t max_points) {
+  if (in.has_file()) return GroomFromFile(in, seed, max_file_bytes, max_points, out);
   if (in.preset().size() > kMaxNameChars)
     return InvalidArgument("groom.preset: unknown groom preset " + Echo(in.preset()));
   Status s = GroomPreset(PresetFromProto(in), seed, out);
@@ -205,8 +207,10 @@ Status GroomShapeFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
 
 }  // namespace
 
-Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes) {
-  if (Status s = GroomShapeFromProto(in, seed, out, max_file_bytes); !s.ok()) return s;
+Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out, size_t max_file_bytes,
+                      int64_t max_imported_points) {
+  if (Status s = GroomShapeFromProto(in, seed, out, max_file_bytes, max_imported_points); !s.ok())
+    return s;
   if (in.has_head_mesh() && !in.has_file())
     if (Status s = HeadMeshFromProto(in.head_mesh(), kMaxGroomFileBytes, &out->head_mesh); !s.ok())
       return s;
@@ -844,7 +848,9 @@ Status JobPlanFromProto(const pb::JobSpec& in, const ServiceLimits& limits, JobP
   JobPlan p;
   const pb::CreateSessionRequest& session = in.session();
   if (to_run) {
-    if (Status s = GroomFromProto(session.groom(), session.seed(), &p.groom); !s.ok())
+    if (Status s = GroomFromProto(session.groom(), session.seed(), &p.groom, kMaxGroomFileBytes,
+                                  limits.max_imported_points);
+        !s.ok())
       return Within("spec.session.", s);
     p.preset = PresetFromProto(session.groom());
     if (Status s = MaterialFromProto(session, &p.material); !s.ok())

@@ -50,8 +50,10 @@ inline constexpr size_t kMaxUploadBytes = 240u << 20;
 
 // The groom's preset name; "figure5" when unset ("file" for a groom file).
 std::string PresetFromProto(const pb::Groom& in);
+// A groom file's wisps hold at most `max_imported_points` strand points
+// (0: no bound), refused before they are allocated.
 Status GroomFromProto(const pb::Groom& in, uint64_t seed, GroomDef* out,
-                      size_t max_file_bytes = kMaxGroomFileBytes);
+                      size_t max_file_bytes = kMaxGroomFileBytes, int64_t max_imported_points = 0);
 void GroomToProto(const GroomDef& g, const std::string& preset, pb::Groom* out);
 pb::HairInteraction HairInteractionToProto(HairInteraction interaction);
 // A new session's material: the defaults, with its hair interaction

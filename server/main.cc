@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   hairsim::ServiceLimits service_limits;
   service_limits.max_snapshot_bytes = hairsim::MaxSnapshotBytes(
       SessionLimitsOf(f).max_nodes, SessionLimitsOf(f).max_imported_points);
+  service_limits.max_imported_points = SessionLimitsOf(f).max_imported_points;
   std::unique_ptr<hairsim::TenantRegistry> tenants;
   if (!f.auth_tokens.empty()) {
     tenants = std::make_unique<hairsim::TenantRegistry>();

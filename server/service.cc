@@ -10,6 +10,7 @@
 #include "hairsim/sim/geometry.h"
 #include "hairsim/sim/snapshot.h"
 #include "hairsim/sim/substances.h"
+#include "import_slot.h"
 
 namespace hairsim {
 
@@ -26,30 +27,6 @@ static double MsSince(Clock::time_point t) {
 static grpc::Status Invalid(const std::string& m) {
   return {grpc::StatusCode::INVALID_ARGUMENT, m};
 }
-
-namespace {
-
-// One of the few snapshot imports or groom uploads that may hold their
-// bytes and build a model beside the sessions at once
-// (ServiceLimits::max_concurrent_imports), given back when it goes.
-class ImportSlot {
- public:
-  ImportSlot(std::atomic<int>* held, int most) : held_(held), taken_(held->fetch_add(1) < most) {
-    if (!taken_) --*held_;
-  }
-  ~ImportSlot() {
-    if (taken_) --*held_;
-  }
-  ImportSlot(const ImportSlot&) = delete;
-  ImportSlot& operator=(const ImportSlot&) = delete;
-  bool taken() const { return taken_; }
-
- private:
-  std::atomic<int>* held_;
-  bool taken_;
-};
-
-}  // namespace
 
 HairSimulationService::HairSimulationService(SessionManager* sessions, RenderPool* renderer,
                                              ServiceLimits limits, const TenantRegistry* tenants,
@@ -100,6 +77,12 @@ grpc::Status HairSimulationService::Find(Ctx* ctx, const std::string& name,
 
 grpc::Status HairSimulationService::CreateSession(Ctx* ctx, const v1::CreateSessionRequest* req,
                                                   v1::CreateSessionResponse* resp) {
+  if (!req->groom().has_file()) return Create(ctx, *req, kMaxGroomFileBytes, resp);
+  // A file is imported in one of the few slots, as an upload is.
+  Caller caller;
+  if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
+  const ImportSlot slot(&imports_, limits_.max_concurrent_imports);
+  if (auto s = slot.Refusal("groom.file", limits_.max_concurrent_imports); !s.ok()) return s;
   return Create(ctx, *req, kMaxGroomFileBytes, resp);
 }
 
@@ -108,7 +91,9 @@ grpc::Status HairSimulationService::Create(Ctx* ctx, const v1::CreateSessionRequ
   Caller caller;
   if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
   GroomDef groom;
-  if (auto s = GroomFromProto(req.groom(), req.seed(), &groom, max_file_bytes); !s.ok())
+  if (auto s = GroomFromProto(req.groom(), req.seed(), &groom, max_file_bytes,
+                              limits_.max_imported_points);
+      !s.ok())
     return ToGrpc(s);
   MaterialDef material;
   if (auto s = MaterialFromProto(req, &material); !s.ok()) return ToGrpc(s);
@@ -137,10 +122,7 @@ grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
             "session: the first message must carry the request, with its groom.file"};
   // A few uploads at a time: each holds its file in memory.
   const ImportSlot slot(&imports_, limits_.max_concurrent_imports);
-  if (!slot.taken())
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "groom.file: " + std::to_string(limits_.max_concurrent_imports) +
-                " uploads or imports are in progress; retry"};
+  if (auto s = slot.Refusal("groom.file", limits_.max_concurrent_imports); !s.ok()) return s;
   v1::CreateSessionRequest req = std::move(*first.mutable_session());
   std::string* data = req.mutable_groom()->mutable_file()->mutable_data();
   data->append(first.chunk());
@@ -552,10 +534,7 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSna
   {
     // A few imports at a time: each builds a model beside the sessions.
     const ImportSlot slot(&imports_, limits_.max_concurrent_imports);
-    if (!slot.taken())
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              "snapshot: " + std::to_string(limits_.max_concurrent_imports) +
-                  " imports are in progress; retry"};
+    if (auto s = slot.Refusal("snapshot", limits_.max_concurrent_imports); !s.ok()) return s;
     HairModel m;
     HairState st;
     const Status read = DeserializeSnapshot(req->snapshot(), &m, &st);

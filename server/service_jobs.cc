@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <optional>
 
+#include "import_slot.h"
 #include "service.h"
 
 namespace hairsim {
@@ -30,7 +31,17 @@ grpc::Status HairSimulationService::CreateJob(Ctx* ctx, const v1::CreateJobReque
     return {grpc::StatusCode::UNAVAILABLE,
             "render: this server has no OpenGL context (see its log); a job renders every frame"};
   JobPlan plan;
-  if (auto s = JobPlanFromProto(req->spec(), limits_, &plan); !s.ok()) return ToGrpc(s);
+  {
+    // A groom file is imported in one of the few slots.
+    std::optional<ImportSlot> slot;
+    if (req->spec().session().groom().has_file()) {
+      slot.emplace(&imports_, limits_.max_concurrent_imports);
+      if (auto s = slot->Refusal("spec.session.groom.file", limits_.max_concurrent_imports);
+          !s.ok())
+        return s;
+    }
+    if (auto s = JobPlanFromProto(req->spec(), limits_, &plan); !s.ok()) return ToGrpc(s);
+  }
   if (auto s = sessions_->CheckSize(plan.groom); !s.ok()) return ToGrpc(s);
   return ToGrpc(jobs_->Add(req->spec(), std::move(plan), req->job_id(), caller.tenant, resp));
 }

@@ -25,6 +25,10 @@ struct ServiceLimits {
   // main: the largest legal snapshot), and this many imports at once (each
   // builds a model beside the sessions).
   size_t max_snapshot_bytes = 256u << 20;
+  // An imported groom's strand points (SessionLimits::max_imported_points,
+  // set by main), checked while the file is imported, before its wisps
+  // are allocated.
+  int64_t max_imported_points = 4000000;
   int max_concurrent_imports = 2;
   // ExportStrands: the largest file one call returns (a figure-5 groom's
   // rendered strands as .hair take 16.5 MB).

@@ -450,6 +450,17 @@ void ClearBody(ImportedGroom* g) {
   }
 }
 
+// Whether `wisps` of `per` strands of o.nodes_per_skeleton points stay
+// within o.max_points.
+Status CheckPoints(int64_t wisps, int64_t per, const ImportOptions& o) {
+  const int64_t points = wisps * per * o.nodes_per_skeleton;
+  if (o.max_points <= 0 || points <= o.max_points) return Status::Ok();
+  return {StatusCode::kResourceExhausted,
+          std::to_string(points) + " strand points (wisps x strands per wisp x nodes) exceed " +
+              std::to_string(o.max_points) +
+              " (fewer nodes_per_skeleton, or a file with fewer strands)"};
+}
+
 Status Validate(const StrandSet& in, const ImportOptions& o) {
   if (in.StrandCount() == 0) return InvalidArgument("groom_file: holds no strand to simulate");
   if (!(o.scale >= 0.0) || o.scale > 1e3) return InvalidArgument("scale: must be in [0, 1000]");
@@ -467,6 +478,8 @@ Status Validate(const StrandSet& in, const ImportOptions& o) {
 Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGroom* out) {
   *out = ImportedGroom{};
   if (Status s = Validate(in, o); !s.ok()) return s;
+  // Each strand takes a slot of nodes_per_skeleton points at least.
+  if (Status s = CheckPoints(in.StrandCount(), 1, o); !s.ok()) return s;
   ImportReport report;
   report.strands_in_file = in.StrandCount() + in.dropped;
   report.dropped_by_reader = in.dropped;
@@ -518,6 +531,7 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
                       ? o.strands_per_wisp
                       : std::clamp((strands + kImportWisps - 1) / kImportWisps, 1, 256);
   const int wisps = (strands + per - 1) / per;
+  if (Status s = CheckPoints(wisps, per, o); !s.ok()) return s;
   std::vector<int> order(strands), ends;
   std::iota(order.begin(), order.end(), 0);
   Split(feature, &order, 0, strands, wisps, &ends);

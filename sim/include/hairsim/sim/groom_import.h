@@ -54,6 +54,10 @@ struct ImportOptions {
   // hair is then mapped by `frame` and grows on `head` (not fitted).
   const FileFrame* frame = nullptr;
   const BodyDef* head = nullptr;
+  // The most strand points (wisps x strands per wisp x nodes) the groom
+  // may hold, checked on the file's strand count and again on the wisps
+  // before either is allocated (ResourceExhausted); 0: no bound.
+  int64_t max_points = 0;
 };
 
 // The imported groom, in the head frame (+Y up), as BuildModel takes it.
