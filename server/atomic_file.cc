@@ -12,8 +12,12 @@ namespace hairsim {
 
 namespace {
 
+// A full disk or quota is ResourceExhausted (the caller may free room or
+// wait); any other failure Internal.
 Status Errno(const std::string& what) {
-  return {StatusCode::kInternal, what + ": " + std::strerror(errno)};
+  const bool full = errno == ENOSPC || errno == EDQUOT;
+  return {full ? StatusCode::kResourceExhausted : StatusCode::kInternal,
+          what + ": " + std::strerror(errno)};
 }
 
 }  // namespace
@@ -38,10 +42,15 @@ Status WriteAtomically(const std::string& dir, const std::string& path, const st
   if (::fsync(fd) != 0) {
     const Status s = Errno(what + ": fsync " + tmp);
     ::close(fd);
+    ::unlink(tmp.c_str());
     return s;
   }
   ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) return Errno(what + ": rename to " + path);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const Status s = Errno(what + ": rename to " + path);
+    ::unlink(tmp.c_str());
+    return s;
+  }
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd < 0) return Errno(what + ": open " + dir);
   const int r = ::fsync(dfd);

@@ -107,6 +107,11 @@ grpc::Status HairSimulationService::Create(Ctx* ctx, const v1::CreateSessionRequ
                                  &e, caller, material);
       !s.ok())
     return ToGrpc(s);
+  {
+    // Durable once created: a session the disk cannot hold is not made.
+    std::lock_guard<std::mutex> lock(e->mu);
+    if (auto kept = KeepNew(e.get(), caller.tenant); !kept.ok()) return kept;
+  }
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;
 }
@@ -202,7 +207,7 @@ grpc::Status HairSimulationService::ApplyTo(SessionEntry* e, const v1::ApplySubs
   e->KeepScratchWithinBudget();
   if (!s.ok()) return ToGrpc(s);
   e->Publish();
-  Persist(e, true);
+  if (auto kept = Persist(e, true); !kept.ok()) return kept;
   ApplyResultToProto(r, static_cast<int>(e->state.bonds.size()), resp);
   return grpc::Status::OK;
 }
@@ -227,7 +232,7 @@ grpc::Status HairSimulationService::EnvironmentTo(SessionEntry* e, const v1::Env
   if (auto s = MergeEnvironment(in, &e->state.env, dryer.has_aim() ? &aim : nullptr); !s.ok())
     return ToGrpc(s);
   e->Publish();
-  Persist(e, true);
+  if (auto kept = Persist(e, true); !kept.ok()) return kept;
   if (out != nullptr) EnvironmentToProto(e->state.env, out);
   return grpc::Status::OK;
 }
@@ -240,8 +245,7 @@ grpc::Status HairSimulationService::SetHeadPose(Ctx* ctx, const v1::SetHeadPoseR
   if (auto s = HeadPoseFromProto(*req, &pose); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   e->state.head_target = pose;
-  Persist(e.get(), true);
-  return grpc::Status::OK;
+  return Persist(e.get(), true);
 }
 
 grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const StepOptions& options,
@@ -273,9 +277,8 @@ grpc::Status HairSimulationService::StepOnce(SessionEntry* e, const StepOptions&
   e->KeepScratchWithinBudget();
   if (!st.ok()) return ToGrpc(st);
   e->Publish();
-  Persist(e, false);
   if (metrics_ != nullptr) metrics_->Step(*p);
-  return grpc::Status::OK;
+  return Persist(e, false);
 }
 
 grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionRequest* req,
@@ -289,8 +292,10 @@ grpc::Status HairSimulationService::StepSession(Ctx* ctx, const v1::StepSessionR
   StepProfile total;
   int taken = 0;
   const grpc::Status s = StepFor(ctx, e.get(), step.options, step.steps, &taken, &total);
-  if (taken > 0) Persist(e.get(), true);  // the steps taken stand, whatever ended the call
+  // The steps taken stand, whatever ended the call.
+  const grpc::Status kept = taken > 0 ? Persist(e.get(), true) : grpc::Status::OK;
   if (!s.ok()) return s;
+  if (!kept.ok()) return kept;
   StepResultToProto(e->state, taken, total, resp);
   return grpc::Status::OK;
 }
@@ -455,13 +460,35 @@ grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
   }
 }
 
-void HairSimulationService::Persist(SessionEntry* e, bool force) {
-  if (store_ == nullptr || e->removed || !e->persistent) return;
+Status HairSimulationService::Keep(SessionEntry* e, bool force) {
+  if (store_ == nullptr || e->removed || !e->persistent) return Status::Ok();
   const auto now = Clock::now();
-  if (!force && now - e->saved_at < kSaveEvery) return;
-  e->saved_at = now;
-  if (const Status s = store_->Save(*e); !s.ok())
-    std::cerr << "hairsimd: " << e->Name() << " not kept: " << s.message() << std::endl;
+  if (!force && now - e->saved_at < kSaveEvery) return Status::Ok();
+  const Status s = store_->Save(*e);
+  if (s.ok()) {
+    e->saved_at = now;
+    return s;
+  }
+  std::cerr << "hairsimd: " << e->Name() << " not kept: " << s.message() << std::endl;
+  // A full disk as it is; anything else the client can only retry.
+  return {s.code() == StatusCode::kResourceExhausted ? s.code() : StatusCode::kUnavailable,
+          "state: " + e->Name() + " could not be kept on disk (" + s.message() + ")"};
+}
+
+grpc::Status HairSimulationService::Persist(SessionEntry* e, bool force) {
+  // The change holds in memory; the next change tries to keep it again.
+  const Status s = Keep(e, force);
+  return s.ok()
+             ? grpc::Status::OK
+             : ToGrpc({s.code(),
+                       s.message() + ": the change holds until the server restarts; retry later"});
+}
+
+grpc::Status HairSimulationService::KeepNew(SessionEntry* e, const std::string& tenant) {
+  const Status s = Keep(e, true);
+  if (s.ok()) return grpc::Status::OK;
+  (void)sessions_->Delete(e->Name(), tenant);
+  return ToGrpc({s.code(), s.message() + ", so it was not made; retry later"});
 }
 
 grpc::Status HairSimulationService::NoRoomToStep(const SessionEntry& e, int taken) {
@@ -545,7 +572,7 @@ grpc::Status HairSimulationService::ImportSnapshot(Ctx* ctx, const v1::ImportSna
   if (!added.ok()) return ToGrpc(added);
   {
     std::lock_guard<std::mutex> lock(e->mu);
-    Persist(e.get(), true);
+    if (auto kept = KeepNew(e.get(), caller.tenant); !kept.ok()) return kept;
   }
   SessionToProto(*e, sessions_->pod(), resp->mutable_session());
   return grpc::Status::OK;

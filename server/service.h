@@ -128,7 +128,15 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   static grpc::Status NoRoomToStep(const SessionEntry& e, int taken);
   // Writes session e to the state dir (with e->mu held): at once when
   // `force`, else only when kSaveEvery has passed since its last write.
-  void Persist(SessionEntry* e, bool force);
+  // Saves e (its lock held) when it has a store: always when `force`, else
+  // at most every kSaveEvery. A failed save is Unavailable (a full disk:
+  // ResourceExhausted) naming the session and the reason.
+  Status Keep(SessionEntry* e, bool force);
+  // Keep after a change, which holds in memory when the save fails.
+  grpc::Status Persist(SessionEntry* e, bool force);
+  // Keep for a session just made, which is deleted when the save fails:
+  // a session is durable once its create returns.
+  grpc::Status KeepNew(SessionEntry* e, const std::string& tenant);
   // NOT_FOUND for a session deleted while a call ran on it.
   static grpc::Status Gone(const SessionEntry& e);
   // Advances the session `steps` steps (its lock held), stopping between

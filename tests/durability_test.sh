@@ -39,6 +39,11 @@ both tok-a step sessions/pod-0.salon-a.wet --frames 12
 both tok-b create --preset straight-long --wisps 40 --id turned
 both tok-b head sessions/pod-0.salon-b.turned --axis 0,1,0 --angle 0.4 --position 0,0.01,0
 both tok-b step sessions/pod-0.salon-b.turned --frames 7
+# Durable once created: a session made and never touched again, and one
+# from an uploaded groom file.
+both tok-a create --preset straight-short --wisps 10 --id fresh
+python3 "$(dirname "$0")/make_capture.py" hair fringe 200 0.001 x "$work/fringe.hair"
+both tok-b create --groom-file "$work/fringe.hair" --id uploaded
 both tok-b create --preset straight-short --wisps 10 --id gone
 both tok-b delete sessions/pod-0.salon-b.gone
 [ -e "$work/state/pod-0.salon-b.gone.session" ] && fail "a deleted session's file is still there"
@@ -49,7 +54,7 @@ wait "$kept_pid" 2>/dev/null || true
 printf 'HSSF garbage' >"$work/state/pod-0.broken.session"
 start "$work/kept2.log" "${common[@]}" --state-dir "$work/state"
 kept=$port
-grep -q "restored 2 sessions" "$work/kept2.log" || fail "not 2 sessions restored: $(cat "$work/kept2.log")"
+grep -q "restored 4 sessions" "$work/kept2.log" || fail "not 4 sessions restored: $(cat "$work/kept2.log")"
 grep -q "pod-0.broken.session moved to rejected/" "$work/kept2.log" || fail "damaged file not reported"
 [ -e "$work/state/rejected/pod-0.broken.session" ] || fail "damaged file not moved aside"
 
@@ -64,6 +69,8 @@ compare() {
 }
 compare tok-a sessions/pod-0.salon-a.wet "after the restart"
 compare tok-b sessions/pod-0.salon-b.turned "after the restart"
+compare tok-a sessions/pod-0.salon-a.fresh "after the restart"
+compare tok-b sessions/pod-0.salon-b.uploaded "after the restart"
 if HAIRSIM_TOKEN=tok-b "$hairctl" --server "127.0.0.1:$kept" get sessions/pod-0.salon-a.wet \
   >/dev/null 2>&1; then
   fail "the restored session changed tenant"
@@ -72,4 +79,34 @@ both tok-a step sessions/pod-0.salon-a.wet --frames 5
 both tok-b step sessions/pod-0.salon-b.turned --frames 5
 compare tok-a sessions/pod-0.salon-a.wet "5 steps after the restart"
 compare tok-b sessions/pod-0.salon-b.turned "5 steps after the restart"
-echo "durability: ok"
+
+# A full disk: a state dir on a 256 KiB tmpfs (in a mount namespace of the
+# server's own). Creates past what it holds are refused RESOURCE_EXHAUSTED
+# naming the disk, and leave no session; a change to a kept session whose
+# save fails is refused so, and the session still answers.
+mkdir "$work/small"
+cat >"$work/small-disk.sh" <<SH
+#!/bin/sh
+exec unshare -m sh -c 'mount -t tmpfs -o size=256k tmpfs "$work/small" && exec "\$0" "\$@"' "$hairsimd" "\$@"
+SH
+chmod +x "$work/small-disk.sh"
+hairsimd=$work/small-disk.sh start "$work/full.log" --listen 127.0.0.1:0 --render-contexts 0 \
+  --pod pod-1 --state-dir "$work/small"
+full() { timeout 60 "$hairctl" --server "127.0.0.1:$port" "$@"; }
+made=0
+for k in $(seq 12); do
+  if full create --preset straight-short --wisps 40 --id "s$k" >/dev/null 2>"$work/err"; then
+    made=$((made + 1))
+  else
+    grep -q "RESOURCE_EXHAUSTED: state: sessions/pod-1.s$k could not be kept on disk (.*No space left on device), so it was not made" \
+      "$work/err" || fail "a create on a full disk: $(cat "$work/err")"
+    break
+  fi
+done
+[ "$made" -ge 1 ] && [ "$made" -lt 12 ] || fail "the 256 KiB disk held $made sessions"
+[ "$(full list | wc -l)" -eq "$made" ] || fail "a refused create left a session: $(full list)"
+if full step sessions/pod-1.s1 --frames 1 2>"$work/err"; then fail "a step whose save failed was OK"; fi
+grep -q "RESOURCE_EXHAUSTED: state: sessions/pod-1.s1 could not be kept on disk" "$work/err" ||
+  fail "a step on a full disk: $(cat "$work/err")"
+full get sessions/pod-1.s1 | grep -q "t=0.03" || fail "the session lost its step in memory"
+echo "durability: ok ($made sessions filled the small disk)"
