@@ -861,13 +861,17 @@ int JobFramesCommand(Client& c, const Args& a) {
 }
 
 // 1 unless the server answers SERVING.
-int HealthCommand(Client& c, const Args&) {
+// Exits 0 when SERVING; with --answering, whenever the health service
+// answers (a server restoring its sessions is NOT_SERVING, yet alive).
+int HealthCommand(Client& c, const Args& a) {
   auto health = grpc::health::v1::Health::NewStub(c.channel());
   grpc::health::v1::HealthCheckRequest req;
   grpc::health::v1::HealthCheckResponse resp;
   c.Check(health->Check(c.Ctx("", 10).get(), req, &resp), "health");
   c.Print(resp, grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status()));
-  return resp.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
+  return a.Has("--answering") || resp.status() == grpc::health::v1::HealthCheckResponse::SERVING
+             ? 0
+             : 1;
 }
 
 // ----- demo: the paper's figure 5 through the API -----
@@ -1024,7 +1028,8 @@ const Command kCommands[] = {
     {"job-frames", "NAME -o DIR [--from N] [--follow] [--mp4]", JobFramesCommand},
     {"cancel-job", "NAME", CancelJobCommand},
     {"delete-job", "NAME   the job and its frames", DeleteJobCommand},
-    {"health", "", HealthCommand},
+    {"health", "[--answering]   exit 0 when SERVING (--answering: when it answers at all)",
+     HealthCommand},
     {"demo", "[-o DIR] [--frames N]   the paper's figure 5: dry, wet, fixative side by side",
      DemoCommand},
 };

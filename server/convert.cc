@@ -119,7 +119,7 @@ Status HeadMeshFromProto(const pb::HeadMesh& in, size_t max_bytes,
     return s;
   auto mesh = std::make_shared<HeadMesh>();
   if (Status s = ReadHeadMesh(format, in.data(), frame, mesh.get()); !s.ok())
-    return InvalidArgument("groom.head_mesh.data: " + s.message());
+    return {s.code(), "groom.head_mesh.data: " + s.message()};
   *out = std::move(mesh);
   return Status::Ok();
 }
@@ -168,7 +168,7 @@ Status GroomFromFile(const pb::Groom& in, uint64_t seed, size_t max_bytes, int64
       return s;
     mesh = std::make_shared<HeadMesh>();
     if (Status s = PlaceHeadMesh(mesh_format, m.data(), &mesh_frame, mesh.get()); !s.ok())
-      return InvalidArgument("groom.head_mesh.data: " + s.message());
+      return {s.code(), "groom.head_mesh.data: " + s.message()};
     frame = hair;
     frame.turns = mesh_frame.turns;
     frame.offset = mesh_frame.offset;

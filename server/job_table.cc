@@ -51,26 +51,29 @@ void RemoveJobDir(const std::string& dir) {
 }  // namespace
 
 Status JobTable::Open(const std::string& dir, const std::string& pod, Limits limits,
-                      const ServiceLimits& service_limits,
-                      const std::function<void(const std::string&)>& log,
                       std::unique_ptr<JobTable>* out) {
   if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
     return Errno("jobs: cannot create " + dir);
-  std::unique_ptr<JobTable> t(new JobTable(dir, pod, limits));
+  if (DIR* d = ::opendir(dir.c_str()))
+    ::closedir(d);
+  else
+    return Errno("jobs: cannot read " + dir);
+  out->reset(new JobTable(dir, pod, limits));
+  return Status::Ok();
+}
+
+void JobTable::RestoreAll(const ServiceLimits& service_limits,
+                          const std::function<void(const std::string&)>& log) {
   std::vector<std::string> ids;
-  if (DIR* d = ::opendir(dir.c_str())) {
+  if (DIR* d = ::opendir(dir_.c_str())) {
     while (const dirent* ent = ::readdir(d)) {
       const std::string n = ent->d_name;
       if (n != "." && n != ".." && ent->d_type == DT_DIR) ids.push_back(n);
     }
     ::closedir(d);
-  } else {
-    return Errno("jobs: cannot read " + dir);
   }
   std::sort(ids.begin(), ids.end());
-  for (const std::string& id : ids) t->Restore(id, service_limits, log);
-  *out = std::move(t);
-  return Status::Ok();
+  for (const std::string& id : ids) Restore(id, service_limits, log);
 }
 
 void JobTable::Restore(const std::string& id, const ServiceLimits& service_limits,
@@ -114,9 +117,11 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
     j->end_time = job.end_time();
   } else {
     j->state = pb::Job::QUEUED;  // from frame 0 again: the same frames
-    queue_.push_back(j);
   }
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!done) queue_.push_back(j);
   jobs_[id] = j;
+  queued_.notify_one();
 }
 
 JobTable::~JobTable() {

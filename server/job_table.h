@@ -65,12 +65,15 @@ class JobTable {
   };
   static constexpr int kRecordEvery = 10;  // frames between records while running
 
-  // Creates `dir` if need be and restores the jobs it keeps (`log` gets a
-  // line for each that cannot be); `limits` converts their specs again.
+  // Creates `dir` if need be; its jobs come back with RestoreAll.
   static Status Open(const std::string& dir, const std::string& pod, Limits limits,
-                     const ServiceLimits& service_limits,
-                     const std::function<void(const std::string&)>& log,
                      std::unique_ptr<JobTable>* out);
+  // Restores the jobs `dir` keeps (`log` gets a line for each that cannot
+  // be), queueing the unfinished; `service_limits` converts their specs
+  // again. Runs while the server listens, not serving yet (a job's groom
+  // file and head mesh take seconds each to import again).
+  void RestoreAll(const ServiceLimits& service_limits,
+                  const std::function<void(const std::string&)>& log);
   ~JobTable();
   const std::string& dir() const { return dir_; }
   const Limits& limits() const { return limits_; }

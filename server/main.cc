@@ -169,18 +169,17 @@ hairsim::SessionLimits SessionLimitsOf(const Flags& f) {
 }
 
 // Opens the state dir and restores the sessions it keeps.
-hairsim::Status OpenStore(const std::string& dir, hairsim::SessionManager* sessions,
-                          std::unique_ptr<hairsim::SessionStore>* store) {
-  if (hairsim::Status s = hairsim::SessionStore::Open(dir, store); !s.ok()) return s;
-  const int restored = (*store)->LoadAll(
+// The sessions `store` keeps, back in `sessions`; then it follows them.
+void RestoreSessions(const std::string& dir, hairsim::SessionManager* sessions,
+                     hairsim::SessionStore* store) {
+  const int restored = store->LoadAll(
       [&](const std::string& id, const std::string& tenant, const std::string& preset,
           hairsim::HairModel model, hairsim::HairState state) {
         return sessions->Restore(id, tenant, preset, std::move(model), std::move(state));
       },
       [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; });
-  (*store)->Attach(sessions);
+  store->Attach(sessions);
   std::cout << "hairsimd: restored " << restored << " sessions from " << dir << std::endl;
-  return hairsim::Status::Ok();
 }
 
 }  // namespace
@@ -240,7 +239,7 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<hairsim::SessionStore> store;
   if (!f.state_dir.empty())
-    if (const hairsim::Status s = OpenStore(f.state_dir, &sessions, &store); !s.ok())
+    if (const hairsim::Status s = hairsim::SessionStore::Open(f.state_dir, &store); !s.ok())
       return Usage(s.message());
   service_limits.job_workers = f.job_workers;
   TemporaryDir scratch_jobs;
@@ -251,13 +250,11 @@ int main(int argc, char** argv) {
     jobs_dir = scratch_jobs.path();
   }
   std::unique_ptr<hairsim::JobTable> jobs;
-  if (const hairsim::Status s = hairsim::JobTable::Open(
-          jobs_dir, f.pod, {}, service_limits,
-          [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; }, &jobs);
-      !s.ok())
+  if (const hairsim::Status s = hairsim::JobTable::Open(jobs_dir, f.pod, {}, &jobs); !s.ok())
     return Usage("--jobs-dir: " + s.message());
   hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get(),
                                          store.get(), &metrics, jobs.get());
+  service.SetReady(false);
 
   int port = 0;
   std::unique_ptr<grpc::Server> server = StartServer(
@@ -269,9 +266,19 @@ int main(int argc, char** argv) {
     std::cerr << "hairsimd: cannot listen on " << f.listen << "\n";
     return 1;
   }
-  server->GetHealthCheckService()->SetServingStatus(true);
+  // Listening before the sessions and jobs come back (each groom file or
+  // head mesh takes seconds to import again), so that probes are answered
+  // meanwhile: health NOT_SERVING and every other call UNAVAILABLE until
+  // they are.
+  server->GetHealthCheckService()->SetServingStatus(false);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
+  if (store) RestoreSessions(f.state_dir, &sessions, store.get());
+  jobs->RestoreAll(service_limits,
+                   [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; });
+  service.SetReady(true);
+  server->GetHealthCheckService()->SetServingStatus(true);
+  std::cout << "hairsimd: serving" << std::endl;
   auto housekeeping = [&] {
     if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
   };

@@ -51,6 +51,9 @@ HairSimulationService::~HairSimulationService() {
 
 grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const {
   *caller = Caller{};
+  if (!ready_)
+    return {grpc::StatusCode::UNAVAILABLE,
+            "server: restoring its sessions and jobs after a start; retry shortly"};
   if (tenants_ == nullptr) return grpc::Status::OK;  // a server without tenants
   static const std::string kBearer = "Bearer ";
   const auto& md = ctx->client_metadata();

@@ -36,6 +36,9 @@ class HairSimulationService final : public v1::HairSimulation::Service {
                         const TenantRegistry* tenants = nullptr, SessionStore* store = nullptr,
                         Metrics* metrics = nullptr, JobTable* jobs = nullptr);
   ~HairSimulationService() override;
+  // While not ready (the server restoring its sessions and jobs), every
+  // call is UNAVAILABLE. Ready when made.
+  void SetReady(bool ready) { ready_ = ready; }
   // How often a session that keeps stepping (a long call, a stream) is
   // written to the state dir; every other change is written at once.
   static constexpr std::chrono::seconds kSaveEvery{5};
@@ -157,8 +160,9 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   ServiceLimits limits_;
   const TenantRegistry* tenants_;
   SessionStore* store_;
-  Metrics* metrics_;             // may be null
-  RenderCache render_cache_;     // the sessions' render buffers
+  Metrics* metrics_;          // may be null
+  RenderCache render_cache_;  // the sessions' render buffers
+  std::atomic<bool> ready_{true};
   std::atomic<int> imports_{0};  // snapshot imports and groom uploads in progress (ImportSlot)
   JobTable* jobs_;               // may be null
   std::vector<std::thread> job_workers_;

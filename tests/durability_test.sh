@@ -109,4 +109,41 @@ if full step sessions/pod-1.s1 --frames 1 2>"$work/err"; then fail "a step whose
 grep -q "RESOURCE_EXHAUSTED: state: sessions/pod-1.s1 could not be kept on disk" "$work/err" ||
   fail "a step on a full disk: $(cat "$work/err")"
 full get sessions/pod-1.s1 | grep -q "t=0.03" || fail "the session lost its step in memory"
+
+# Listening before restoring: sessions whose head meshes take about a
+# second each to build again. Until they are back, health answers
+# NOT_SERVING (and --answering passes, as the startup probe asks) and
+# other calls UNAVAILABLE; then all serve.
+python3 - "$work/slow.obj" <<'PY'
+import random, sys
+random.seed(2)
+box = [(1, 3, 2), (2, 3, 4), (5, 6, 7), (6, 8, 7), (1, 2, 5), (2, 6, 5), (3, 7, 4), (4, 7, 8),
+       (1, 5, 3), (3, 5, 7), (2, 4, 6), (4, 8, 6)]
+with open(sys.argv[1], "w") as f:
+    for v in [(x, y, z) for x in (-9, 9) for y in (-11, 11) for z in (-10, 10)]:
+        f.write("v %g %g %g\n" % v)
+    for t in box + [tuple(random.sample(range(1, 9), 3)) for _ in range(130)]:
+        f.write("f %d %d %d\n" % t)
+PY
+mkdir "$work/slow"
+slow_flags=(--listen 127.0.0.1:0 --render-contexts 0 --pod pod-2 --state-dir "$work/slow")
+start "$work/slow1.log" "${slow_flags[@]}"
+for k in 1 2 3 4; do
+  timeout 60 "$hairctl" --server "127.0.0.1:$port" create --preset straight-short --wisps 10 \
+    --head-mesh "$work/slow.obj" --id "m$k" >/dev/null || fail "a session on the slow mesh"
+done
+kill -9 "$pid"
+wait "$pid" 2>/dev/null || true
+"$hairsimd" "${slow_flags[@]}" >"$work/slow2.log" 2>&1 &
+pid=$!
+pids+=("$pid")
+port=$(await_log "$work/slow2.log" "$pid" 's/.*listening on .* (port \([0-9]*\)).*/\1/p' 300)
+[ -n "$port" ] || fail "the restarted server did not listen"
+slow() { timeout 20 "$hairctl" --server "127.0.0.1:$port" "$@"; }
+[ "$(slow health --answering)" = NOT_SERVING ] || fail "health while restoring: $(slow health --answering)"
+if slow get sessions/pod-2.m1 2>"$work/err"; then fail "a call answered while restoring"; fi
+grep -q "UNAVAILABLE: server: restoring" "$work/err" || fail "a call while restoring: $(cat "$work/err")"
+[ -n "$(await_log "$work/slow2.log" "$pid" '/hairsimd: serving/p' 600)" ] || fail "never served"
+[ "$(slow health)" = SERVING ] || fail "not SERVING once restored"
+[ "$(slow list | wc -l)" -eq 4 ] || fail "not 4 sessions back: $(slow list)"
 echo "durability: ok ($made sessions filled the small disk)"

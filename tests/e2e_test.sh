@@ -62,6 +62,23 @@ printf 'v 0 0 0\nf 1 2 3\n' >"$work/bad.obj"
 if ctl create --head-mesh "$work/bad.obj" 2>"$work/err"; then fail "a bad head mesh was accepted"; fi
 grep -q "groom.head_mesh.data: head mesh: obj line 2" "$work/err" || fail "a bad mesh's error: $(cat "$work/err")"
 ctl delete "$on_mesh" >/dev/null
+# A small file whose 20,000 triangles each span the head would take hours
+# to measure: refused at once, naming the bound.
+python3 - "$work/spanning.obj" <<'PY'
+import random, sys
+random.seed(1)
+with open(sys.argv[1], "w") as f:
+    for v in [(x, y, z) for x in (-9, 9) for y in (-11, 11) for z in (-10, 10)]:
+        f.write("v %g %g %g\n" % v)
+    for _ in range(20000):
+        f.write("f %d %d %d\n" % tuple(random.sample(range(1, 9), 3)))
+PY
+if timeout 20 "$hairctl" --server "$addr" create --preset straight-short --wisps 10 \
+  --head-mesh "$work/spanning.obj" 2>"$work/err"; then
+  fail "a mesh of 20,000 head-spanning triangles was accepted"
+fi
+grep -q "RESOURCE_EXHAUSTED: groom.head_mesh.data: head mesh: the triangles' boxes cover" "$work/err" ||
+  fail "a mesh of spanning triangles: $(cat "$work/err")"
 ctl --json get "$name" | grep -q '"simulatedTime"' || fail "get json"
 if ctl get sessions/e2e.missing 2>"$work/err"; then fail "get of a missing session succeeded"; fi
 grep -q "no session" "$work/err" || fail "missing-session error does not say so"

@@ -19,10 +19,9 @@ using namespace std::chrono_literals;
 class JobServer {
  public:
   JobServer(const std::string& dir, RenderPool* pool) : sessions_("pod-j", SessionLimits{}) {
-    const Status s = JobTable::Open(
-        dir, "pod-j", {}, ServiceLimits{}, [](const std::string& line) { ADD_FAILURE() << line; },
-        &jobs_);
+    const Status s = JobTable::Open(dir, "pod-j", {}, &jobs_);
     EXPECT_TRUE(s.ok()) << s.message();
+    jobs_->RestoreAll(ServiceLimits{}, [](const std::string& line) { ADD_FAILURE() << line; });
     service_ = std::make_unique<HairSimulationService>(&sessions_, pool, ServiceLimits{}, nullptr,
                                                        nullptr, nullptr, jobs_.get());
     grpc::ServerBuilder b;

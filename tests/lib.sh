@@ -26,7 +26,8 @@ await_log() {
   return 0
 }
 # Starts hairsimd with flags $2... (its output in $1, which names the port
-# the kernel gave it); sets pid and port once it listens (at most 30 s).
+# the kernel gave it); sets pid and port once it serves (at most 30 s to
+# listen, 60 s more to restore what it keeps).
 start() {
   local log=$1
   shift
@@ -35,6 +36,9 @@ start() {
   pids+=("$pid")
   port=$(await_log "$log" "$pid" 's/.*listening on .* (port \([0-9]*\)).*/\1/p' 300)
   [ -n "$port" ] || fail "hairsimd $* did not start"
+  # It listens first, then restores what it keeps and serves.
+  [ -n "$(await_log "$log" "$pid" '/hairsimd: serving/p' 600)" ] ||
+    fail "hairsimd $* listened but never served"
 }
 # The SHA-256 of $1, hex (as a tenants file holds a token).
 sha() { printf '%s' "$1" | sha256sum | cut -d' ' -f1; }

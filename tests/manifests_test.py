@@ -59,8 +59,13 @@ c = pod["containers"][0]
 port = c["ports"][0]["containerPort"]
 probes = [c[p]["exec"]["command"] for p in ("startupProbe", "readinessProbe", "livenessProbe")]
 for cmd in probes:
-    check(cmd[0] == "/usr/local/bin/hairctl" and cmd[-1] == "health", f"probe {cmd} is not hairctl health")
+    check(cmd[0] == "/usr/local/bin/hairctl" and "health" in cmd[-2:], f"probe {cmd} is not hairctl health")
     check(f"127.0.0.1:{port}" in cmd, f"probe {cmd} does not ask port {port}")
+# Ready only when serving; started and alive while health answers at all
+# (a pod restoring its sessions answers NOT_SERVING).
+check("--answering" not in probes[1], "the readiness probe must need SERVING")
+check(all("--answering" in probes[k] for k in (0, 2)),
+      "the startup and liveness probes must pass while the pod restores (health --answering)")
 env = {e["name"]: e for e in c["env"]}
 check(env["HAIRSIM_POD"]["valueFrom"]["fieldRef"]["fieldPath"] == "metadata.name",
       "HAIRSIM_POD must be the pod name (session ids carry it)")
@@ -186,7 +191,7 @@ ip link set lo up
 env {' '.join(shlex.quote(f'{k}={v}') for k, v in environment.items())} {shlex.join(image_path(argv))} &
 pid=$!
 for i in $(seq 1 120); do
-  if {shlex.join(image_path(probe))} 2>/dev/null | grep -q SERVING; then
+  if {shlex.join(image_path(probe))} 2>/dev/null | grep -qx SERVING; then
     kill -TERM $pid; wait $pid; exit 0
   fi
   kill -0 $pid 2>/dev/null || {{ wait $pid; echo "hairsimd exited with $?"; exit 1; }}

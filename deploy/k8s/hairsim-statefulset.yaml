@@ -65,21 +65,26 @@ spec:
           # failures.
           # Kubernetes' own gRPC probes speak no TLS: hairctl in the image
           # asks the health service over TLS instead.
+          # Started and alive while health answers at all (NOT_SERVING while
+          # the pod restores its sessions and jobs); ready once SERVING.
           startupProbe:
-            exec: &health
+            exec: &answering
               command: [/usr/local/bin/hairctl, --server, "127.0.0.1:50051",
                         --tls-ca, /var/run/secrets/hairsim/tls/ca.crt,
-                        --tls-server-name, hairsim.hairsim.svc.cluster.local, health]
+                        --tls-server-name, hairsim.hairsim.svc.cluster.local, health, --answering]
             periodSeconds: 2
             timeoutSeconds: 5
             failureThreshold: 30
           readinessProbe:
-            exec: *health
+            exec:
+              command: [/usr/local/bin/hairctl, --server, "127.0.0.1:50051",
+                        --tls-ca, /var/run/secrets/hairsim/tls/ca.crt,
+                        --tls-server-name, hairsim.hairsim.svc.cluster.local, health]
             periodSeconds: 5
             timeoutSeconds: 5
             failureThreshold: 3
           livenessProbe:
-            exec: *health
+            exec: *answering
             periodSeconds: 10
             timeoutSeconds: 10
             failureThreshold: 3

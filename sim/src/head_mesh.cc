@@ -170,6 +170,31 @@ double PointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
   return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
 }
 
+// The samples of triangle t's box, widened by two cells and clamped to the
+// field, in [a, b] (inclusive) on each axis: where NearTriangles measures
+// exact distances.
+void TriangleBox(const HeadMesh& m, int t, int a[3], int b[3]) {
+  Vec3 lo = m.vertices[m.triangles[t][0]], hi = lo;
+  for (int v : m.triangles[t]) lo = lo.cwiseMin(m.vertices[v]), hi = hi.cwiseMax(m.vertices[v]);
+  for (int x = 0; x < 3; ++x) {
+    a[x] = std::clamp(static_cast<int>(std::floor((lo[x] - m.origin[x]) / m.cell)) - 2, 0,
+                      m.size[x] - 1);
+    b[x] = std::clamp(static_cast<int>(std::ceil((hi[x] - m.origin[x]) / m.cell)) + 2, 0,
+                      m.size[x] - 1);
+  }
+}
+
+// Samples NearTriangles visits: the sum of the triangles' boxes.
+uint64_t NearTrianglesWork(const HeadMesh& m) {
+  uint64_t work = 0;
+  for (int t = 0; t < static_cast<int>(m.triangles.size()); ++t) {
+    int a[3], b[3];
+    TriangleBox(m, t, a, b);
+    work += uint64_t(b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+  }
+  return work;
+}
+
 // The field's builder (Bridson's level-set construction, as SDFGen):
 // exact distances near each triangle, swept out to the rest through each
 // sample's closest triangle, signs from rays' crossings (Signs).
@@ -203,16 +228,8 @@ class FieldBuilder {
   // Exact distances within two cells of each triangle's box.
   void NearTriangles() {
     for (int t = 0; t < static_cast<int>(m_.triangles.size()); ++t) {
-      Vec3 lo = m_.vertices[m_.triangles[t][0]], hi = lo;
-      for (int v : m_.triangles[t])
-        lo = lo.cwiseMin(m_.vertices[v]), hi = hi.cwiseMax(m_.vertices[v]);
       int a[3], b[3];
-      for (int x = 0; x < 3; ++x) {
-        a[x] = std::clamp(static_cast<int>(std::floor((lo[x] - m_.origin[x]) / m_.cell)) - 2, 0,
-                          n_[x] - 1);
-        b[x] = std::clamp(static_cast<int>(std::ceil((hi[x] - m_.origin[x]) / m_.cell)) + 2, 0,
-                          n_[x] - 1);
-      }
+      TriangleBox(m_, t, a, b);
       for (int k = a[2]; k <= b[2]; ++k)
         for (int j = a[1]; j <= b[1]; ++j)
           for (int i = a[0]; i <= b[0]; ++i) Offer(i, j, k, t);
@@ -397,6 +414,12 @@ Status BuildHeadField(HeadMesh* m) {
   for (int x = 0; x < 3; ++x)
     m->size[x] = static_cast<int>(std::ceil((hi[x] - lo[x]) / m->cell)) + 1 + 2 * pad;
   m->pad = pad;
+  if (const uint64_t work = NearTrianglesWork(*m); work > kMaxHeadFieldWork)
+    return {StatusCode::kResourceExhausted,
+            "head mesh: the triangles' boxes cover " + std::to_string(work) +
+                " field samples in all, more than " + std::to_string(kMaxHeadFieldWork) +
+                " (a mesh of many large or overlapping triangles; give its surface as "
+                "smaller triangles that do not cross the head)"};
   FieldBuilder(m).Build();
   return Status::Ok();
 }

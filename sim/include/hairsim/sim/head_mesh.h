@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,11 @@ inline constexpr size_t kMaxHeadMeshVertices = 500'000;
 // Field samples along the mesh's longest side: 3.2 mm apart for a 20 cm
 // head, finer than the hair's sections.
 inline constexpr int kHeadSdfResolution = 64;
+// The field's exact distances are measured at every sample of each
+// triangle's box (two cells wider): at most this many in all. A fine
+// 500,000-triangle head takes ~60M; 20,000 triangles each spanning the
+// head would take 12G (hours). ~0.1 us each.
+inline constexpr uint64_t kMaxHeadFieldWork = 100'000'000;
 
 struct HeadMesh {
   std::vector<Vec3> vertices;  // m, head frame (+Y up, facing +Z)
@@ -70,6 +76,7 @@ Status PlaceHeadMesh(MeshFormat format, std::string_view bytes, FileFrame* frame
 // first: indices in range, finite, within 2 m of the origin, at least four
 // triangles). Rays' crossings decide each sample's sign, by a vote that
 // holds for a mesh open at its neck or a cut as captures' heads are.
+// ResourceExhausted, before any of the work, past kMaxHeadFieldWork.
 Status BuildHeadField(HeadMesh* mesh);
 
 // The body for a mesh head: the ellipsoid that the box of its head (what
