@@ -273,6 +273,10 @@ int main(int argc, char** argv) {
   server->GetHealthCheckService()->SetServingStatus(false);
   std::cout << "hairsimd: pod " << f.pod << " listening on " << f.listen << " (port " << port
             << "), renderer " << (pool ? pool->description() : "none") << std::endl;
+  if (!f.tls_cert.empty() && !tenants)
+    std::cout << "hairsimd: warning: TLS without --auth-tokens: every caller is one tenant and "
+                 "sees every session"
+              << std::endl;
   if (store) RestoreSessions(f.state_dir, &sessions, store.get());
   jobs->RestoreAll(service_limits,
                    [](const std::string& line) { std::cout << "hairsimd: " << line << std::endl; });

@@ -1,5 +1,6 @@
 #include "tls.h"
 
+#include <arpa/inet.h>
 #include <grpcpp/security/server_credentials.h>
 
 #include <fstream>
@@ -24,7 +25,10 @@ Status ReadPem(const std::string& flag, const std::string& path, std::string* ou
 bool IsLoopback(const std::string& listen) {
   const size_t colon = listen.rfind(':');
   const std::string host = listen.substr(0, colon == std::string::npos ? listen.size() : colon);
-  return host.rfind("127.", 0) == 0 || host == "[::1]" || host == "localhost";
+  // An address of 127.0.0.0/8 (not a name that merely starts "127.").
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+  return host == "[::1]" || host == "localhost";
 }
 
 Status ServerCredentialsFor(const std::string& listen, const TlsFiles& files,

@@ -111,6 +111,11 @@ eq_name=$(eq create --preset=straight-short --wisps=10 --id=eq)
 [ "$eq_name" = sessions/eq-form.eq ] || fail "unexpected session name $eq_name"
 eq step "$eq_name" --frames=3 | grep -q "t=0.1 " || fail "step --frames=3 on the --flag=value server"
 stop "$eq_pid"
+# Plaintext only on loopback addresses, not on names that start like one.
+if timeout 10 "$hairsimd" --listen 127.attacker.example:50999 2>"$work/err"; then
+  fail "plaintext on 127.attacker.example accepted"
+fi
+grep -q "plaintext only on loopback" "$work/err" || fail "a 127.-named host: $(cat "$work/err")"
 if "$hairsimd" --max-sessions=0 2>"$work/err"; then fail "--max-sessions=0 accepted"; fi
 grep -q -- "--max-sessions: 1..100000" "$work/err" || fail "--max-sessions=0: $(cat "$work/err")"
 # --help lists every command and flag, on stdout, and succeeds.

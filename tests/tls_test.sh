@@ -18,6 +18,8 @@ refused() { if ctl "$@" health >"$work/out" 2>&1; then fail "accepted: $*"; fi; 
 
 start "$work/tls.log" --listen 127.0.0.1:0 --render-contexts 0 --tls-cert "$work/server.crt" --tls-key "$work/server.key"
 ctl --tls-ca "$work/ca.crt" health | grep -q SERVING || fail "TLS health"
+grep -q "warning: TLS without --auth-tokens: every caller is one tenant" "$work/tls.log" ||
+  fail "TLS without tenants is not said at start-up"
 name=$(ctl --tls-ca "$work/ca.crt" create --preset straight-short --wisps 10)
 ctl --tls-ca "$work/ca.crt" step "$name" --frames 2 >/dev/null || fail "TLS step"
 refused                                   # plaintext to a TLS server
