@@ -24,7 +24,11 @@ struct Flags {
   // Batch jobs and their frames; empty: STATE_DIR/jobs, or without a state
   // dir a temporary directory removed at exit.
   std::string jobs_dir;
-  int job_workers = 1;              // jobs that run at once
+  int job_workers = 1;  // jobs that run at once
+  // MiB of frames all jobs, and one tenant's jobs, may keep on disk (the
+  // state volume is 10 GiB: room is left for the sessions).
+  int jobs_disk = 8192;
+  int tenant_jobs_disk = 4096;
   std::string metrics_listen;       // Prometheus /metrics; empty: none
   std::string log_format = "text";  // text|json, one line a call to stderr
 };

@@ -118,6 +118,12 @@ void JobTable::Restore(const std::string& id, const ServiceLimits& service_limit
   } else {
     j->state = pb::Job::QUEUED;  // from frame 0 again: the same frames
   }
+  if (done) {
+    // Kept frames count against the budgets, whatever they are now.
+    std::lock_guard<std::mutex> lock(bytes_mu_);
+    total_bytes_ += j->frame_bytes;
+    tenant_bytes_[tenant] += j->frame_bytes;
+  }
   std::lock_guard<std::mutex> lock(mu_);
   if (!done) queue_.push_back(j);
   jobs_[id] = j;
@@ -237,6 +243,7 @@ Status JobTable::Delete(const std::string& name, const std::string& tenant) {
     std::lock_guard<std::mutex> jl(j->mu);
     j->removed = true;
     RemoveJobDir(JobDir(*j));
+    ReleaseBytes(j->tenant, j->frame_bytes);
   }
   j->changed.notify_all();
   return Status::Ok();
@@ -253,6 +260,7 @@ std::shared_ptr<JobEntry> JobTable::NextQueued() {
     std::lock_guard<std::mutex> jl(j->mu);
     j->state = pb::Job::RUNNING;
     j->frames_done = 0;
+    ReleaseBytes(j->tenant, j->frame_bytes);  // its frames are written again
     j->frame_bytes = 0;
     Record(*j);
   }
@@ -267,6 +275,30 @@ std::string JobTable::FramePath(const JobEntry& j, int frame) const {
   return JobDir(j) + name;
 }
 
+Status JobTable::ChargeBytes(const std::string& tenant, int64_t size) {
+  std::lock_guard<std::mutex> lock(bytes_mu_);
+  if (total_bytes_ + size > limits_.max_total_bytes)
+    return {StatusCode::kResourceExhausted,
+            "jobs: the frames would pass the " + std::to_string(limits_.max_total_bytes >> 20) +
+                " MiB all jobs may keep on disk (--jobs-disk); DeleteJob the ones whose frames "
+                "you have"};
+  int64_t& mine = tenant_bytes_[tenant];
+  if (mine + size > limits_.max_tenant_bytes)
+    return {StatusCode::kResourceExhausted,
+            "jobs: the frames would pass the " + std::to_string(limits_.max_tenant_bytes >> 20) +
+                " MiB one tenant's jobs may keep on disk (--tenant-jobs-disk); DeleteJob the "
+                "ones whose frames you have"};
+  mine += size;
+  total_bytes_ += size;
+  return Status::Ok();
+}
+
+void JobTable::ReleaseBytes(const std::string& tenant, int64_t size) {
+  std::lock_guard<std::mutex> lock(bytes_mu_);
+  total_bytes_ -= size;
+  if ((tenant_bytes_[tenant] -= size) <= 0) tenant_bytes_.erase(tenant);
+}
+
 Status JobTable::WriteFrame(JobEntry* j, int frame, const std::string& bytes) {
   std::unique_lock<std::mutex> jl(j->mu);
   if (j->removed) return {StatusCode::kCancelled, "job deleted"};
@@ -279,8 +311,11 @@ Status JobTable::WriteFrame(JobEntry* j, int frame, const std::string& bytes) {
   if (::statvfs(dir_.c_str(), &fs) == 0 &&
       static_cast<int64_t>(fs.f_bavail) * static_cast<int64_t>(fs.f_frsize) < 2 * size)
     return {StatusCode::kResourceExhausted, "jobs: the disk under " + dir_ + " is full"};
-  if (Status s = WriteAtomically(JobDir(*j), FramePath(*j, frame), bytes, "jobs"); !s.ok())
+  if (Status s = ChargeBytes(j->tenant, size); !s.ok()) return s;
+  if (Status s = WriteAtomically(JobDir(*j), FramePath(*j, frame), bytes, "jobs"); !s.ok()) {
+    ReleaseBytes(j->tenant, size);
     return s;
+  }
   j->frames_done = frame + 1;
   j->frame_bytes += size;
   if (j->frames_done % kRecordEvery == 0) Record(*j);

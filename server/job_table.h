@@ -62,6 +62,10 @@ class JobTable {
     // A job whose frames pass this fails (RESOURCE_EXHAUSTED), and so does
     // one whose next frame would leave under twice its size free on disk.
     int64_t max_job_bytes = int64_t{16} << 30;
+    // Frames all jobs, and one tenant's, may keep (checked before each is
+    // written): one tenant's shot cannot fill the disk for everyone.
+    int64_t max_total_bytes = int64_t{8} << 30;
+    int64_t max_tenant_bytes = int64_t{4} << 30;
   };
   static constexpr int kRecordEvery = 10;  // frames between records while running
 
@@ -124,7 +128,16 @@ class JobTable {
   const std::string dir_, pod_;
   const Limits limits_;
   mutable std::mutex mu_;
-  std::condition_variable queued_;                         // a job queued, or shutting down
+  std::condition_variable queued_;  // a job queued, or shutting down
+  // Frame bytes kept, in all and per tenant. A leaf lock: taken with a
+  // job's lock held, never the other way.
+  std::mutex bytes_mu_;
+  int64_t total_bytes_ = 0;
+  std::map<std::string, int64_t> tenant_bytes_;
+  // Takes `size` bytes of the budgets for `tenant` (ResourceExhausted
+  // naming the budget when it would pass one); gives them back.
+  Status ChargeBytes(const std::string& tenant, int64_t size);
+  void ReleaseBytes(const std::string& tenant, int64_t size);
   std::map<std::string, std::shared_ptr<JobEntry>> jobs_;  // by id
   std::vector<std::shared_ptr<JobEntry>> queue_;           // FIFO of queued jobs
   std::atomic<bool> shutting_down_{false};

@@ -250,7 +250,11 @@ int main(int argc, char** argv) {
     jobs_dir = scratch_jobs.path();
   }
   std::unique_ptr<hairsim::JobTable> jobs;
-  if (const hairsim::Status s = hairsim::JobTable::Open(jobs_dir, f.pod, {}, &jobs); !s.ok())
+  hairsim::JobTable::Limits job_limits;
+  job_limits.max_total_bytes = int64_t{f.jobs_disk} << 20;
+  job_limits.max_tenant_bytes = int64_t{f.tenant_jobs_disk} << 20;
+  if (const hairsim::Status s = hairsim::JobTable::Open(jobs_dir, f.pod, job_limits, &jobs);
+      !s.ok())
     return Usage("--jobs-dir: " + s.message());
   hairsim::HairSimulationService service(&sessions, pool.get(), service_limits, tenants.get(),
                                          store.get(), &metrics, jobs.get());

@@ -39,6 +39,9 @@ set_tests_properties(e2e.hairsimd_hairctl PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.capture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/capture_e2e_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.capture PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME e2e.job_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/job_disk_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+set_tests_properties(e2e.job_disk PROPERTIES LABELS service TIMEOUT 300)
 add_test(NAME e2e.batch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
 set_tests_properties(e2e.batch PROPERTIES LABELS service TIMEOUT 300)
