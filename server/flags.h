@@ -29,6 +29,7 @@ struct Flags {
   // state volume is 10 GiB: room is left for the sessions).
   int jobs_disk = 8192;
   int tenant_jobs_disk = 4096;
+  int keep_jobs = 7 * 24 * 3600;    // s a done job and its frames are kept
   std::string metrics_listen;       // Prometheus /metrics; empty: none
   std::string log_format = "text";  // text|json, one line a call to stderr
 };

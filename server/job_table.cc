@@ -249,6 +249,21 @@ Status JobTable::Delete(const std::string& name, const std::string& tenant) {
   return Status::Ok();
 }
 
+int JobTable::DeleteExpired(double now) {
+  std::vector<std::pair<std::string, std::string>> expired;  // (name, tenant)
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [id, j] : jobs_) {
+      std::lock_guard<std::mutex> jl(j->mu);
+      if (j->done() && now - j->end_time > limits_.keep_done_s)
+        expired.emplace_back("jobs/" + id, j->tenant);
+    }
+  }
+  int deleted = 0;
+  for (const auto& [name, tenant] : expired) deleted += Delete(name, tenant).ok();
+  return deleted;
+}
+
 std::shared_ptr<JobEntry> JobTable::NextQueued() {
   std::unique_lock<std::mutex> lock(mu_);
   queued_.wait(lock, [&] { return shutting_down_ || !queue_.empty(); });

@@ -65,6 +65,8 @@ class JobTable {
     // Frames all jobs, and one tenant's, may keep (checked before each is
     // written): one tenant's shot cannot fill the disk for everyone.
     int64_t max_total_bytes = int64_t{8} << 30;
+    // Seconds a done job (and its frames) is kept after it ends.
+    double keep_done_s = 7 * 24 * 3600.0;
     int64_t max_tenant_bytes = int64_t{4} << 30;
   };
   static constexpr int kRecordEvery = 10;  // frames between records while running
@@ -98,6 +100,10 @@ class JobTable {
   Status Cancel(const std::string& name, const std::string& tenant, std::shared_ptr<JobEntry>* out);
   // Cancels the job and removes it and its files.
   Status Delete(const std::string& name, const std::string& tenant);
+  // Deletes every job done more than `keep` seconds ago, with its frames
+  // (Limits::keep_done_s; hairsimd's housekeeping calls it). Returns how
+  // many.
+  int DeleteExpired(double now);
 
   // The workers' side. The next queued job, now RUNNING, waiting for one;
   // null once the table is shutting down.

@@ -253,6 +253,7 @@ int main(int argc, char** argv) {
   hairsim::JobTable::Limits job_limits;
   job_limits.max_total_bytes = int64_t{f.jobs_disk} << 20;
   job_limits.max_tenant_bytes = int64_t{f.tenant_jobs_disk} << 20;
+  job_limits.keep_done_s = f.keep_jobs;
   if (const hairsim::Status s = hairsim::JobTable::Open(jobs_dir, f.pod, job_limits, &jobs);
       !s.ok())
     return Usage("--jobs-dir: " + s.message());
@@ -289,6 +290,11 @@ int main(int argc, char** argv) {
   std::cout << "hairsimd: serving" << std::endl;
   auto housekeeping = [&] {
     if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
+    const double now =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    if (const int n = jobs->DeleteExpired(now); n > 0)
+      std::cout << "hairsimd: deleted " << n << " jobs done over " << f.keep_jobs << " s ago"
+                << std::endl;
   };
   ServeUntilSignal(server.get(), &service, signals, housekeeping, tenants.get(), f.auth_tokens);
   std::cout << "hairsimd: stopped" << std::endl;

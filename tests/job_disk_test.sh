@@ -4,7 +4,8 @@
 # naming --tenant-jobs-disk once its frames reach 1 MiB, keeping what it
 # wrote; salon B's small shot still runs; deleting A's job gives its room
 # back; a server whose whole budget is under one tenant's stops a shot at
-# --jobs-disk. Usage: job_disk_test.sh HAIRSIMD HAIRCTL
+# --jobs-disk; with --keep-jobs 1 a done job and its frames go within the
+# next housekeeping (5 s). Usage: job_disk_test.sh HAIRSIMD HAIRCTL
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
@@ -56,4 +57,19 @@ start "$work/total.log" --listen 127.0.0.1:0 --render-contexts 1 --auth-tokens "
 long=$(HAIRSIM_TOKEN=tok-a ctl batch "$work/long.yaml" --no-wait)
 ended tok-a "$long" | grep -q "failed.*RESOURCE_EXHAUSTED.*--jobs-disk" ||
   fail "a shot past the server's disk budget: $(ended tok-a "$long")"
+
+mkdir "$work/jobs"
+start "$work/expire.log" --listen 127.0.0.1:0 --render-contexts 1 --auth-tokens "$work/tokens" \
+  --keep-jobs 1 --jobs-dir "$work/jobs"
+short=$(HAIRSIM_TOKEN=tok-b ctl batch "$work/small.yaml" --no-wait)
+ended tok-b "$short" | grep -q "succeeded" || fail "the short shot: $(ended tok-b "$short")"
+[ -d "$work/jobs/${short#jobs/}" ] || fail "the done job has no directory"
+for _ in $(seq 150); do
+  HAIRSIM_TOKEN=tok-b ctl job "$short" >/dev/null 2>&1 || break
+  sleep 0.1
+done
+if HAIRSIM_TOKEN=tok-b ctl job "$short" 2>"$work/err"; then fail "a done job outlived --keep-jobs 1"; fi
+grep -q NOT_FOUND "$work/err" || fail "an expired job: $(cat "$work/err")"
+[ -d "$work/jobs/${short#jobs/}" ] && fail "an expired job's frames are still on disk"
+grep -q "deleted 1 jobs done over 1 s ago" "$work/expire.log" || fail "the expiry is not logged"
 echo "job_disk: ok (a tenant's failed shot kept $kept KiB)"
