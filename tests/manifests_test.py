@@ -110,8 +110,15 @@ if np:
         mport = int(metrics_args[0].rsplit(":", 1)[1])
         annotations = sts["spec"]["template"]["metadata"].get("annotations", {})
         check(annotations.get("prometheus.io/port") == str(mport), "scrape annotations name another port")
-        check(any({"protocol": "TCP", "port": mport} in r["ports"] for r in ingress),
-              "the NetworkPolicy does not let Prometheus scrape")
+        to_metrics = [r for r in ingress if {"protocol": "TCP", "port": mport} in r["ports"]]
+        check(len(to_metrics) == 1, "the NetworkPolicy does not let Prometheus scrape")
+        # Plaintext with tenants' names: Prometheus pods of a monitoring
+        # namespace only, never every namespace.
+        for rule in to_metrics:
+            for peer in rule.get("from", [{}]):
+                check(peer.get("namespaceSelector", {}).get("matchLabels")
+                      and peer.get("podSelector", {}).get("matchLabels"),
+                      f"the metrics port is open to {peer or 'everyone'}, not a monitoring namespace's Prometheus")
 ignore = (root / ".dockerignore").read_text().split() if (root / ".dockerignore").exists() else []
 check(".git" in ignore and "build" in ignore, ".dockerignore must leave out .git and build trees")
 

@@ -15,9 +15,14 @@ spec:
             matchLabels: {app: hairsim-router}
       ports:
         - {protocol: TCP, port: 50051}
-    # Prometheus, from any namespace, scrapes the metrics port.
+    # The metrics (plaintext, with tenants' names and usage) only to
+    # Prometheus in the namespace labelled hairsim.io/monitoring=true
+    # (label yours: kubectl label namespace monitoring hairsim.io/monitoring=true).
     - from:
-        - namespaceSelector: {}
+        - namespaceSelector:
+            matchLabels: {hairsim.io/monitoring: "true"}
+          podSelector:
+            matchLabels: {app.kubernetes.io/name: prometheus}
       ports:
         - {protocol: TCP, port: 9090}
   egress: []
