@@ -1,7 +1,7 @@
 # hairsim_service: the gRPC service over the core; hairsimd: the server binary.
 add_library(hairsim_service atomic_file.cc convert.cc flags.cc memory_budget.cc render_cache.cc service.cc
   observer.cc session_manager.cc session_store.cc
-  service_jobs.cc job_table.cc shot_path.cc tenants.cc tls.cc token_gate.cc)
+  service_jobs.cc job_table.cc shot_path.cc tenants.cc tls.cc token_gate.cc idle_watch.cc)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)
 target_include_directories(hairsim_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -30,6 +30,7 @@ struct Flags {
   int jobs_disk = 8192;
   int tenant_jobs_disk = 4096;
   int keep_jobs = 7 * 24 * 3600;    // s a done job and its frames are kept
+  int upload_idle_timeout = 30;     // s an upload may wait between chunks
   std::string metrics_listen;       // Prometheus /metrics; empty: none
   std::string log_format = "text";  // text|json, one line a call to stderr
 };

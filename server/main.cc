@@ -242,6 +242,7 @@ int main(int argc, char** argv) {
     if (const hairsim::Status s = hairsim::SessionStore::Open(f.state_dir, &store); !s.ok())
       return Usage(s.message());
   service_limits.job_workers = f.job_workers;
+  service_limits.upload_idle_s = f.upload_idle_timeout;
   TemporaryDir scratch_jobs;
   std::string jobs_dir = f.jobs_dir;
   if (jobs_dir.empty() && !f.state_dir.empty()) jobs_dir = f.state_dir + "/jobs";

@@ -124,8 +124,22 @@ grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
                                                 v1::CreateSessionResponse* resp) {
   Caller caller;  // refused before it sends the file
   if (auto s = Authenticate(ctx, &caller); !s.ok()) return s;
+  const LongCalls::LongCall place(&long_calls_, caller.tenant, "upload");
+  if (!place.status().ok()) return place.status();
+  IdleWatch::Watched watched(&upload_watch_, ctx);
+  const auto dropped = [&] {
+    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                        "chunk: none came for " + std::to_string(limits_.upload_idle_s) +
+                            " s; the upload was dropped (send it again)");
+  };
   v1::UploadGroomRequest first;
-  if (!reader->Read(&first) || !first.has_session() || !first.session().groom().has_file())
+  if (!reader->Read(&first)) {
+    if (watched.timed_out()) return dropped();
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "session: the first message must carry the request, with its groom.file"};
+  }
+  watched.Touch();
+  if (!first.has_session() || !first.session().groom().has_file())
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "session: the first message must carry the request, with its groom.file"};
   // A few uploads at a time: each holds its file in memory.
@@ -135,6 +149,7 @@ grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
   std::string* data = req.mutable_groom()->mutable_file()->mutable_data();
   data->append(first.chunk());
   for (v1::UploadGroomRequest next; reader->Read(&next);) {
+    watched.Touch();
     if (next.has_session())
       return {grpc::StatusCode::INVALID_ARGUMENT, "session: only in the first message"};
     if (data->size() + next.chunk().size() > kMaxUploadBytes)
@@ -143,6 +158,7 @@ grpc::Status HairSimulationService::UploadGroom(Ctx* ctx,
                                                         " MiB an upload may carry"};
     data->append(next.chunk());
   }
+  if (watched.timed_out()) return dropped();
   return Create(ctx, req, kMaxUploadBytes, resp);
 }
 

@@ -15,7 +15,9 @@
 #include "convert.h"
 #include "hairsim/renderer/render_pool.h"
 #include "hairsim/v1/hairsim.grpc.pb.h"
+#include "idle_watch.h"
 #include "job_table.h"
+#include "long_calls.h"
 #include "observer.h"
 #include "render_cache.h"
 #include "service_limits.h"
@@ -158,6 +160,8 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   SessionManager* sessions_;
   RenderPool* renderer_;
   ServiceLimits limits_;
+  LongCalls long_calls_{limits_.long_calls_per_tenant, limits_.long_calls_in_all};
+  IdleWatch upload_watch_{std::chrono::seconds(limits_.upload_idle_s)};
   const TenantRegistry* tenants_;
   SessionStore* store_;
   Metrics* metrics_;          // may be null

@@ -91,6 +91,12 @@ grpc::Status HairSimulationService::ListJobFrames(Ctx* ctx, const v1::ListJobFra
   if (auto s = JobCaller(ctx, &caller); !s.ok()) return s;
   std::shared_ptr<JobEntry> j;
   if (auto s = jobs_->Get(req->name(), caller.tenant, &j); !s.ok()) return ToGrpc(s);
+  // A follower waits as long as the job runs: one of the few long calls.
+  std::optional<LongCalls::LongCall> place;
+  if (req->follow()) {
+    place.emplace(&long_calls_, caller.tenant, "follow");
+    if (!place->status().ok()) return place->status();
+  }
   const JobPlan& plan = j->plan;
   if (req->start_frame() < 0 || req->start_frame() > plan.frames)
     return {grpc::StatusCode::INVALID_ARGUMENT,

@@ -30,6 +30,14 @@ struct ServiceLimits {
   // are allocated.
   int64_t max_imported_points = 4000000;
   int max_concurrent_imports = 2;
+  // Calls that hold a thread as long as the client likes (a followed
+  // job's frames, a groom upload): at most this many a tenant and in all,
+  // so that health and the other calls always find one of the server's
+  // 256 threads.
+  int long_calls_per_tenant = 8;
+  int long_calls_in_all = 64;
+  // An upload whose next chunk does not come within this is dropped, s.
+  int upload_idle_s = 30;
   // ExportStrands: the largest file one call returns (a figure-5 groom's
   // rendered strands as .hair take 16.5 MB).
   size_t max_export_bytes = 64u << 20;

@@ -64,6 +64,9 @@ target_link_libraries(hairsim_flood PRIVATE hairsim_proto hairsim_warnings)
 add_test(NAME e2e.call_memory COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/call_memory_test.sh
   $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> $<TARGET_FILE:hairsim_flood>)
 set_tests_properties(e2e.call_memory PROPERTIES LABELS service TIMEOUT 300)
+add_test(NAME e2e.long_calls COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/long_calls_test.sh
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> $<TARGET_FILE:hairsim_flood>)
+set_tests_properties(e2e.long_calls PROPERTIES LABELS service TIMEOUT 300)
 add_executable(hairsim_load load.cc)
 target_link_libraries(hairsim_load PRIVATE hairsim_proto hairsim_warnings)
 add_test(NAME e2e.load COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/load_test.sh

@@ -1,16 +1,21 @@
-// hairsim_flood: one CreateJob whose JobSpec holds MIB mebibytes of empty
-// camera_path entries (two bytes each on the wire; tens of bytes each once
-// decoded), sent as raw bytes so that this client never decodes it, with
-// or without a token. Prints the answer's status code and message.
-//   hairsim_flood ADDR MIB [TOKEN]
+// hairsim_flood: calls that cost a server more than they cost the client.
+//   hairsim_flood ADDR MIB [TOKEN]: one CreateJob whose JobSpec holds MIB
+//     mebibytes of empty camera_path entries (two bytes each on the wire;
+//     tens of bytes each once decoded), sent as raw bytes so that this
+//     client never decodes them, with or without a token.
+//   hairsim_flood ADDR --stall-upload SECONDS [TOKEN]: an UploadGroom that
+//     sends its first message and then nothing for SECONDS.
+// Prints the answer's status code and message.
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 
 #include "hairsim/status_name.h"
+#include "hairsim/v1/hairsim.grpc.pb.h"
 
 namespace {
 
@@ -25,12 +30,35 @@ std::string Varint(uint64_t v) {
   return out;
 }
 
+// An upload that stalls after its first message; the server's answer.
+grpc::Status StallUpload(const std::string& addr, int seconds, const char* token) {
+  auto stub = hairsim::v1::HairSimulation::NewStub(
+      grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext ctx;
+  if (token != nullptr) ctx.AddMetadata("authorization", std::string("Bearer ") + token);
+  hairsim::v1::CreateSessionResponse resp;
+  auto writer = stub->UploadGroom(&ctx, &resp);
+  hairsim::v1::UploadGroomRequest first;
+  first.mutable_session()->mutable_groom()->mutable_file()->set_format(
+      hairsim::v1::HAIR_FILE_FORMAT_DATA);
+  first.set_chunk(std::string(4, '\0'));
+  writer->Write(first);
+  std::this_thread::sleep_for(std::chrono::seconds(seconds));
+  writer->WritesDone();
+  return writer->Finish();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: hairsim_flood ADDR MIB [TOKEN]\n");
+    std::fprintf(stderr, "usage: hairsim_flood ADDR MIB [TOKEN] | ADDR --stall-upload S [TOKEN]\n");
     return 2;
+  }
+  if (std::string(argv[2]) == "--stall-upload") {
+    const grpc::Status s = StallUpload(argv[1], std::atoi(argv[3]), argc > 4 ? argv[4] : nullptr);
+    std::printf("%s: %s\n", hairsim::StatusCodeName(s.error_code()), s.error_message().c_str());
+    return 0;
   }
   const size_t bytes = std::strtoull(argv[2], nullptr, 10) << 20;
   // JobSpec.camera_path = 7 (a message): tag (7 << 3 | 2), length 0.
