@@ -43,7 +43,7 @@ grpc::Status ToGrpc(const Status& s);
 // ----- Sessions -----
 
 // The largest hair file CreateSession takes in Groom.file.data, and
-// UploadGroom in its chunks (under the router's 256 MiB request bodies,
+// UploadGroom in its chunks (under the router's 256 MiB cap on its bodies,
 // deploy/k8s/nginx.conf, with room for the stream's framing).
 inline constexpr size_t kMaxGroomFileBytes = 64u << 20;
 inline constexpr size_t kMaxUploadBytes = 240u << 20;

@@ -81,7 +81,7 @@ if(HAIRSIM_SOAK_SECONDS GREATER 0)
   set_tests_properties(e2e.soak PROPERTIES LABELS slow TIMEOUT ${HAIRSIM_SOAK_TIMEOUT})
 endif()
 add_test(NAME deploy.routing_through_nginx COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/routing_test.sh
-  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl>)
+  $<TARGET_FILE:hairsimd> $<TARGET_FILE:hairctl> $<TARGET_FILE:hairsim_flood>)
 set_tests_properties(deploy.routing_through_nginx PROPERTIES LABELS service TIMEOUT 300)
 if(TARGET hairbench)
   add_test(NAME bench.hairbench_json COMMAND /usr/bin/python3

@@ -5,12 +5,17 @@
 //     client never decodes them, with or without a token.
 //   hairsim_flood ADDR --stall-upload SECONDS [TOKEN]: an UploadGroom that
 //     sends its first message and then nothing for SECONDS.
-// Prints the answer's status code and message.
+// Prints the answer's status code and message. HAIRSIM_FLOOD_METHOD names
+// another method for the raw message (the bytes mean nothing to it: the
+// point is what is refused before they are read); HAIRSIM_FLOOD_CA, a CA's
+// PEM file, makes the channel TLS.
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -72,7 +77,17 @@ int main(int argc, char** argv) {
     request[head + 2 * k] = '\x3a', request[head + 2 * k + 1] = 0;
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(-1);
-  auto channel = grpc::CreateCustomChannel(argv[1], grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> creds = grpc::InsecureChannelCredentials();
+  if (const char* ca = std::getenv("HAIRSIM_FLOOD_CA")) {
+    std::ifstream f(ca);
+    std::stringstream pem;
+    pem << f.rdbuf();
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = pem.str();
+    creds = grpc::SslCredentials(o);
+  }
+  const char* method = std::getenv("HAIRSIM_FLOOD_METHOD");
+  auto channel = grpc::CreateCustomChannel(argv[1], creds, args);
   grpc::GenericStub stub(channel);
   grpc::ClientContext ctx;
   if (argc > 3) ctx.AddMetadata("authorization", std::string("Bearer ") + argv[3]);
@@ -80,7 +95,9 @@ int main(int argc, char** argv) {
   grpc::Slice slice(request);
   grpc::ByteBuffer send(&slice, 1), got;
   grpc::CompletionQueue cq;
-  auto call = stub.PrepareUnaryCall(&ctx, "/hairsim.v1.HairSimulation/CreateJob", send, &cq);
+  auto call = stub.PrepareUnaryCall(
+      &ctx, std::string("/hairsim.v1.HairSimulation/") + (method ? method : "CreateJob"), send,
+      &cq);
   call->StartCall();
   grpc::Status status;
   call->Finish(&got, &status, reinterpret_cast<void*>(1));

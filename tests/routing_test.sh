@@ -4,10 +4,11 @@
 # terminates the client's and re-encrypts to the pods, as in the cluster). Every call of a session must
 # land on its pod; streams and large frames pass; a stopped pod gives a clear
 # error for its own sessions while the others keep working.
-# Usage: routing_test.sh HAIRSIMD HAIRCTL
+# Usage: routing_test.sh HAIRSIMD HAIRCTL FLOOD
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
+flood=$3
 here=$(cd "$(dirname "$0")" && pwd)
 command -v nginx >/dev/null || { echo "routing: nginx is not installed (scripts/setup installs it)"; exit 1; }
 work=$(mktemp -d)
@@ -109,6 +110,15 @@ for job in "${jobs_seen[@]}"; do
   ctl job-frames "$job" -o "$work/again" >/dev/null || fail "job-frames of $job"
   ctl delete-job "$job" >/dev/null || fail "delete-job $job"
 done
+
+# Bodies over a call's cap stop at the router with a gRPC error that
+# says so: 8 MiB to GetJob (4 MiB cap), while the snapshot import and
+# the 16 MiB frame above passed.
+answer=$(HAIRSIM_FLOOD_CA="$work/ca.crt" HAIRSIM_FLOOD_METHOD=GetJob timeout 60 "$flood" "$router" 8)
+case "$answer" in
+  "RESOURCE_EXHAUSTED: request body over the router's cap for this call"*) ;;
+  *) fail "an 8 MiB GetJob through the router: $answer" ;;
+esac
 
 # Stop pod-1: its sessions fail clearly, the others keep working.
 kill -TERM "${pids[1]}"
