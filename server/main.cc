@@ -291,6 +291,7 @@ int main(int argc, char** argv) {
   std::cout << "hairsimd: serving" << std::endl;
   auto housekeeping = [&] {
     if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
+    service.SaveUnsaved();
     const double now =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     if (const int n = jobs->DeleteExpired(now); n > 0)
@@ -298,6 +299,7 @@ int main(int argc, char** argv) {
                 << std::endl;
   };
   ServeUntilSignal(server.get(), &service, signals, housekeeping, tenants.get(), f.auth_tokens);
+  service.SaveUnsaved();  // what the last seconds changed
   std::cout << "hairsimd: stopped" << std::endl;
   return 0;
 }

@@ -264,7 +264,9 @@ grpc::Status HairSimulationService::SetHeadPose(Ctx* ctx, const v1::SetHeadPoseR
   if (auto s = HeadPoseFromProto(*req, &pose); !s.ok()) return ToGrpc(s);
   std::lock_guard<std::mutex> lock(e->mu);
   e->state.head_target = pose;
-  return Persist(e.get(), true);
+  // A head dragged on the picture sends tens of poses a second: kept at
+  // most every kSaveEvery, the last by SaveUnsaved.
+  return Persist(e.get(), false);
 }
 
 grpc::Status HairSimulationService::StepFor(Ctx* ctx, SessionEntry* e, const StepOptions& options,
@@ -482,16 +484,28 @@ grpc::Status HairSimulationService::WaitUntil(Ctx* ctx, const SessionEntry& e,
 Status HairSimulationService::Keep(SessionEntry* e, bool force) {
   if (store_ == nullptr || e->removed || !e->persistent) return Status::Ok();
   const auto now = Clock::now();
-  if (!force && now - e->saved_at < kSaveEvery) return Status::Ok();
+  if (!force && now - e->saved_at < kSaveEvery) {
+    e->unsaved = true;  // SaveUnsaved writes it
+    return Status::Ok();
+  }
   const Status s = store_->Save(*e);
   if (s.ok()) {
     e->saved_at = now;
+    e->unsaved = false;
     return s;
   }
   std::cerr << "hairsimd: " << e->Name() << " not kept: " << s.message() << std::endl;
   // A full disk as it is; anything else the client can only retry.
   return {s.code() == StatusCode::kResourceExhausted ? s.code() : StatusCode::kUnavailable,
           "state: " + e->Name() + " could not be kept on disk (" + s.message() + ")"};
+}
+
+void HairSimulationService::SaveUnsaved() {
+  if (store_ == nullptr) return;
+  for (const std::shared_ptr<SessionEntry>& e : sessions_->All()) {
+    std::unique_lock<std::mutex> lock(e->mu, std::try_to_lock);  // busy: its call saves it
+    if (lock.owns_lock() && e->unsaved) (void)Keep(e.get(), true);
+  }
 }
 
 grpc::Status HairSimulationService::Persist(SessionEntry* e, bool force) {

@@ -41,6 +41,9 @@ class HairSimulationService final : public v1::HairSimulation::Service {
   // While not ready (the server restoring its sessions and jobs), every
   // call is UNAVAILABLE. Ready when made.
   void SetReady(bool ready) { ready_ = ready; }
+  // Writes every session whose save was put off (hairsimd's housekeeping,
+  // every 5 s: a stream's or a dragged head's last seconds are kept too).
+  void SaveUnsaved();
   // How often a session that keeps stepping (a long call, a stream) is
   // written to the state dir; every other change is written at once.
   static constexpr std::chrono::seconds kSaveEvery{5};

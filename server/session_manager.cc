@@ -333,6 +333,14 @@ int SessionManager::ReapIdle(std::chrono::steady_clock::duration idle) {
   return static_cast<int>(reaped.size());
 }
 
+std::vector<std::shared_ptr<SessionEntry>> SessionManager::All() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::shared_ptr<SessionEntry>> out;
+  out.reserve(sessions_.size());
+  for (const auto& [id, e] : sessions_) out.push_back(e);
+  return out;
+}
+
 std::map<std::string, std::pair<int, int64_t>> SessionManager::CountByTenant() {
   std::lock_guard<std::mutex> lock(mu_);
   std::map<std::string, std::pair<int, int64_t>> out;

@@ -43,8 +43,11 @@ struct SessionEntry {
   // Set when the session leaves the table (deleted or reaped): calls still
   // running on it (a stream, a long step) end at their next check.
   std::atomic<bool> removed{false};
-  // When its state was last written to the state dir (with `mu` held).
+  // When its state was last written to the state dir, and whether it has
+  // changed since (a save put off to at most one every kSaveEvery), with
+  // `mu` held.
   std::chrono::steady_clock::time_point saved_at;
+  bool unsaved = false;
   // Written to the state dir (false: a batch job's own session, which
   // its job's record brings back).
   bool persistent = true;
@@ -160,6 +163,8 @@ class SessionManager {
                                                   const std::string& tenant = "");
   // Deletes sessions idle for longer than `idle`; returns how many.
   int ReapIdle(std::chrono::steady_clock::duration idle);
+  // Every session in the table, in id order.
+  std::vector<std::shared_ptr<SessionEntry>> All();
   int Count();
   // Sessions and nodes of each tenant.
   std::map<std::string, std::pair<int, int64_t>> CountByTenant();

@@ -44,6 +44,10 @@ both tok-b step sessions/pod-0.salon-b.turned --frames 7
 both tok-a create --preset straight-short --wisps 10 --id fresh
 python3 "$(dirname "$0")/make_capture.py" hair fringe 200 0.001 x "$work/fringe.hair"
 both tok-b create --groom-file "$work/fringe.hair" --id uploaded
+# A head pose is kept within the next housekeeping pass (5 s), not at once.
+both tok-a create --preset straight-short --wisps 10 --id posed
+both tok-a head sessions/pod-0.salon-a.posed --axis 0,1,0 --angle 0.3
+sleep 6
 both tok-b create --preset straight-short --wisps 10 --id gone
 both tok-b delete sessions/pod-0.salon-b.gone
 [ -e "$work/state/pod-0.salon-b.gone.session" ] && fail "a deleted session's file is still there"
@@ -54,7 +58,7 @@ wait "$kept_pid" 2>/dev/null || true
 printf 'HSSF garbage' >"$work/state/pod-0.broken.session"
 start "$work/kept2.log" "${common[@]}" --state-dir "$work/state"
 kept=$port
-grep -q "restored 4 sessions" "$work/kept2.log" || fail "not 4 sessions restored: $(cat "$work/kept2.log")"
+grep -q "restored 5 sessions" "$work/kept2.log" || fail "not 5 sessions restored: $(cat "$work/kept2.log")"
 grep -q "pod-0.broken.session moved to rejected/" "$work/kept2.log" || fail "damaged file not reported"
 [ -e "$work/state/rejected/pod-0.broken.session" ] || fail "damaged file not moved aside"
 
@@ -71,6 +75,7 @@ compare tok-a sessions/pod-0.salon-a.wet "after the restart"
 compare tok-b sessions/pod-0.salon-b.turned "after the restart"
 compare tok-a sessions/pod-0.salon-a.fresh "after the restart"
 compare tok-b sessions/pod-0.salon-b.uploaded "after the restart"
+compare tok-a sessions/pod-0.salon-a.posed "after the restart"
 if HAIRSIM_TOKEN=tok-b "$hairctl" --server "127.0.0.1:$kept" get sessions/pod-0.salon-a.wet \
   >/dev/null 2>&1; then
   fail "the restored session changed tenant"
