@@ -95,10 +95,13 @@ Status SessionStore::Save(const SessionEntry& e) {
   bytes += snapshot;
   const uint64_t sum = Fnv1a64(bytes);
   bytes.append(reinterpret_cast<const char*>(&sum), 8);
+  std::lock_guard<std::mutex> lock(LockOf(e.id));
+  if (e.removed) return Status::Ok();
   return WriteAtomically(dir_, PathOf(e.id), bytes);
 }
 
 void SessionStore::SessionRemoved(const std::string& id) {
+  std::lock_guard<std::mutex> lock(LockOf(id));
   ::unlink(PathOf(id).c_str());
 }
 

@@ -10,7 +10,9 @@
 // loses its file.
 #pragma once
 
+#include <array>
 #include <functional>
+#include <mutex>
 #include <string>
 
 #include "session_manager.h"
@@ -23,7 +25,8 @@ class SessionStore final : public SessionListener {
   static Status Open(const std::string& dir, std::unique_ptr<SessionStore>* out);
   ~SessionStore() override;
 
-  // Writes session `e` (its state as it is now: call with e.mu held).
+  // Writes session `e` (its state as it is now: call with e.mu held); a
+  // session already removed is not written (its file would outlive it).
   Status Save(const SessionEntry& e);
   // Every stored session, each handed to `restore` (id, tenant, preset,
   // model, state); files that fail their checks are moved aside, and
@@ -40,6 +43,14 @@ class SessionStore final : public SessionListener {
  private:
   explicit SessionStore(std::string dir) : dir_(std::move(dir)) {}
   std::string PathOf(const std::string& id) const { return dir_ + "/" + id + ".session"; }
+  // A save and the removal of one id's file take the same lock (striped
+  // by id), and a removal follows SessionEntry::removed being set: a save
+  // either sees the session removed and writes nothing, or writes before
+  // the file is removed.
+  std::mutex& LockOf(const std::string& id) {
+    return id_locks_[std::hash<std::string>{}(id) % id_locks_.size()];
+  }
+  std::array<std::mutex, 16> id_locks_;
   std::string dir_;
   SessionManager* sessions_ = nullptr;
 };

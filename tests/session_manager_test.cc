@@ -2,9 +2,15 @@
 // listeners told of sessions that leave. Label: unit.
 #include "session_manager.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <thread>
+
+#include "session_store.h"
 
 namespace hairsim {
 namespace {
@@ -89,6 +95,38 @@ TEST(SessionManagerTest, HoldsTellsASessionFromItsNamesake) {
   EXPECT_EQ(first->id, second->id);
   EXPECT_FALSE(sessions.Holds(*first));
   EXPECT_TRUE(sessions.Holds(*second));
+}
+
+// A save still in flight when its session is deleted (it read `removed`
+// before the delete) must not write the file back: the session would
+// return after a restart. And a namesake made after the delete is kept.
+TEST(SessionManagerTest, ASaveAfterItsSessionsDeleteWritesNothing) {
+  char dir[] = "/tmp/hairsim-store-XXXXXX";
+  ASSERT_NE(mkdtemp(dir), nullptr);
+  std::unique_ptr<SessionStore> store;
+  ASSERT_TRUE(SessionStore::Open(dir, &store).ok());
+  SessionManager sessions("pod-s", SessionLimits{});
+  store->Attach(&sessions);
+  const std::string path = std::string(dir) + "/pod-s.gone.session";
+  auto exists = [](const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+  };
+  std::shared_ptr<SessionEntry> e, again;
+  ASSERT_TRUE(sessions.Create(SmallGroom(), "straight-short", Environment{}, "gone", {}, &e).ok());
+  ASSERT_TRUE(store->Save(*e).ok());
+  EXPECT_TRUE(exists(path));
+  ASSERT_TRUE(sessions.Delete(e->Name()).ok());
+  EXPECT_FALSE(exists(path));
+  EXPECT_TRUE(store->Save(*e).ok());  // the late save
+  EXPECT_FALSE(exists(path)) << "a deleted session's file came back";
+  ASSERT_TRUE(
+      sessions.Create(SmallGroom(), "straight-short", Environment{}, "gone", {}, &again).ok());
+  ASSERT_TRUE(store->Save(*again).ok());
+  EXPECT_TRUE(store->Save(*e).ok());  // the old one's late save leaves the namesake's file
+  EXPECT_TRUE(exists(path));
+  store.reset();
+  std::system((std::string("rm -rf ") + dir).c_str());
 }
 
 }  // namespace
