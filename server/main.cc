@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/resource_quota.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -202,6 +203,12 @@ hairsim::Status StartMetrics(const std::string& addr, hairsim::Metrics* metrics,
 
 int main(int argc, char** argv) {
   if (!hairsim::CpuRunsThisBuild()) return 1;
+  // A session's arrays (hundreds of KB to MBs each) are mapped and
+  // unmapped whole: a fixed threshold stops glibc raising it after the
+  // first frees and keeping them in its heaps, where they outlive the
+  // sessions that used them; few arenas keep the rest from scattering.
+  mallopt(M_MMAP_THRESHOLD, 256 << 10);
+  mallopt(M_ARENA_MAX, 4);
   Flags f;
   if (std::optional<int> exit_code = hairsim::ParseFlags(argc, argv, &f, std::cout, std::cerr))
     return *exit_code;
@@ -289,8 +296,14 @@ int main(int argc, char** argv) {
   service.SetReady(true);
   server->GetHealthCheckService()->SetServingStatus(true);
   std::cout << "hairsimd: serving" << std::endl;
+  int sessions_before = sessions.Count();
   auto housekeeping = [&] {
     if (f.idle_timeout > 0) sessions.ReapIdle(std::chrono::seconds(f.idle_timeout));
+    // Sessions gone since the last pass: the allocator gives their freed
+    // pages back, so that the pod's memory follows its budget.
+    const int now_held = sessions.Count();
+    if (now_held < sessions_before) malloc_trim(0);
+    sessions_before = now_held;
     service.SaveUnsaved();
     const double now =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();

@@ -7,8 +7,10 @@
 # 40 MB .data of a million three-point strands, far more than a session
 # may hold: RESOURCE_EXHAUSTED naming the limit, and the peak rises less
 # than 4 times the file (its counts are checked before the wisps are
-# allocated). Health stays open. Usage: call_memory_test.sh HAIRSIMD
-# HAIRCTL FLOOD
+# allocated). Health stays open. Twelve figure-5 sessions stepped and
+# deleted: within the next housekeeping pass the server's resident memory
+# (VmRSS) is back within 40% of what they took. Usage:
+# call_memory_test.sh HAIRSIMD HAIRCTL FLOOD
 set -euo pipefail
 hairsimd=$1
 hairctl=$2
@@ -55,4 +57,21 @@ grep -q "RESOURCE_EXHAUSTED: groom.file: .* strand points .* exceed 4000000" "$w
 rise=$((($(peak_kib) - before) / 1024))
 echo "a refused ${size_mib} MiB groom file raised the peak by $rise MiB"
 [ "$rise" -lt $((4 * size_mib)) ] || fail "a refused ${size_mib} MiB groom raised the peak by $rise MiB"
+
+rss_kib() { awk '/^VmRSS:/ { print $2 }' "/proc/$pid/status"; }
+echo "$(sha token-of-salon-b-11aa) salon-b 12" >>"$work/tokens"
+kill -HUP "$pid"
+sleep 0.5
+as_b() { HAIRSIM_TOKEN=token-of-salon-b-11aa timeout 60 "$hairctl" --server "$addr" "$@"; }
+idle=$(rss_kib)
+names=()
+for _ in $(seq 12); do names+=("$(as_b create --preset figure5)"); done
+for n in "${names[@]}"; do as_b step "$n" --frames 5 >/dev/null; done
+loaded=$(rss_kib)
+for n in "${names[@]}"; do as_b delete "$n" >/dev/null; done
+sleep 6
+after=$(rss_kib)
+echo "resident: idle $((idle / 1024)) MiB, 12 sessions $((loaded / 1024)) MiB, deleted $((after / 1024)) MiB"
+[ $((after - idle)) -lt $(((loaded - idle) * 4 / 10)) ] ||
+  fail "deleted sessions' memory stayed: idle $idle KiB, loaded $loaded, after $after"
 echo "call_memory: ok"
