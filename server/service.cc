@@ -55,20 +55,14 @@ grpc::Status HairSimulationService::Authenticate(Ctx* ctx, Caller* caller) const
     return {grpc::StatusCode::UNAVAILABLE,
             "server: restoring its sessions and jobs after a start; retry shortly"};
   if (tenants_ == nullptr) return grpc::Status::OK;  // a server without tenants
-  static const std::string kBearer = "Bearer ";
   const auto& md = ctx->client_metadata();
   const auto it = md.find("authorization");
   Tenant t;
-  if (it != md.end()) {
-    const std::string value(it->second.data(), it->second.size());
-    if (value.compare(0, kBearer.size(), kBearer) == 0 &&
-        tenants_->Authenticate(value.substr(kBearer.size()), &t)) {
-      *caller = Caller{t.name, t.quota};
-      return grpc::Status::OK;
-    }
+  if (it != md.end() && tenants_->AuthenticateHeader({it->second.data(), it->second.size()}, &t)) {
+    *caller = Caller{t.name, t.quota};
+    return grpc::Status::OK;
   }
-  return {grpc::StatusCode::UNAUTHENTICATED,
-          "authorization: this server needs a tenant's token (authorization: Bearer TOKEN)"};
+  return {grpc::StatusCode::UNAUTHENTICATED, TenantRegistry::kNeedsToken};
 }
 
 grpc::Status HairSimulationService::Find(Ctx* ctx, const std::string& name,

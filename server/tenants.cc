@@ -74,6 +74,12 @@ Status TenantRegistry::Load(const std::string& path) {
   return Status::Ok();
 }
 
+bool TenantRegistry::AuthenticateHeader(std::string_view authorization, Tenant* out) const {
+  constexpr std::string_view kBearer = "Bearer ";
+  return authorization.substr(0, kBearer.size()) == kBearer &&
+         Authenticate(std::string(authorization.substr(kBearer.size())), out);
+}
+
 bool TenantRegistry::Authenticate(const std::string& token, Tenant* out) const {
   std::shared_ptr<const std::vector<std::pair<Digest, Tenant>>> table;
   {

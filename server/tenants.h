@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hairsim/sim/status.h"
@@ -33,6 +34,12 @@ class TenantRegistry {
   Status Load(const std::string& path);
   // The tenant whose token this is; false for none.
   bool Authenticate(const std::string& token, Tenant* out) const;
+  // The tenant of an "authorization" header's value, "Bearer TOKEN";
+  // false for another form or an unknown token.
+  bool AuthenticateHeader(std::string_view authorization, Tenant* out) const;
+  // What a call without a valid token is told (UNAUTHENTICATED).
+  static constexpr const char* kNeedsToken =
+      "authorization: this server needs a tenant's token (authorization: Bearer TOKEN)";
   int size() const;
 
   static Digest Sha256(const std::string& bytes);

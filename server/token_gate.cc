@@ -13,7 +13,6 @@ grpc::Status TokenGate::Process(const InputMetadata& metadata, grpc::AuthContext
   // strings, decoded no larger than they were sent).
   constexpr std::string_view kOpen[] = {"/grpc.health.v1.Health/",
                                         "/grpc.reflection.v1alpha.ServerReflection/"};
-  constexpr std::string_view kBearer = "Bearer ";
   if (const auto path = metadata.find(":path"); path != metadata.end()) {
     const std::string_view p(path->second.data(), path->second.size());
     for (const std::string_view open : kOpen)
@@ -21,14 +20,10 @@ grpc::Status TokenGate::Process(const InputMetadata& metadata, grpc::AuthContext
   }
   const auto auth = metadata.find("authorization");
   Tenant t;
-  if (auth != metadata.end()) {
-    const std::string_view value(auth->second.data(), auth->second.size());
-    if (value.substr(0, kBearer.size()) == kBearer &&
-        tenants_->Authenticate(std::string(value.substr(kBearer.size())), &t))
-      return grpc::Status::OK;
-  }
-  return {grpc::StatusCode::UNAUTHENTICATED,
-          "authorization: this server needs a tenant's token (authorization: Bearer TOKEN)"};
+  if (auth != metadata.end() &&
+      tenants_->AuthenticateHeader({auth->second.data(), auth->second.size()}, &t))
+    return grpc::Status::OK;
+  return {grpc::StatusCode::UNAUTHENTICATED, TenantRegistry::kNeedsToken};
 }
 
 }  // namespace hairsim
