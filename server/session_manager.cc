@@ -233,12 +233,9 @@ Status SessionManager::CheckSize(const GroomDef& g) const {
     return {StatusCode::kResourceExhausted,
             "groom: wisp_count * (strands_per_wisp + children_per_wisp) exceeds " +
                 std::to_string(limits_.max_strands)};
-  if (g.imported != nullptr && wisps * strands * nodes > limits_.max_imported_points)
-    return {StatusCode::kResourceExhausted,
-            "groom.file: " + std::to_string(wisps * strands * nodes) +
-                " strand points (wisps x strands per wisp x nodes) exceed " +
-                std::to_string(limits_.max_imported_points) +
-                " (fewer nodes_per_skeleton, or a file with fewer strands)"};
+  if (g.imported != nullptr)
+    if (Status s = CheckImportedPoints(wisps, strands, nodes, limits_.max_imported_points); !s.ok())
+      return {s.code(), "groom.file: " + s.message()};
   return Status::Ok();
 }
 

@@ -450,17 +450,6 @@ void ClearBody(ImportedGroom* g) {
   }
 }
 
-// Whether `wisps` of `per` strands of o.nodes_per_skeleton points stay
-// within o.max_points.
-Status CheckPoints(int64_t wisps, int64_t per, const ImportOptions& o) {
-  const int64_t points = wisps * per * o.nodes_per_skeleton;
-  if (o.max_points <= 0 || points <= o.max_points) return Status::Ok();
-  return {StatusCode::kResourceExhausted,
-          std::to_string(points) + " strand points (wisps x strands per wisp x nodes) exceed " +
-              std::to_string(o.max_points) +
-              " (fewer nodes_per_skeleton, or a file with fewer strands)"};
-}
-
 Status Validate(const StrandSet& in, const ImportOptions& o) {
   if (in.StrandCount() == 0) return InvalidArgument("groom_file: holds no strand to simulate");
   if (!(o.scale >= 0.0) || o.scale > 1e3) return InvalidArgument("scale: must be in [0, 1000]");
@@ -479,7 +468,9 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   *out = ImportedGroom{};
   if (Status s = Validate(in, o); !s.ok()) return s;
   // Each strand takes a slot of nodes_per_skeleton points at least.
-  if (Status s = CheckPoints(in.StrandCount(), 1, o); !s.ok()) return s;
+  if (Status s = CheckImportedPoints(in.StrandCount(), 1, o.nodes_per_skeleton, o.max_points);
+      !s.ok())
+    return s;
   ImportReport report;
   report.strands_in_file = in.StrandCount() + in.dropped;
   report.dropped_by_reader = in.dropped;
@@ -531,7 +522,7 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
                       ? o.strands_per_wisp
                       : std::clamp((strands + kImportWisps - 1) / kImportWisps, 1, 256);
   const int wisps = (strands + per - 1) / per;
-  if (Status s = CheckPoints(wisps, per, o); !s.ok()) return s;
+  if (Status s = CheckImportedPoints(wisps, per, nn, o.max_points); !s.ok()) return s;
   std::vector<int> order(strands), ends;
   std::iota(order.begin(), order.end(), 0);
   Split(feature, &order, 0, strands, wisps, &ends);
@@ -559,6 +550,16 @@ Status WispsFromStrands(const StrandSet& in, const ImportOptions& o, ImportedGro
   g.report = std::move(report);
   *out = std::move(g);
   return Status::Ok();
+}
+
+Status CheckImportedPoints(int64_t wisps, int64_t strands_per_wisp, int64_t nodes,
+                           int64_t max_points) {
+  const int64_t points = wisps * strands_per_wisp * nodes;
+  if (max_points <= 0 || points <= max_points) return Status::Ok();
+  return {StatusCode::kResourceExhausted,
+          std::to_string(points) + " strand points (wisps x strands per wisp x nodes) exceed " +
+              std::to_string(max_points) +
+              " (fewer nodes_per_skeleton, or a file with fewer strands)"};
 }
 
 GroomDef ImportedGroomDef(std::shared_ptr<const ImportedGroom> imported, uint64_t seed) {

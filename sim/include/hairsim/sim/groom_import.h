@@ -60,6 +60,12 @@ struct ImportOptions {
   int64_t max_points = 0;
 };
 
+// ResourceExhausted when `wisps` of `strands_per_wisp` strands of `nodes`
+// points pass `max_points` strand points (0: no bound): the import's
+// check, and the session table's.
+Status CheckImportedPoints(int64_t wisps, int64_t strands_per_wisp, int64_t nodes,
+                           int64_t max_points);
+
 // The imported groom, in the head frame (+Y up), as BuildModel takes it.
 struct ImportedGroom {
   int nwisp = 0, nstrand = 0, nnode = 0;
